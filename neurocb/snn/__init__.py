@@ -1,0 +1,10 @@
+"""Spiking networks on NumPy: Izhikevich neurons, sparse projections with delays, trace STDP.
+
+Knows nothing of robots, cerebella or files (DESIGN.md). `Network(spec)` builds a
+`config.schema.NetworkConfig` into arrays; monitors record what it does.
+"""
+
+from .monitors import RateMonitor, SpikeMonitor
+from .network import Network, SimulationError
+
+__all__ = ["Network", "SimulationError", "SpikeMonitor", "RateMonitor"]

@@ -1,0 +1,308 @@
+"""Pydantic schemas of a spiking network: populations, projections, plasticity, inputs.
+
+A network config says *what* the network is (SPEC §2–§5); `neurocb.snn.build` turns it into
+arrays and `neurocb.snn.Network` runs it. Nothing here knows how it is simulated. Every model
+forbids unknown fields so that a typo is an error with a file and line (see `config.load`), and
+units live in field names (`delay_ms`, `tau_ms`, `hold_ms`).
+
+Cross-references (a projection naming a population, an input naming an assembly) are checked by
+`NetworkConfig.reference_issues`, which reports each problem at the field that holds it.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Iterator, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+Loc = tuple[Union[str, int], ...]
+
+
+class Strict(BaseModel):
+    """Base of every config model: unknown fields are errors, values are validated on assignment."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class Population(Strict):
+    """An Izhikevich (2003) population (SPEC §2).
+
+    `assemblies` names consecutive blocks of neurons (e.g. MF: q1, q2, vx, vy × 10); their sizes
+    must add up to `N`. `noise_sigma` is NeMo's per-neuron current noise σ·N(0, 1) added to I
+    every step: one value for all neurons or one per neuron.
+    """
+
+    a: float
+    b: float
+    c: float
+    d: float
+    N: int = Field(gt=0, description="number of neurons")
+    assemblies: dict[str, Annotated[int, Field(gt=0)]] = Field(default_factory=dict)
+    noise_sigma: Union[Annotated[float, Field(ge=0)], list[Annotated[float, Field(ge=0)]]] = 0.0
+    v_init: float = Field(-65.0, description="initial membrane potential (mV); u starts at b·v")
+
+    @model_validator(mode="after")
+    def _sizes_add_up(self) -> "Population":
+        if self.assemblies and sum(self.assemblies.values()) != self.N:
+            sizes = " + ".join(str(n) for n in self.assemblies.values())
+            raise ValueError(f"assembly sizes {sizes} = {sum(self.assemblies.values())} must add up to N = {self.N}")
+        if isinstance(self.noise_sigma, list) and len(self.noise_sigma) != self.N:
+            raise ValueError(f"noise_sigma has {len(self.noise_sigma)} values, expected one or N = {self.N}")
+        return self
+
+    def assembly_slices(self) -> dict[str, slice]:
+        """Local index range of each named assembly, in declaration order."""
+        out, start = {}, 0
+        for name, size in self.assemblies.items():
+            out[name] = slice(start, start + size)
+            start += size
+        return out
+
+
+class Projection(Strict):
+    """Synapses from population `pre` to `post` (SPEC §3).
+
+    `kind` and `value`: `rnd` — each post neuron receives exactly `value` distinct pre neurons
+    (with `per_pre_assembly`, `value / n_assemblies` from each pre assembly, as MF→GC takes one
+    MF from each of the 4 assemblies); `prob` — each pair exists with probability `value`;
+    `a2a` — all pairs; `o2o` — neuron i → neuron i. Weights are instantaneous current kicks
+    (≈ mV); the sign of `w_init` makes the projection excitatory or inhibitory, and a plastic
+    weight stays within [0, w_max] or [w_max, 0] (never changes sign).
+    """
+
+    pre: str
+    post: str
+    kind: Literal["rnd", "prob", "a2a", "o2o"]
+    value: float | None = None
+    w_init: float
+    w_max: float | None = None
+    delay_ms: int = Field(1, ge=1, description="axonal delay in whole ms (steps)")
+    plasticity: str | None = Field(None, description="name of a rule in the network's `plasticity`")
+    per_pre_assembly: bool = False
+
+    @model_validator(mode="after")
+    def _value_fits_kind(self) -> "Projection":
+        if self.kind == "rnd":
+            if self.value is None or self.value < 1 or self.value != int(self.value):
+                raise ValueError("rnd needs `value`: the fan-in, a whole number ≥ 1")
+        elif self.kind == "prob":
+            if self.value is None or not 0.0 <= self.value <= 1.0:
+                raise ValueError("prob needs `value`: a connection probability in [0, 1]")
+        elif self.kind == "a2a" and self.value not in (None, 1.0):
+            raise ValueError("a2a connects all pairs: `value` must be 1.0 or absent")
+        elif self.kind == "o2o" and self.value is not None:
+            raise ValueError("o2o takes no `value`")
+        if self.per_pre_assembly and self.kind != "rnd":
+            raise ValueError("per_pre_assembly applies to rnd projections only")
+        if self.w_max is not None:
+            if self.w_init == 0.0 or (self.w_max > 0) != (self.w_init > 0):
+                raise ValueError(f"w_max = {self.w_max} must have the sign of w_init = {self.w_init}")
+            if abs(self.w_max) < abs(self.w_init):
+                raise ValueError(f"|w_max| = {abs(self.w_max)} is below |w_init| = {abs(self.w_init)}")
+        return self
+
+    @property
+    def sign(self) -> float:
+        """+1 for excitatory, −1 for inhibitory synapses."""
+        return -1.0 if self.w_init < 0 else 1.0
+
+
+class _Rule(Strict):
+    pairing: Literal["all", "nearest"] = Field(
+        "all", description="all spike pairs (additive traces) or nearest neighbour (traces reset to 1)"
+    )
+    apply_every_ms: int | None = Field(
+        None, ge=1, description="apply accumulated changes every this many ms; null: only when a protocol calls apply"
+    )
+
+
+class AntisymmetricSTDP(_Rule):
+    """Antisymmetric STDP of the cerebellum (SPEC §4, corrected).
+
+    Δt = t_post − t_arrival:  Δw = +S_b·exp(−Δt/τ_b) for Δt ≥ 0,  −S_a·exp(−|Δt|/τ_a) for Δt < 0.
+    A spike arriving in the step its target fires counts as causal (Δt = 0 potentiates), as in NeMo.
+    """
+
+    rule: Literal["antisymmetric"]
+    S_a: float = Field(ge=0)
+    S_b: float = Field(ge=0)
+    tau_a_ms: float = Field(gt=0)
+    tau_b_ms: float = Field(gt=0)
+
+
+class SymmetricSTDP(_Rule):
+    """Symmetric ("Mexican hat") STDP of the DM (SPEC §4, corrected).
+
+    Δw = S·(1 − (Δt/τ1)²)·exp(−|Δt|/τ2): potentiation for |Δt| < τ1, depression beyond.
+    """
+
+    rule: Literal["symmetric"]
+    S: float
+    tau1_ms: float = Field(gt=0)
+    tau2_ms: float = Field(gt=0)
+
+
+PlasticityRule = Annotated[Union[AntisymmetricSTDP, SymmetricSTDP], Field(discriminator="rule")]
+
+
+class RandomSchedule(Strict):
+    """A variable held for `hold_ms`, then redrawn uniformly in its range (seeded)."""
+
+    kind: Literal["random"]
+    hold_ms: int = Field(gt=0)
+
+
+class ListSchedule(Strict):
+    """Explicit values, each held for `hold_ms`, cycled: one row per step of the schedule."""
+
+    kind: Literal["list"]
+    hold_ms: int = Field(gt=0)
+    values: list[list[float]] = Field(min_length=1)
+
+
+Schedule = Annotated[Union[RandomSchedule, ListSchedule], Field(discriminator="kind")]
+
+
+class EncodedVariable(Strict):
+    """One population-coded variable: its range and, optionally, tuning centres and widths.
+
+    Without `centres` they are equally spaced over `range`; without `sigma` each neuron's width is
+    the spacing to its neighbour (SPEC §5, the SOA's convention).
+    """
+
+    range: tuple[float, float]
+    centres: list[float] | None = None
+    sigma: float | None = Field(None, gt=0)
+
+    @field_validator("range")
+    @classmethod
+    def _ordered(cls, r: tuple[float, float]) -> tuple[float, float]:
+        if not r[0] < r[1]:
+            raise ValueError(f"range must be [min, max] with min < max, got {list(r)}")
+        return r
+
+
+class GaussianInput(Strict):
+    """Gaussian population-coded current into named assemblies (SPEC §5).
+
+    Neuron i of the assembly encoding ψ gets I_i = i_max·exp(−(ψ − ψ_c,i)² / (2σ_i²)) on every
+    step. `variables` maps assembly name → variable; ψ follows `schedule`.
+    """
+
+    kind: Literal["gaussian"]
+    target: str
+    i_max: float = Field(ge=0)
+    variables: dict[str, EncodedVariable] = Field(min_length=1)
+    schedule: Schedule
+
+
+class TonicInput(Strict):
+    """A constant current into a population (or one of its assemblies)."""
+
+    kind: Literal["tonic"]
+    target: str
+    assembly: str | None = None
+    current: float
+
+
+class ErrorDOF(Strict):
+    positive: str
+    negative: str
+
+
+class ErrorInput(Strict):
+    """Inferior-olive teaching current (SPEC §7): per DOF j, IO+_j receives `i_max` while the signed
+    error e_j > `threshold` (Υ), IO−_j while e_j < −Υ, nothing otherwise. Standalone, e follows
+    `schedule` over `range`; in the cerebellar model the protocol sets it every control cycle.
+    """
+
+    kind: Literal["error"]
+    target: str
+    dofs: list[ErrorDOF] = Field(min_length=1)
+    threshold: float = Field(0.0, ge=0)
+    i_max: float = Field(ge=0)
+    range: tuple[float, float] = (-1.0, 1.0)
+    schedule: Schedule | None = None
+
+
+Input = Annotated[Union[GaussianInput, TonicInput, ErrorInput], Field(discriminator="kind")]
+
+
+class Monitor(Strict):
+    """What is recorded: spikes of these populations (all if null) and the rate window."""
+
+    spikes: list[str] | None = None
+    rate_window_ms: int = Field(10, gt=0)
+
+
+class NetworkConfig(Strict):
+    """A complete spiking network: `neurocb simulate` runs one of these on its own."""
+
+    kind: Literal["network"] = "network"
+    name: str = "network"
+    seed: int = Field(0, ge=0)
+    numerics: Literal["nemo", "izhikevich2003"] = "nemo"
+    populations: dict[str, Population] = Field(min_length=1)
+    projections: dict[str, Projection] = Field(default_factory=dict)
+    plasticity: dict[str, PlasticityRule] = Field(default_factory=dict)
+    inputs: dict[str, Input] = Field(default_factory=dict)
+    monitor: Monitor = Field(default_factory=Monitor)
+
+    def reference_issues(self) -> Iterator[tuple[Loc, str]]:
+        """Yield (location, message) for every name that refers to nothing, or a size mismatch."""
+        pops = self.populations
+        known = ", ".join(pops)
+        for name, proj in self.projections.items():
+            for end in ("pre", "post"):
+                pop = getattr(proj, end)
+                if pop not in pops:
+                    yield ("projections", name, end), f"unknown population '{pop}'; expected one of {known}"
+            if proj.pre not in pops or proj.post not in pops:
+                continue
+            pre, post = pops[proj.pre], pops[proj.post]
+            if proj.kind == "o2o" and pre.N != post.N:
+                yield ("projections", name, "kind"), f"o2o needs equal sizes, {proj.pre} has {pre.N} and {proj.post} {post.N}"
+            if proj.kind == "rnd":
+                groups = len(pre.assemblies) if proj.per_pre_assembly else 1
+                if proj.per_pre_assembly and not pre.assemblies:
+                    yield ("projections", name, "per_pre_assembly"), f"{proj.pre} has no assemblies"
+                elif int(proj.value) % groups:
+                    yield ("projections", name, "value"), f"fan-in {int(proj.value)} is not a multiple of {groups} assemblies"
+                else:
+                    smallest = min(pre.assemblies.values()) if proj.per_pre_assembly else pre.N
+                    if int(proj.value) // groups > smallest:
+                        yield ("projections", name, "value"), f"fan-in {int(proj.value)} exceeds the {smallest} available pre neurons"
+            if proj.plasticity is not None and proj.plasticity not in self.plasticity:
+                rules = ", ".join(self.plasticity) or "none defined"
+                yield ("projections", name, "plasticity"), f"unknown plasticity rule '{proj.plasticity}'; expected one of {rules}"
+        for name, inp in self.inputs.items():
+            if inp.target not in pops:
+                yield ("inputs", name, "target"), f"unknown population '{inp.target}'; expected one of {known}"
+                continue
+            asm = pops[inp.target].assemblies
+            wanted: list[tuple[Loc, str]] = []
+            if isinstance(inp, GaussianInput):
+                wanted = [(("inputs", name, "variables", a), a) for a in inp.variables]
+                if isinstance(inp.schedule, ListSchedule):
+                    for i, row in enumerate(inp.schedule.values):
+                        if len(row) != len(inp.variables):
+                            yield ("inputs", name, "schedule", "values", i), f"{len(row)} values, expected one per variable ({len(inp.variables)})"
+            elif isinstance(inp, TonicInput) and inp.assembly is not None:
+                wanted = [(("inputs", name, "assembly"), inp.assembly)]
+            elif isinstance(inp, ErrorInput):
+                wanted = [(("inputs", name, "dofs", j, s), getattr(d, s)) for j, d in enumerate(inp.dofs) for s in ("positive", "negative")]
+                if isinstance(inp.schedule, ListSchedule):
+                    for i, row in enumerate(inp.schedule.values):
+                        if len(row) != len(inp.dofs):
+                            yield ("inputs", name, "schedule", "values", i), f"{len(row)} values, expected one per DOF ({len(inp.dofs)})"
+            for loc, a in wanted:
+                if a not in asm:
+                    yield loc, f"unknown assembly '{a}' of {inp.target}; expected one of {', '.join(asm) or 'none defined'}"
+            if isinstance(inp, GaussianInput):
+                for a, var in inp.variables.items():
+                    if a in asm and var.centres is not None and len(var.centres) != asm[a]:
+                        yield ("inputs", name, "variables", a, "centres"), f"{len(var.centres)} centres for an assembly of {asm[a]} neurons"
+        if self.monitor.spikes is not None:
+            for i, pop in enumerate(self.monitor.spikes):
+                if pop not in pops:
+                    yield ("monitor", "spikes", i), f"unknown population '{pop}'; expected one of {known}"

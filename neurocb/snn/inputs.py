@@ -1,0 +1,130 @@
+"""External currents into a network (SPEC §5, §7): Gaussian population codes, tonic, IO error.
+
+A drive owns a slice of the network's neurons and a current vector for it that changes only
+when its encoded value changes (`set`), so adding it every step costs one vector add. A
+`schedule` makes a drive change value on its own, for networks run standalone; a protocol
+instead calls `set` every control cycle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..config.schema import ErrorInput, GaussianInput, ListSchedule, Population, TonicInput
+from . import coding
+
+
+class Schedule:
+    """Piecewise-constant values: redrawn uniformly in [lo, hi] (random) or read from a list,
+    switching every `hold` steps."""
+
+    def __init__(self, spec, lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator):
+        self.hold = spec.hold_ms
+        self.rows = np.asarray(spec.values, dtype=float) if isinstance(spec, ListSchedule) else None
+        self.lo, self.hi, self.rng = lo, hi, rng
+
+    def value(self, block: int) -> np.ndarray:
+        if self.rows is not None:
+            return self.rows[block % len(self.rows)]
+        return self.rng.uniform(self.lo, self.hi)
+
+
+class Drive:
+    """Base: a current vector added to neurons `sl` of the network at every step."""
+
+    def __init__(self, sl: slice, schedule: Schedule | None = None):
+        self.sl = sl
+        self.current = np.zeros(sl.stop - sl.start)
+        self.schedule = schedule
+        self.value: np.ndarray | None = None
+
+    def advance(self, t: int) -> None:
+        """Move to the schedule's value for step t (no-op without a schedule)."""
+        if self.schedule is not None and t % self.schedule.hold == 0:
+            self.set(self.schedule.value(t // self.schedule.hold))
+
+    def set(self, value) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+class GaussianDrive(Drive):
+    """Gaussian population code of one variable per assembly (SPEC §5)."""
+
+    def __init__(self, spec: GaussianInput, pop: Population, offset: int, rng: np.random.Generator):
+        slices = pop.assembly_slices()
+        self.names = list(spec.variables)
+        self.local = [slices[a] for a in self.names]
+        lo = np.array([spec.variables[a].range[0] for a in self.names])
+        hi = np.array([spec.variables[a].range[1] for a in self.names])
+        self.centres, self.sigmas = [], []
+        for a, sl in zip(self.names, self.local):
+            var = spec.variables[a]
+            n = sl.stop - sl.start
+            c = np.asarray(var.centres, dtype=float) if var.centres is not None else coding.even_centres(*var.range, n)
+            self.centres.append(c)
+            self.sigmas.append(np.full(n, var.sigma) if var.sigma is not None else coding.spacing_sigma(c))
+        self.i_max = spec.i_max
+        schedule = Schedule(spec.schedule, lo, hi, rng) if spec.schedule is not None else None
+        super().__init__(slice(offset, offset + pop.N), schedule)
+
+    def set_coding(self, assembly: str, centres: np.ndarray, sigma: np.ndarray) -> None:
+        """Replace one assembly's tuning (e.g. with SOA centres from babbling data)."""
+        k = self.names.index(assembly)
+        self.centres[k], self.sigmas[k] = np.asarray(centres, float), np.asarray(sigma, float)
+        if self.value is not None:
+            self.set(self.value)
+
+    def set(self, value) -> None:
+        """Encode one value per variable, in the order of `variables`."""
+        self.value = np.asarray(value, dtype=float).reshape(len(self.names))
+        for psi, sl, c, s in zip(self.value, self.local, self.centres, self.sigmas):
+            self.current[sl] = coding.encode(psi, c, s, self.i_max)
+
+
+class TonicDrive(Drive):
+    """Constant current into a population or one of its assemblies."""
+
+    def __init__(self, spec: TonicInput, pop: Population, offset: int):
+        sl = pop.assembly_slices()[spec.assembly] if spec.assembly else slice(0, pop.N)
+        super().__init__(slice(offset + sl.start, offset + sl.stop))
+        self.set(spec.current)
+
+    def set(self, value) -> None:
+        self.value = np.asarray(float(value))
+        self.current[:] = self.value
+
+
+class ErrorDrive(Drive):
+    """Inferior-olive current from the signed per-DOF error e_j with threshold Υ (SPEC §7)."""
+
+    def __init__(self, spec: ErrorInput, pop: Population, offset: int, rng: np.random.Generator):
+        slices = pop.assembly_slices()
+        self.positive = [slices[d.positive] for d in spec.dofs]
+        self.negative = [slices[d.negative] for d in spec.dofs]
+        self.threshold, self.i_max = spec.threshold, spec.i_max
+        n = len(spec.dofs)
+        schedule = None
+        if spec.schedule is not None:
+            schedule = Schedule(spec.schedule, np.full(n, spec.range[0]), np.full(n, spec.range[1]), rng)
+        super().__init__(slice(offset, offset + pop.N), schedule)
+
+    def set(self, value) -> None:
+        """Set the signed error of every DOF."""
+        self.value = np.asarray(value, dtype=float).reshape(len(self.positive))
+        self.current[:] = 0.0
+        for e, pos, neg in zip(self.value, self.positive, self.negative):
+            if e > self.threshold:
+                self.current[pos] = self.i_max
+            elif e < -self.threshold:
+                self.current[neg] = self.i_max
+
+
+def build_drive(spec, pop: Population, offset: int, rng: np.random.Generator) -> Drive:
+    """The drive of one `inputs` entry of a network config."""
+    if isinstance(spec, GaussianInput):
+        return GaussianDrive(spec, pop, offset, rng)
+    if isinstance(spec, TonicInput):
+        return TonicDrive(spec, pop, offset)
+    if isinstance(spec, ErrorInput):
+        return ErrorDrive(spec, pop, offset, rng)
+    raise TypeError(f"unknown input {type(spec).__name__}")

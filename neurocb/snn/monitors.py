@@ -1,0 +1,90 @@
+"""Spike and rate monitors: `Network.run` hands them each step's fired neurons.
+
+Neither copies per-neuron state every step: a spike monitor keeps the (sorted, global) index
+arrays the network already produced, a rate monitor bins counts into fixed windows.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .network import Network
+
+
+class SpikeMonitor:
+    """Every spike of the chosen populations, as (step, local neuron) per population."""
+
+    def __init__(self, net: Network, populations: list[str] | None = None):
+        self.net = net
+        self.populations = list(net.pops) if populations is None else list(populations)
+        self._steps: list[int] = []
+        self._fired: list[np.ndarray] = []
+
+    def record(self, t: int, fired: np.ndarray) -> None:
+        if fired.size:
+            self._steps.append(t)
+            self._fired.append(fired)
+
+    def spikes(self, pop: str) -> tuple[np.ndarray, np.ndarray]:
+        """(steps, local neuron indices) of population `pop`, in time order."""
+        if not self._fired:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        p = self.net.pops[pop]
+        lengths = np.fromiter((f.size for f in self._fired), dtype=np.int64, count=len(self._fired))
+        steps = np.repeat(np.asarray(self._steps, dtype=np.int64), lengths)
+        fired = np.concatenate(self._fired)
+        keep = (fired >= p.start) & (fired < p.start + p.N)
+        return steps[keep], fired[keep] - p.start
+
+    def clear(self) -> None:
+        self._steps.clear()
+        self._fired.clear()
+
+
+class RateMonitor:
+    """Spike counts per neuron in consecutive windows of `window_ms` steps, and totals."""
+
+    def __init__(self, net: Network, window_ms: int = 10):
+        self.net, self.window = net, window_ms
+        self.total = np.zeros(net.N, dtype=np.int64)
+        self.steps = 0
+        self._current = np.zeros(net.N, dtype=np.int64)
+        self._in_window = 0
+        self.windows: list[np.ndarray] = []
+
+    def record(self, t: int, fired: np.ndarray) -> None:
+        self._current[fired] += 1
+        self._in_window += 1
+        self.steps += 1
+        if self._in_window == self.window:
+            self.windows.append(self._current.copy())
+            self.total += self._current
+            self._current[:] = 0
+            self._in_window = 0
+
+    def _totals(self) -> np.ndarray:
+        return self.total + self._current
+
+    def mean_rate_hz(self, pop: str) -> float:
+        """Mean firing rate of a population over everything recorded (Hz)."""
+        if not self.steps:
+            return 0.0
+        return float(self._totals()[self.net.pops[pop].slice].mean() * 1000.0 / self.steps)
+
+    def neuron_rates_hz(self, pop: str) -> np.ndarray:
+        """Each neuron's mean rate over everything recorded (Hz)."""
+        return self._totals()[self.net.pops[pop].slice] * (1000.0 / max(self.steps, 1))
+
+    def window_rates_hz(self, pop: str) -> np.ndarray:
+        """(n_windows, N) rates of a population in each completed window (Hz)."""
+        if not self.windows:
+            return np.zeros((0, self.net.pops[pop].N))
+        return np.stack(self.windows)[:, self.net.pops[pop].slice] * (1000.0 / self.window)
+
+    def summary(self) -> dict[str, dict[str, float]]:
+        """Per population: mean rate, max neuron rate, fraction of neurons that fired (Hz)."""
+        out = {}
+        for name in self.net.pops:
+            r = self.neuron_rates_hz(name)
+            out[name] = {"mean_hz": float(r.mean()), "max_hz": float(r.max()), "active_frac": float((r > 0).mean())}
+        return out

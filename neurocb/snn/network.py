@@ -1,0 +1,232 @@
+"""A compiled spiking network: build a `NetworkConfig` into arrays, then step it (SPEC §2–§4).
+
+All populations share one state vector (global neuron index = population offset + local index)
+and all synapses one weight vector (each projection a contiguous block), so a step is a fixed,
+small number of vectorised operations whatever the number of populations:
+
+1. deliver: spikes fired `delay` steps ago add their weights to I (one gather per delay value);
+2. add external drives and noise σ·N(0, 1);
+3. integrate every neuron one 1 ms step (NeMo or Izhikevich-2003 numerics) → fired;
+4. pair spikes for STDP (per plastic projection, work per spike) and apply on schedule.
+
+A weight is an instantaneous current: a spike adds w to the target's I on the one step it arrives.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config.schema import NetworkConfig
+from . import connect
+from .inputs import Drive, build_drive
+from .neurons import IzhikevichState
+from .plasticity import STDP
+
+
+class SimulationError(RuntimeError):
+    """The simulation cannot go on meaningfully (e.g. a neuron's state became non-finite)."""
+
+
+@dataclass(frozen=True)
+class PopulationView:
+    """Where a population lives in the global index space."""
+
+    name: str
+    start: int
+    N: int
+    assemblies: dict[str, slice]
+
+    @property
+    def slice(self) -> slice:
+        return slice(self.start, self.start + self.N)
+
+
+@dataclass
+class ProjectionView:
+    """A projection's synapses: global pre/post indices and its block of the weight vector."""
+
+    name: str
+    pre: str
+    post: str
+    block: slice
+    pre_local: np.ndarray
+    post_local: np.ndarray
+    delay: int
+    stdp: STDP | None = None
+    apply_every: int | None = None
+
+
+class Network:
+    """A network built from its config with a seed tree (`numpy.random.SeedSequence`).
+
+    Connectivity, noise and input schedules each draw from their own child generator, so that
+    e.g. changing the noise leaves the connectivity of the same seed unchanged.
+    """
+
+    def __init__(self, spec: NetworkConfig, seed: int | None = None):
+        self.spec = spec
+        self.seed = spec.seed if seed is None else seed
+        conn_seq, noise_seq, input_seq = np.random.SeedSequence(self.seed).spawn(3)
+        self.numerics = spec.numerics
+        self._build_populations()
+        self._noise_rng = np.random.default_rng(noise_seq)
+        self._build_projections(np.random.default_rng(conn_seq))
+        input_rng = np.random.default_rng(input_seq)
+        self.drives: dict[str, Drive] = {
+            name: build_drive(inp, spec.populations[inp.target], self.pops[inp.target].start, input_rng)
+            for name, inp in spec.inputs.items()
+        }
+        self.t = 0
+        self._I = np.zeros(self.N)
+        hist_len = max((p.delay for p in self.projections.values()), default=1) + 1
+        self._history = [np.zeros(0, dtype=np.int64)] * hist_len
+        self._step_neurons = self.neurons.stepper(self.numerics)
+
+    def _build_populations(self) -> None:
+        self.pops: dict[str, PopulationView] = {}
+        start = 0
+        params = {k: [] for k in ("a", "b", "c", "d", "v", "sigma")}
+        for name, pop in self.spec.populations.items():
+            asm = {a: slice(start + s.start, start + s.stop) for a, s in pop.assembly_slices().items()}
+            self.pops[name] = PopulationView(name, start, pop.N, asm)
+            for key in ("a", "b", "c", "d"):
+                params[key].append(np.full(pop.N, getattr(pop, key)))
+            params["v"].append(np.full(pop.N, pop.v_init))
+            params["sigma"].append(np.broadcast_to(np.asarray(pop.noise_sigma, float), (pop.N,)))
+            start += pop.N
+        self.N = start
+        cat = {k: np.concatenate(v) for k, v in params.items()}
+        self.neurons = IzhikevichState(cat["a"], cat["b"], cat["c"], cat["d"], cat["v"])
+        self._noisy = np.flatnonzero(cat["sigma"] > 0)
+        self._noise_sigma = cat["sigma"][self._noisy]
+        self._bounds = np.array([p.start for p in self.pops.values()] + [self.N])
+
+    def _build_projections(self, rng: np.random.Generator) -> None:
+        self.projections: dict[str, ProjectionView] = {}
+        weights, pres, posts, delays = [], [], [], []
+        offset = 0
+        for name, proj in self.spec.projections.items():
+            pre, post = self.pops[proj.pre], self.pops[proj.post]
+            groups = list(self.spec.populations[proj.pre].assembly_slices().values()) if proj.per_pre_assembly else None
+            pre_l, post_l = connect.build(proj.kind, proj.value, pre.N, post.N, rng, groups)
+            n = pre_l.size
+            view = ProjectionView(name, proj.pre, proj.post, slice(offset, offset + n), pre_l, post_l, proj.delay_ms)
+            if proj.plasticity is not None:
+                rule = self.spec.plasticity[proj.plasticity]
+                view.stdp = STDP(rule, pre_l, post_l, pre.N, post.N, proj.sign, proj.w_max)
+                view.apply_every = rule.apply_every_ms
+            self.projections[name] = view
+            weights.append(np.full(n, proj.w_init))
+            pres.append(pre_l + pre.start)
+            posts.append(post_l + post.start)
+            delays.append(np.full(n, proj.delay_ms))
+            offset += n
+        cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)  # noqa: E731
+        self.w = cat(weights, float)
+        self.syn_pre, self.syn_post = cat(pres, np.int64), cat(posts, np.int64)
+        syn_delay = cat(delays, np.int64)
+        self._delivery = {
+            int(d): connect.CSR(self.syn_pre[syn_delay == d], self.N, np.flatnonzero(syn_delay == d))
+            for d in np.unique(syn_delay)
+        }
+        self._plastic = [p for p in self.projections.values() if p.stdp is not None]
+
+    # -- running ---------------------------------------------------------------------------
+
+    def step(self, force: np.ndarray | None = None) -> np.ndarray:
+        """Advance one 1 ms step; returns the sorted global indices of neurons that fired.
+
+        `force` (global indices) makes those neurons fire this step whatever their input, as
+        NeMo's stimulus does (used to test STDP with exact spike timings).
+        """
+        t, I = self.t, self._I
+        I[:] = 0.0
+        for delay, csr in self._delivery.items():
+            sent = self._history[(t - delay) % len(self._history)]
+            if sent.size:
+                syn = csr.gather(sent)
+                I += np.bincount(self.syn_post[syn], weights=self.w[syn], minlength=self.N)
+        for drive in self.drives.values():
+            drive.advance(t)
+            I[drive.sl] += drive.current
+        if self._noisy.size:
+            I[self._noisy] += self._noise_sigma * self._noise_rng.standard_normal(self._noisy.size)
+        u_before = self.neurons.u[force] if force is not None and len(force) else None
+        fired = self._step_neurons(I)
+        if force is not None and len(force):
+            fired = self._force(np.asarray(force, dtype=np.int64), fired, u_before)
+        if not math.isfinite(self.neurons.v.sum() + self.neurons.u.sum()):
+            self._raise_non_finite()
+        self._history[t % len(self._history)] = fired
+        if self._plastic:
+            self._plasticity(t, fired)
+        self.t = t + 1
+        return fired
+
+    def _force(self, force: np.ndarray, fired: np.ndarray, u_before: np.ndarray) -> np.ndarray:
+        """Make `force` fire this step: reset from their state before the step, v ← c, u ← u + d."""
+        n = self.neurons
+        n.v[force] = n.c[force]
+        n.u[force] = u_before + n.d[force]
+        return np.union1d(fired, force)
+
+    def _plasticity(self, t: int, fired: np.ndarray) -> None:
+        cuts = np.searchsorted(fired, self._bounds)
+        split = {name: (fired[cuts[i]:cuts[i + 1]], pop.start) for i, (name, pop) in enumerate(self.pops.items())}
+        for proj in self._plastic:
+            sent = self._history[(t - proj.delay) % len(self._history)]
+            pre = self.pops[proj.pre]
+            lo, hi = np.searchsorted(sent, (pre.start, pre.start + pre.N))
+            post_fired, post_start = split[proj.post]
+            proj.stdp.on_step(t, sent[lo:hi] - pre.start, post_fired - post_start)
+            if proj.apply_every is not None and (t + 1) % proj.apply_every == 0:
+                proj.stdp.apply(self.w[proj.block])
+
+    def _raise_non_finite(self) -> None:
+        bad = np.flatnonzero(~(np.isfinite(self.neurons.v) & np.isfinite(self.neurons.u)))
+        which = np.searchsorted(self._bounds, bad, side="right") - 1
+        names = list(self.pops)
+        counts = {names[i]: int((which == i).sum()) for i in np.unique(which)}
+        where = ", ".join(f"{name} ({n} neuron{'s' if n > 1 else ''})" for name, n in counts.items())
+        raise SimulationError(
+            f"non-finite neuron state at step {self.t} (t = {self.t} ms) in {where} under "
+            f"numerics '{self.numerics}'" + (" — PC (a = 1.74) is unstable under izhikevich2003; use nemo"
+                                            if self.numerics == "izhikevich2003" else "")
+        )
+
+    def run(self, steps: int, monitors: tuple = (), progress=None) -> None:
+        """Run `steps` steps, handing each step's spikes to every monitor's `record(t, fired)`.
+
+        `progress`, if given, is called with the number of steps done every 100 steps.
+        """
+        with np.errstate(over="ignore", invalid="ignore"):
+            for k in range(steps):
+                t = self.t
+                fired = self.step()
+                for m in monitors:
+                    m.record(t, fired)
+                if progress is not None and (k + 1) % 100 == 0:
+                    progress(100)
+        if progress is not None and steps % 100:
+            progress(steps % 100)
+
+    # -- plasticity and weights ---------------------------------------------------------------
+
+    def apply_plasticity(self, reward: float = 1.0, projections: list[str] | None = None) -> None:
+        """Add accumulated STDP changes (× reward) to the weights, as NeMo's `apply_stdp`."""
+        for proj in self._plastic:
+            if projections is None or proj.name in projections:
+                proj.stdp.apply(self.w[proj.block], reward)
+
+    def weights(self, projection: str) -> np.ndarray:
+        """The weights of one projection (a view: writing to it changes the network)."""
+        return self.w[self.projections[projection].block]
+
+    def local(self, pop: str, fired: np.ndarray) -> np.ndarray:
+        """Local indices, within population `pop`, of the global indices in sorted `fired`."""
+        p = self.pops[pop]
+        lo, hi = np.searchsorted(fired, (p.start, p.start + p.N))
+        return fired[lo:hi] - p.start

@@ -1,0 +1,111 @@
+"""Trace-based STDP with accumulate-then-apply, as NeMo does it (SPEC §3–§4).
+
+Pairing is done with spike traces kept *lazily*: each neuron's trace is stored with the step of
+its last update and decayed in closed form only when it is read or bumped, so a step costs work
+per spike and per synapse of a spiking neuron, never per pair and never per silent neuron.
+
+Timing: Δt = t_post − t_pre with t_pre the step the presynaptic spike *arrives* (fire + delay),
+as in NeMo. A spike that arrives in the step its target fires contributed to that firing and
+is paired as causal (Δt = 0, the "pre-before-post" side).
+
+Changes accumulate per synapse and are added to the weights only by `apply(reward)`
+(w += sign·reward·acc, the sign making potentiation strengthen inhibitory synapses too), then
+clipped to [0, w_max] or [w_max, 0] so that no weight changes sign (SPEC §3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..config.schema import AntisymmetricSTDP, SymmetricSTDP
+from .connect import CSR
+
+
+class ExpTrace:
+    """x_i(t) = Σ_k A·exp(−(t − t_k)/τ) over spikes t_k ≤ t of neuron i."""
+
+    def __init__(self, n: int, amplitude: float, tau_ms: float, nearest: bool):
+        self.amplitude, self.tau, self.nearest = amplitude, tau_ms, nearest
+        self.x = np.zeros(n)
+        self.t = np.zeros(n)
+
+    def read(self, idx: np.ndarray, t: int) -> np.ndarray:
+        return self.amplitude * self.x[idx] * np.exp((self.t[idx] - t) / self.tau)
+
+    def spike(self, idx: np.ndarray, t: int) -> None:
+        if self.nearest:
+            self.x[idx] = 1.0
+        else:
+            self.x[idx] = self.x[idx] * np.exp((self.t[idx] - t) / self.tau) + 1.0
+        self.t[idx] = t
+
+
+class HatTrace:
+    """Σ_k S·(1 − (s_k/τ1)²)·exp(−s_k/τ2), s_k = t − t_k, the symmetric STDP kernel.
+
+    Kept exactly with three moments m_j = Σ s_k^j·exp(−s_k/τ2), j = 0, 1, 2, which shift in
+    closed form: after Δ steps, m0 ← e·m0, m1 ← e·(m1 + Δm0), m2 ← e·(m2 + 2Δm1 + Δ²m0), e = exp(−Δ/τ2).
+    """
+
+    def __init__(self, n: int, S: float, tau1_ms: float, tau2_ms: float, nearest: bool):
+        self.S, self.tau1, self.tau2, self.nearest = S, tau1_ms, tau2_ms, nearest
+        self.m = np.zeros((3, n))
+        self.t = np.zeros(n)
+
+    def _shifted(self, idx: np.ndarray, t: int) -> np.ndarray:
+        lag = t - self.t[idx]
+        m0, m1, m2 = self.m[:, idx]
+        decay = np.exp(-lag / self.tau2)
+        return decay * np.stack((m0, m1 + lag * m0, m2 + 2.0 * lag * m1 + lag * lag * m0))
+
+    def read(self, idx: np.ndarray, t: int) -> np.ndarray:
+        m0, _, m2 = self._shifted(idx, t)
+        return self.S * (m0 - m2 / self.tau1**2)
+
+    def spike(self, idx: np.ndarray, t: int) -> None:
+        if self.nearest:
+            self.m[:, idx] = 0.0
+        else:
+            self.m[:, idx] = self._shifted(idx, t)
+        self.m[0, idx] += 1.0
+        self.t[idx] = t
+
+
+class STDP:
+    """STDP of one plastic projection whose synapses are (pre[k], post[k]), k = 0..S−1.
+
+    `pre_trace` is read at postsynaptic firing (causal side, Δt ≥ 0), `post_trace` at spike
+    arrival (acausal side, Δt < 0); for the antisymmetric rule the latter carries −S_a.
+    """
+
+    def __init__(self, rule: AntisymmetricSTDP | SymmetricSTDP, pre: np.ndarray, post: np.ndarray,
+                 n_pre: int, n_post: int, sign: float, w_max: float | None):
+        nearest = rule.pairing == "nearest"
+        if isinstance(rule, AntisymmetricSTDP):
+            self.pre_trace = ExpTrace(n_pre, rule.S_b, rule.tau_b_ms, nearest)
+            self.post_trace = ExpTrace(n_post, -rule.S_a, rule.tau_a_ms, nearest)
+        else:
+            self.pre_trace = HatTrace(n_pre, rule.S, rule.tau1_ms, rule.tau2_ms, nearest)
+            self.post_trace = HatTrace(n_post, rule.S, rule.tau1_ms, rule.tau2_ms, nearest)
+        self.pre, self.post = pre, post
+        self.by_pre, self.by_post = CSR(pre, n_pre), CSR(post, n_post)
+        self.sign = sign
+        self.bounds = (0.0, np.inf if w_max is None else w_max) if sign > 0 else (-np.inf if w_max is None else w_max, 0.0)
+        self.acc = np.zeros(pre.size)
+
+    def on_step(self, t: int, arrived: np.ndarray, fired: np.ndarray) -> None:
+        """Pair the presynaptic spikes arriving at step t and the postsynaptic spikes of step t."""
+        if arrived.size:
+            syn = self.by_pre.gather(arrived)
+            self.acc[syn] += self.post_trace.read(self.post[syn], t)
+            self.pre_trace.spike(arrived, t)
+        if fired.size:
+            syn = self.by_post.gather(fired)
+            self.acc[syn] += self.pre_trace.read(self.pre[syn], t)
+            self.post_trace.spike(fired, t)
+
+    def apply(self, w: np.ndarray, reward: float = 1.0) -> None:
+        """w += sign·reward·acc, clipped to the sign-preserving bounds; the accumulator is cleared."""
+        w += (self.sign * reward) * self.acc
+        np.clip(w, *self.bounds, out=w)
+        self.acc[:] = 0.0
