@@ -21,52 +21,45 @@ from ..config.schema import AntisymmetricSTDP, SymmetricSTDP
 from .connect import CSR
 
 
-class ExpTrace:
-    """x_i(t) = Σ_k A·exp(−(t − t_k)/τ) over spikes t_k ≤ t of neuron i."""
-
-    def __init__(self, n: int, amplitude: float, tau_ms: float, nearest: bool):
-        self.amplitude, self.tau, self.nearest = amplitude, tau_ms, nearest
-        self.x = np.zeros(n)
-        self.t = np.zeros(n)
-
-    def read(self, idx: np.ndarray, t: int) -> np.ndarray:
-        return self.amplitude * self.x[idx] * np.exp((self.t[idx] - t) / self.tau)
-
-    def spike(self, idx: np.ndarray, t: int) -> None:
-        if self.nearest:
-            self.x[idx] = 1.0
-        else:
-            self.x[idx] = self.x[idx] * np.exp((self.t[idx] - t) / self.tau) + 1.0
-        self.t[idx] = t
+EXP, HAT = 0, 1
 
 
-class HatTrace:
-    """Σ_k S·(1 − (s_k/τ1)²)·exp(−s_k/τ2), s_k = t − t_k, the symmetric STDP kernel.
+class Trace:
+    """A lazily decayed spike trace per neuron, read as the STDP kernel summed over past spikes.
 
-    Kept exactly with three moments m_j = Σ s_k^j·exp(−s_k/τ2), j = 0, 1, 2, which shift in
-    closed form: after Δ steps, m0 ← e·m0, m1 ← e·(m1 + Δm0), m2 ← e·(m2 + 2Δm1 + Δ²m0), e = exp(−Δ/τ2).
+    Kind `EXP`: K(s) = A·exp(−s/τ). Kind `HAT`: K(s) = S·(1 − (s/τ1)²)·exp(−s/τ2), the symmetric
+    kernel, kept exactly with three moments m_j = Σ s_k^j·exp(−s_k/τ2), j = 0, 1, 2, which shift in
+    closed form: after Δ steps, m0 ← e·m0, m1 ← e·(m1 + Δ·m0), m2 ← e·(m2 + 2Δ·m1 + Δ²·m0),
+    e = exp(−Δ/τ2). `m[0]` alone serves `EXP`. State is plain arrays (`m`, `t`), shared with the
+    compiled backend, which implements the same arithmetic in the same order.
     """
 
-    def __init__(self, n: int, S: float, tau1_ms: float, tau2_ms: float, nearest: bool):
-        self.S, self.tau1, self.tau2, self.nearest = S, tau1_ms, tau2_ms, nearest
+    def __init__(self, n: int, kind: int, amplitude: float, tau_ms: float, tau1_ms: float, nearest: bool):
+        self.kind, self.amplitude, self.tau, self.tau1, self.nearest = kind, amplitude, tau_ms, tau1_ms, nearest
         self.m = np.zeros((3, n))
         self.t = np.zeros(n)
 
     def _shifted(self, idx: np.ndarray, t: int) -> np.ndarray:
         lag = t - self.t[idx]
+        decay = np.exp(-lag / self.tau)
+        if self.kind == EXP:
+            return (decay * self.m[0, idx])[None]
         m0, m1, m2 = self.m[:, idx]
-        decay = np.exp(-lag / self.tau2)
         return decay * np.stack((m0, m1 + lag * m0, m2 + 2.0 * lag * m1 + lag * lag * m0))
 
     def read(self, idx: np.ndarray, t: int) -> np.ndarray:
-        m0, _, m2 = self._shifted(idx, t)
-        return self.S * (m0 - m2 / self.tau1**2)
+        """Σ_k K(t − t_k) over the past spikes of neurons `idx`."""
+        m = self._shifted(idx, t)
+        if self.kind == EXP:
+            return self.amplitude * m[0]
+        return self.amplitude * (m[0] - m[2] / (self.tau1 * self.tau1))
 
     def spike(self, idx: np.ndarray, t: int) -> None:
+        """Neurons `idx` spiked at step t (`nearest`: forget earlier spikes)."""
         if self.nearest:
             self.m[:, idx] = 0.0
         else:
-            self.m[:, idx] = self._shifted(idx, t)
+            self.m[: 1 if self.kind == EXP else 3, idx] = self._shifted(idx, t)
         self.m[0, idx] += 1.0
         self.t[idx] = t
 
@@ -82,11 +75,11 @@ class STDP:
                  n_pre: int, n_post: int, sign: float, w_max: float | None):
         nearest = rule.pairing == "nearest"
         if isinstance(rule, AntisymmetricSTDP):
-            self.pre_trace = ExpTrace(n_pre, rule.S_b, rule.tau_b_ms, nearest)
-            self.post_trace = ExpTrace(n_post, -rule.S_a, rule.tau_a_ms, nearest)
+            self.pre_trace = Trace(n_pre, EXP, rule.S_b, rule.tau_b_ms, 1.0, nearest)
+            self.post_trace = Trace(n_post, EXP, -rule.S_a, rule.tau_a_ms, 1.0, nearest)
         else:
-            self.pre_trace = HatTrace(n_pre, rule.S, rule.tau1_ms, rule.tau2_ms, nearest)
-            self.post_trace = HatTrace(n_post, rule.S, rule.tau1_ms, rule.tau2_ms, nearest)
+            self.pre_trace = Trace(n_pre, HAT, rule.S, rule.tau2_ms, rule.tau1_ms, nearest)
+            self.post_trace = Trace(n_post, HAT, rule.S, rule.tau2_ms, rule.tau1_ms, nearest)
         self.pre, self.post = pre, post
         self.by_pre, self.by_post = CSR(pre, n_pre), CSR(post, n_post)
         self.sign = sign
