@@ -1,0 +1,25 @@
+"""Run directories, provenance, stage cache and MCAP logs of neurocb runs.
+
+Downstream of everything else: protocols hand it data (through :class:`McapLogger`), it imports
+no other neurocb subpackage.
+"""
+
+from .mcaplog import McapLogger, SpikeBatcher, sim_time_ns
+from .mcapread import read_attachment, read_metadata, read_topic, spike_raster, summarize
+from .rundir import Run, default_runs_root, find_completed, load_run, start_run
+
+__all__ = [
+    "McapLogger",
+    "Run",
+    "SpikeBatcher",
+    "default_runs_root",
+    "find_completed",
+    "load_run",
+    "read_attachment",
+    "read_metadata",
+    "read_topic",
+    "sim_time_ns",
+    "spike_raster",
+    "start_run",
+    "summarize",
+]

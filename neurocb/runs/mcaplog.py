@@ -1,0 +1,384 @@
+"""MCAP logging of one run (DESIGN.md, "MCAP").
+
+Every channel is JSON-encoded with a ``jsonschema`` schema and written in zstd-compressed chunks.
+Time stamps are *simulated* time: ``log_time = publish_time = round(t_s * 1e9)`` ns, so a log
+replays identically however fast the simulation ran. Topics:
+
+``/snn/<pop>/spikes``  ``neurocb.SpikeBatch``, one message per population per window (10 ms)
+``/snn/<pop>/rate``    ``neurocb.PopulationRate``
+``/arm/joints``        ``neurocb.JointState``
+``/arm/ee``, ``/target`` (any pose topic)  ``foxglove.PoseInFrame``
+camera topics          ``foxglove.CompressedImage``
+``/protocol/phase`` (any event topic)      ``neurocb.Event``
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import metadata as _metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from mcap.writer import CompressionType, Writer
+
+from . import schemas
+from .jsonio import dumps_compact, to_jsonable
+
+IMAGE_FORMATS = ("jpeg", "png", "webp", "avif")
+
+
+def sim_time_ns(t_s: float) -> int:
+    """Simulated time in s → MCAP time stamp in ns (rounded, so 0.3 s is exactly 300 000 000).
+
+    Raises
+    ------
+    ValueError
+        If ``t_s`` is negative or not finite (MCAP times are unsigned 64-bit).
+    """
+    t = float(t_s)
+    if not math.isfinite(t) or t < 0:
+        raise ValueError(f"simulated time must be finite and >= 0 s, got {t_s!r}")
+    return int(round(t * 1e9))
+
+
+def _stamp(ns: int) -> dict[str, int]:
+    sec, nsec = divmod(ns, 1_000_000_000)
+    return {"sec": sec, "nsec": nsec}
+
+
+def _floats(values: Any, n: int | None, what: str) -> list:
+    arr = np.asarray(values, dtype=np.float64).ravel()
+    if n is not None and arr.size != n:
+        raise ValueError(f"{what} needs {n} values, got {arr.size}")
+    return to_jsonable(arr)
+
+
+def _check_name(pop: str) -> str:
+    if not pop or "/" in pop:
+        raise ValueError(f"population name must be non-empty without '/', got {pop!r}")
+    return pop
+
+
+def _library_id() -> str:
+    try:
+        return f"neurocb/{_metadata.version('neurocb')}"
+    except _metadata.PackageNotFoundError:
+        return "neurocb"
+
+
+class McapLogger:
+    """Write one run's time series to an MCAP file.
+
+    Channels are registered lazily, the first time a topic is written; a topic keeps the schema
+    it was created with. The file is valid MCAP only after :meth:`close` (which flushes spike
+    batchers and writes the summary), so use the logger as a context manager or close it in a
+    ``finally``; :func:`neurocb.runs.start_run` does.
+
+    Parameters
+    ----------
+    path
+        Output file; created or truncated.
+    chunk_size
+        Uncompressed bytes per chunk before it is compressed and written.
+    """
+
+    def __init__(self, path: str | Path, *, chunk_size: int = 1 << 20) -> None:
+        self.path = Path(path)
+        self._file = open(self.path, "wb")
+        try:
+            self._writer = Writer(
+                self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD
+            )
+            self._writer.start(profile="", library=_library_id())
+        except BaseException:
+            self._file.close()
+            raise
+        self._schema_ids: dict[str, int] = {}
+        self._channels: dict[str, tuple[int, str]] = {}
+        self._sequence: dict[int, int] = {}
+        self._batchers: list[SpikeBatcher] = []
+        self._closed = False
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has been called."""
+        return self._closed
+
+    def _channel(self, topic: str, schema_name: str) -> int:
+        known = self._channels.get(topic)
+        if known is not None:
+            if known[1] != schema_name:
+                raise ValueError(f"topic {topic!r} already carries {known[1]}, not {schema_name}")
+            return known[0]
+        schema_id = self._schema_ids.get(schema_name)
+        if schema_id is None:
+            data = json.dumps(schemas.SCHEMAS[schema_name]).encode()
+            schema_id = self._writer.register_schema(schema_name, "jsonschema", data)
+            self._schema_ids[schema_name] = schema_id
+        channel_id = self._writer.register_channel(topic, "json", schema_id)
+        self._channels[topic] = (channel_id, schema_name)
+        return channel_id
+
+    def _emit(self, topic: str, schema_name: str, ns: int, payload: dict) -> None:
+        if self._closed:
+            raise RuntimeError(f"McapLogger for {self.path} is closed")
+        channel_id = self._channel(topic, schema_name)
+        seq = self._sequence.get(channel_id, 0)
+        self._sequence[channel_id] = seq + 1
+        self._writer.add_message(
+            channel_id, log_time=ns, data=dumps_compact(payload), publish_time=ns, sequence=seq
+        )
+
+    def spikes(
+        self,
+        pop: str,
+        t0_s: float,
+        dt_s: float,
+        neuron: np.ndarray,
+        step: np.ndarray,
+        *,
+        step0: int | None = None,
+    ) -> None:
+        """Log a window of spikes of population ``pop`` on ``/snn/<pop>/spikes``.
+
+        Parameters
+        ----------
+        pop
+            Population name.
+        t0_s
+            Window start in s of simulated time; the message's log time.
+        dt_s
+            Simulation step in s.
+        neuron, step
+            Equal-length integer arrays: spike ``k`` is neuron ``neuron[k]`` at
+            ``t0_s + step[k] * dt_s``.
+        step0
+            Global step index of ``t0_s``, when known; lets readers recover spike times as
+            ``(step0 + step) * dt`` exactly.
+        """
+        neuron = np.asarray(neuron).ravel()
+        step = np.asarray(step).ravel()
+        if neuron.shape != step.shape:
+            raise ValueError(f"neuron ({neuron.size}) and step ({step.size}) differ in length")
+        if neuron.size and (neuron.min() < 0 or step.min() < 0):
+            raise ValueError("neuron and step indices must be >= 0")
+        payload: dict[str, Any] = {"t0": float(t0_s), "dt": float(dt_s)}
+        if step0 is not None:
+            payload["step0"] = int(step0)
+        payload["neuron"] = neuron.astype(np.int64).tolist()
+        payload["step"] = step.astype(np.int64).tolist()
+        topic = f"/snn/{_check_name(pop)}/spikes"
+        self._emit(topic, schemas.SPIKE_BATCH, sim_time_ns(t0_s), payload)
+
+    def spike_batcher(self, dt_s: float = 1e-3, window_s: float = 0.01) -> SpikeBatcher:
+        """A :class:`SpikeBatcher` writing to this logger, flushed by :meth:`close`."""
+        batcher = SpikeBatcher(self, dt_s=dt_s, window_s=window_s)
+        self._batchers.append(batcher)
+        return batcher
+
+    def rates(self, pop: str, t_s: float, rates_hz: np.ndarray) -> None:
+        """Log per-neuron firing rates in Hz of ``pop`` at ``t_s`` on ``/snn/<pop>/rate``."""
+        rates = np.asarray(rates_hz, dtype=np.float64).ravel()
+        mean = float(rates.mean()) if rates.size else None
+        payload = {"rate_hz": to_jsonable(rates), "mean_hz": to_jsonable(mean)}
+        topic = f"/snn/{_check_name(pop)}/rate"
+        self._emit(topic, schemas.POPULATION_RATE, sim_time_ns(t_s), payload)
+
+    def joints(
+        self, t_s: float, names: Sequence[str], position: np.ndarray, velocity: np.ndarray
+    ) -> None:
+        """Log the arm's joint angles (rad) and velocities (rad/s) on ``/arm/joints``."""
+        names = [str(n) for n in names]
+        ns = sim_time_ns(t_s)
+        payload = {
+            "timestamp": _stamp(ns),
+            "name": names,
+            "position": _floats(position, len(names), "position"),
+            "velocity": _floats(velocity, len(names), "velocity"),
+        }
+        self._emit("/arm/joints", schemas.JOINT_STATE, ns, payload)
+
+    def pose(
+        self,
+        topic: str,
+        t_s: float,
+        position_xyz: Sequence[float],
+        frame_id: str = "world",
+        orientation_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+    ) -> None:
+        """Log a ``foxglove.PoseInFrame`` (position in m) on ``topic``, e.g. ``/arm/ee``."""
+        ns = sim_time_ns(t_s)
+        p = _floats(position_xyz, 3, "position_xyz")
+        q = _floats(orientation_xyzw, 4, "orientation_xyzw")
+        payload = {
+            "timestamp": _stamp(ns),
+            "frame_id": str(frame_id),
+            "pose": {
+                "position": dict(zip("xyz", p)),
+                "orientation": dict(zip("xyzw", q)),
+            },
+        }
+        self._emit(topic, schemas.POSE_IN_FRAME, ns, payload)
+
+    def image(
+        self,
+        topic: str,
+        t_s: float,
+        data: bytes,
+        format: str = "png",
+        frame_id: str = "camera",
+    ) -> None:
+        """Log an encoded camera frame as ``foxglove.CompressedImage`` (base64 ``data``)."""
+        if format not in IMAGE_FORMATS:
+            raise ValueError(f"image format must be one of {IMAGE_FORMATS}, got {format!r}")
+        ns = sim_time_ns(t_s)
+        payload = {
+            "timestamp": _stamp(ns),
+            "frame_id": str(frame_id),
+            "data": base64.b64encode(bytes(data)).decode("ascii"),
+            "format": format,
+        }
+        self._emit(topic, schemas.COMPRESSED_IMAGE, ns, payload)
+
+    def event(self, topic: str, t_s: float, payload: Mapping[str, Any]) -> None:
+        """Log a free-form JSON object on ``topic``, e.g. ``/protocol/phase``."""
+        self._emit(topic, schemas.EVENT, sim_time_ns(t_s), to_jsonable(dict(payload)))
+
+    def attach(self, name: str, data: bytes, media_type: str) -> None:
+        """Attach a file (e.g. the resolved config) to the log, at simulated time 0."""
+        if self._closed:
+            raise RuntimeError(f"McapLogger for {self.path} is closed")
+        self._writer.add_attachment(
+            create_time=time.time_ns(), log_time=0, name=name, media_type=media_type, data=data
+        )
+
+    def attach_text(self, name: str, text: str, media_type: str = "text/plain") -> None:
+        """Attach UTF-8 text, e.g. ``attach_text("config.yaml", yaml, "application/yaml")``."""
+        self.attach(name, text.encode("utf-8"), media_type)
+
+    def metadata(self, name: str, data: Mapping[str, Any]) -> None:
+        """Record a named metadata map; non-string values are stored as their JSON text."""
+        if self._closed:
+            raise RuntimeError(f"McapLogger for {self.path} is closed")
+        record = {
+            str(k): v if isinstance(v, str) else dumps_compact(to_jsonable(v)).decode()
+            for k, v in data.items()
+        }
+        self._writer.add_metadata(name, record)
+
+    def close(self) -> None:
+        """Flush spike batchers, write the summary and close the file. Safe to call twice."""
+        if self._closed:
+            return
+        try:
+            for batcher in self._batchers:
+                batcher.flush()
+        finally:
+            self._closed = True
+            try:
+                self._writer.finish()
+            finally:
+                self._file.close()
+
+    def __enter__(self) -> McapLogger:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+@dataclass
+class _Window:
+    index: int
+    last_step: int
+    neurons: list[np.ndarray] = field(default_factory=list)
+    steps: list[np.ndarray] = field(default_factory=list)
+
+
+class SpikeBatcher:
+    """Collect per-step spikes and write one message per population per window.
+
+    Logging every 1 ms step as its own message would cost a record header per step per
+    population; batching into windows (10 ms by default, DESIGN.md "MCAP") keeps logs small and
+    still exact. A window is written when a later window's step arrives for that population, or
+    on :meth:`flush`. A window in which :meth:`add` was called but nothing fired is written with
+    empty arrays, so "silent" and "not recorded" stay distinguishable.
+
+    Parameters
+    ----------
+    logger
+        Destination.
+    dt_s
+        Simulation step in s.
+    window_s
+        Window length in s; must be a whole number of steps.
+    """
+
+    def __init__(self, logger: McapLogger, dt_s: float = 1e-3, window_s: float = 0.01) -> None:
+        if dt_s <= 0 or window_s <= 0:
+            raise ValueError("dt_s and window_s must be > 0")
+        ratio = window_s / dt_s
+        steps = int(round(ratio))
+        if steps < 1 or abs(steps - ratio) > 1e-9 * ratio:
+            raise ValueError(f"window_s={window_s} is not a whole number of dt_s={dt_s} steps")
+        self.logger = logger
+        self.dt_s = float(dt_s)
+        self.window_steps = steps
+        self._pending: dict[str, _Window] = {}
+
+    def add(self, pop: str, step: int, neurons: np.ndarray) -> None:
+        """Record the spikes of ``pop`` at global step ``step``.
+
+        Parameters
+        ----------
+        pop
+            Population name.
+        step
+            Global step index (time ``step * dt_s``); non-decreasing per population.
+        neurons
+            Indices of the neurons that fired, or a boolean mask over the population.
+        """
+        step = int(step)
+        if step < 0:
+            raise ValueError(f"step must be >= 0, got {step}")
+        index = step // self.window_steps
+        window = self._pending.get(pop)
+        if window is not None and step < window.last_step:
+            raise ValueError(f"{pop}: step {step} is before step {window.last_step}")
+        if window is not None and index != window.index:
+            self._write(pop, window)
+            window = None
+        if window is None:
+            window = self._pending[pop] = _Window(index=index, last_step=step)
+        window.last_step = step
+        ids = np.asarray(neurons)
+        if ids.dtype == bool:
+            ids = np.flatnonzero(ids)
+        ids = ids.ravel().astype(np.int64)
+        if ids.size:
+            window.neurons.append(ids)
+            window.steps.append(np.full(ids.size, step - index * self.window_steps, np.int64))
+
+    def _write(self, pop: str, window: _Window) -> None:
+        step0 = window.index * self.window_steps
+        empty = np.empty(0, np.int64)
+        self.logger.spikes(
+            pop,
+            t0_s=step0 * self.dt_s,
+            dt_s=self.dt_s,
+            neuron=np.concatenate(window.neurons) if window.neurons else empty,
+            step=np.concatenate(window.steps) if window.steps else empty,
+            step0=step0,
+        )
+
+    def flush(self) -> None:
+        """Write every pending (partial) window."""
+        pending, self._pending = self._pending, {}
+        for pop, window in pending.items():
+            self._write(pop, window)

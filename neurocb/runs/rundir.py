@@ -1,0 +1,364 @@
+"""Run directories: layout, ``run.json`` metadata and the stage cache (DESIGN.md, "Run dirs").
+
+A run lives in ``<root>/<experiment>/<YYYYmmdd-HHMMSS>-<name>/`` (UTC time stamp) and holds::
+
+    config.yaml    the resolved config, as given
+    run.json       status, provenance, times, stage, caller fields (rewritten atomically)
+    log.mcap       time series (see mcaplog), always finished even on error or Ctrl-C
+    metrics.json   written by Run.write_metrics
+    ...            artefacts (Run.artefact)
+
+Stage cache. A run that produces a reusable stage output (babbling data, trained weights) is
+started with ``stage="<stage name>"`` and ``config_hash=`` the hash of everything that output
+depends on (its resolved config section and the hashes of its input artefacts); the caller
+computes that hash. :func:`find_completed` then returns the newest *completed* run of the
+experiment with the same ``stage`` and ``config_hash``, whose artefacts can be reused.
+``stage`` is a top-level ``run.json`` field; it can also be set later with
+``run.update(stage=...)``. Free-form ``metadata`` is kept apart, under ``run.json["metadata"]``,
+so it can never collide with the fields above.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import re
+import sys
+import time
+import traceback
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from .jsonio import atomic_write_json, atomic_write_text, to_jsonable
+from .mcaplog import McapLogger
+from .provenance import git_state, host_info, package_versions
+
+ENV_RUNS_DIR = "NEUROCB_RUNS_DIR"
+RUN_JSON = "run.json"
+METRICS_JSON = "metrics.json"
+CONFIG_YAML = "config.yaml"
+LOG_MCAP = "log.mcap"
+
+RESERVED_FIELDS = frozenset(
+    {
+        "status", "experiment", "name", "config_hash", "seeds", "argv", "start_time",
+        "end_time", "duration_s", "host", "python", "platform", "versions", "git", "error",
+        "metadata", "path", "log_error",
+    }
+)
+_SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+
+
+def default_runs_root() -> Path:
+    """``$NEUROCB_RUNS_DIR`` if set and non-empty, else ``./runs`` of the working directory."""
+    env = os.environ.get(ENV_RUNS_DIR)
+    return Path(env) if env else Path.cwd() / "runs"
+
+
+def _utc_now() -> _dt.datetime:
+    return _dt.datetime.now(_dt.timezone.utc)
+
+
+def _iso(moment: _dt.datetime) -> str:
+    return moment.isoformat(timespec="microseconds")
+
+
+def _check_component(value: str, what: str) -> str:
+    if not _SAFE_NAME.fullmatch(value):
+        raise ValueError(f"{what} {value!r} must match {_SAFE_NAME.pattern} (a path component)")
+    return value
+
+
+def _make_unique_dir(parent: Path, base: str) -> Path:
+    parent.mkdir(parents=True, exist_ok=True)
+    for i in range(10_000):
+        candidate = parent / (base if i == 0 else f"{base}-{i}")
+        try:
+            candidate.mkdir()
+        except FileExistsError:
+            continue
+        return candidate
+    raise FileExistsError(f"no free run directory name for {parent / base}")
+
+
+def _describe(exc: BaseException) -> dict[str, str]:
+    return {
+        "type": type(exc).__name__,
+        "message": str(exc),
+        "traceback": "".join(traceback.format_exception(exc)),
+    }
+
+
+class Run:
+    """Handle on a run directory while the run is going (see :func:`start_run`).
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The run directory.
+    log : McapLogger or None
+        Logger writing ``log.mcap``; ``None`` if the run was started with ``mcap=False``.
+    """
+
+    def __init__(self, path: Path, info: dict[str, Any], log: McapLogger | None) -> None:
+        self.path = path
+        self.log = log
+        self._info = info
+        self._t0 = time.monotonic()
+
+    @property
+    def experiment(self) -> str:
+        """Experiment name, the first directory level under the runs root."""
+        return self._info["experiment"]
+
+    @property
+    def name(self) -> str:
+        """Run name, the suffix of the run directory."""
+        return self._info["name"]
+
+    @property
+    def info(self) -> dict[str, Any]:
+        """A copy of the current ``run.json`` content."""
+        return json.loads(json.dumps(self._info))
+
+    def artefact(self, name: str | os.PathLike) -> Path:
+        """Path of artefact ``name`` inside the run directory, its parent directories created.
+
+        Raises
+        ------
+        ValueError
+            If ``name`` is absolute or climbs out of the run directory.
+        """
+        relative = Path(name)
+        if relative.is_absolute() or ".." in relative.parts or not relative.parts:
+            raise ValueError(f"artefact name must be a relative path inside the run: {name!r}")
+        target = self.path / relative
+        target.parent.mkdir(parents=True, exist_ok=True)
+        return target
+
+    def write_metrics(self, metrics: Mapping[str, Any]) -> Path:
+        """Atomically (re)write ``metrics.json``; numpy values are converted, NaN becomes null."""
+        target = self.path / METRICS_JSON
+        atomic_write_json(target, dict(metrics))
+        return target
+
+    def update(self, **fields: Any) -> None:
+        """Add or replace top-level ``run.json`` fields, e.g. ``stage`` or a result summary.
+
+        Raises
+        ------
+        ValueError
+            For fields the run itself manages (:data:`RESERVED_FIELDS`).
+        """
+        clash = RESERVED_FIELDS.intersection(fields)
+        if clash:
+            raise ValueError(f"run.json fields {sorted(clash)} are managed by the run")
+        self._info.update(to_jsonable(fields))
+        self._save()
+
+    def _save(self) -> None:
+        atomic_write_json(self.path / RUN_JSON, self._info)
+
+    def _finish(self, status: str, error: dict[str, str] | None) -> None:
+        """Close the log, then record the final status and times in ``run.json``.
+
+        A log that fails to close fails an otherwise completed run (and the error is raised);
+        if the run is already failing, the close error is recorded next to the first one. A
+        second Ctrl-C while the log is being finished still records the run as interrupted.
+        """
+        close_error: Exception | None = None
+        try:
+            if self.log is not None:
+                self.log.close()
+        except Exception as exc:
+            close_error = exc
+        except BaseException:
+            self._record("interrupted", error)
+            raise
+        if close_error is not None and status == "completed":
+            status, error = "failed", _describe(close_error)
+        elif close_error is not None:
+            self._info["log_error"] = _describe(close_error)
+            close_error = None
+        self._record(status, error)
+        if close_error is not None:
+            raise close_error
+
+    def _record(self, status: str, error: dict[str, str] | None) -> None:
+        self._info["status"] = status
+        self._info["end_time"] = _iso(_utc_now())
+        self._info["duration_s"] = time.monotonic() - self._t0
+        if error is not None:
+            self._info["error"] = error
+        self._save()
+
+
+def _open(
+    experiment: str,
+    name: str,
+    config_yaml: str,
+    config_hash: str,
+    seeds: Mapping[str, Any],
+    root: Path | None,
+    mcap: bool,
+    metadata: Mapping[str, Any] | None,
+    stage: str | None,
+) -> Run:
+    """Create the directory, config, ``run.json`` and log of a new run (see :func:`start_run`)."""
+    started = _utc_now()
+    parent = Path(root) if root is not None else default_runs_root()
+    path = _make_unique_dir(
+        parent / _check_component(experiment, "experiment"),
+        f"{started:%Y%m%d-%H%M%S}-{_check_component(name, 'name')}",
+    )
+    atomic_write_text(path / CONFIG_YAML, config_yaml)
+    git = git_state()
+    versions = package_versions()
+    host = host_info()
+    info: dict[str, Any] = {
+        "status": "running",
+        "experiment": experiment,
+        "name": name,
+        "stage": stage,
+        "config_hash": config_hash,
+        "seeds": to_jsonable(dict(seeds)),
+        "argv": list(sys.argv),
+        "start_time": _iso(started),
+        **host,
+        "versions": versions,
+        "git": git,
+        "metadata": to_jsonable(dict(metadata or {})),
+    }
+    run = Run(path, info, None)
+    run._save()
+    if mcap:
+        try:
+            run.log = McapLogger(path / LOG_MCAP)
+            run.log.attach_text(CONFIG_YAML, config_yaml, "application/yaml")
+            run.log.metadata(
+                "run",
+                {"experiment": experiment, "name": name, "stage": stage or "",
+                 "config_hash": config_hash, "start_time": info["start_time"]},
+            )
+            run.log.metadata("seeds", dict(seeds))
+            run.log.metadata("versions", versions)
+            run.log.metadata("git", git)
+            run.log.metadata("host", host)
+            if metadata:
+                run.log.metadata("metadata", dict(metadata))
+        except BaseException as exc:
+            run._finish("failed", _describe(exc))
+            raise
+    return run
+
+
+@contextmanager
+def start_run(
+    experiment: str,
+    name: str,
+    *,
+    config_yaml: str,
+    config_hash: str,
+    seeds: Mapping[str, Any],
+    root: Path | None = None,
+    mcap: bool = True,
+    metadata: Mapping[str, Any] | None = None,
+    stage: str | None = None,
+) -> Iterator[Run]:
+    """Create a run directory, record its provenance, and yield a :class:`Run`.
+
+    Parameters
+    ----------
+    experiment, name
+        Directory components (letters, digits, ``._-``): the run goes to
+        ``<root>/<experiment>/<UTC YYYYmmdd-HHMMSS>-<name>[-<n>]/``.
+    config_yaml
+        The resolved config, written verbatim to ``config.yaml`` and attached to the log.
+    config_hash
+        Content hash of the resolved config (for a stage: of all its inputs, see module doc).
+    seeds
+        Seeds used by the run (e.g. ``{"root": 1234}``).
+    root
+        Runs root; default :func:`default_runs_root`.
+    mcap
+        Open ``log.mcap`` as ``run.log``; ``False`` leaves ``run.log`` as ``None``.
+    metadata
+        Free-form JSON-able fields, stored under ``run.json["metadata"]`` and in the log.
+    stage
+        Name of the stage this run computes, for :func:`find_completed`.
+
+    Notes
+    -----
+    On leaving the block ``run.json`` gets ``status`` ``"completed"``; ``"interrupted"`` on
+    ``KeyboardInterrupt``; ``"failed"`` with ``error`` (type, message, traceback) on any other
+    exception, which is re-raised. End time and ``duration_s`` (wall clock) are recorded and the
+    log is finished in every case, so ``log.mcap`` stays readable.
+    """
+    run = _open(experiment, name, config_yaml, config_hash, seeds, root, mcap, metadata, stage)
+    try:
+        yield run
+    except KeyboardInterrupt:
+        run._finish("interrupted", None)
+        raise
+    except BaseException as exc:
+        run._finish("failed", _describe(exc))
+        raise
+    run._finish("completed", None)
+
+
+def load_run(path: str | Path) -> dict[str, Any]:
+    """``run.json`` of the run at ``path``, with ``metrics`` (if written) and ``path`` added."""
+    path = Path(path)
+    info = json.loads((path / RUN_JSON).read_text(encoding="utf-8"))
+    metrics = path / METRICS_JSON
+    if metrics.exists():
+        info["metrics"] = json.loads(metrics.read_text(encoding="utf-8"))
+    info["path"] = str(path)
+    return info
+
+
+def _start_key(info: Mapping[str, Any], path: Path) -> tuple[_dt.datetime, str]:
+    try:
+        started = _dt.datetime.fromisoformat(info["start_time"])
+    except (KeyError, TypeError, ValueError):
+        started = _dt.datetime.min.replace(tzinfo=_dt.timezone.utc)
+    return started, path.name
+
+
+def find_completed(
+    root: str | Path | None, experiment: str, stage: str, config_hash: str
+) -> Path | None:
+    """Directory of the newest completed run of ``experiment`` for ``stage`` and ``config_hash``.
+
+    Runs that failed, were interrupted, are still running, or have an unreadable ``run.json``
+    are ignored. "Newest" is by recorded start time.
+
+    Parameters
+    ----------
+    root
+        Runs root; ``None`` for :func:`default_runs_root`.
+    experiment, stage, config_hash
+        Must all equal the run's recorded values.
+    """
+    base = (Path(root) if root is not None else default_runs_root()) / experiment
+    if not base.is_dir():
+        return None
+    best: tuple[tuple[_dt.datetime, str], Path] | None = None
+    for candidate in base.iterdir():
+        try:
+            info = json.loads((candidate / RUN_JSON).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if (
+            info.get("status") != "completed"
+            or info.get("stage") != stage
+            or info.get("config_hash") != config_hash
+        ):
+            continue
+        key = _start_key(info, candidate)
+        if best is None or key > best[0]:
+            best = (key, candidate)
+    return None if best is None else best[1]
