@@ -82,7 +82,8 @@ class Network:
         self.t = 0
         self._I = np.zeros(self.N)
         hist_len = max((p.delay for p in self.projections.values()), default=1) + 1
-        self._history = [np.zeros(0, dtype=np.int64)] * hist_len
+        self._ring = np.zeros((hist_len, self.N), dtype=np.int64)
+        self._ring_n = np.zeros(hist_len, dtype=np.int64)
         self._step_neurons = self.neurons.stepper(self.numerics)
 
     def _build_populations(self) -> None:
@@ -145,7 +146,7 @@ class Network:
         t, I = self.t, self._I
         I[:] = 0.0
         for delay, csr in self._delivery.items():
-            sent = self._history[(t - delay) % len(self._history)]
+            sent = self._sent(t - delay)
             if sent.size:
                 syn = csr.gather(sent)
                 I += np.bincount(self.syn_post[syn], weights=self.w[syn], minlength=self.N)
@@ -160,11 +161,18 @@ class Network:
             fired = self._force(np.asarray(force, dtype=np.int64), fired, u_before)
         if not math.isfinite(self.neurons.v.sum() + self.neurons.u.sum()):
             self._raise_non_finite()
-        self._history[t % len(self._history)] = fired
+        slot = t % len(self._ring_n)
+        self._ring[slot, : fired.size] = fired
+        self._ring_n[slot] = fired.size
         if self._plastic:
             self._plasticity(t, fired)
         self.t = t + 1
         return fired
+
+    def _sent(self, t: int) -> np.ndarray:
+        """Sorted global indices of the neurons that fired at step t (within the longest delay)."""
+        slot = t % len(self._ring_n)
+        return self._ring[slot, : self._ring_n[slot]]
 
     def _force(self, force: np.ndarray, fired: np.ndarray, u_before: np.ndarray) -> np.ndarray:
         """Make `force` fire this step: reset from their state before the step, v ← c, u ← u + d."""
@@ -177,7 +185,7 @@ class Network:
         cuts = np.searchsorted(fired, self._bounds)
         split = {name: (fired[cuts[i]:cuts[i + 1]], pop.start) for i, (name, pop) in enumerate(self.pops.items())}
         for proj in self._plastic:
-            sent = self._history[(t - proj.delay) % len(self._history)]
+            sent = self._sent(t - proj.delay)
             pre = self.pops[proj.pre]
             lo, hi = np.searchsorted(sent, (pre.start, pre.start + pre.N))
             post_fired, post_start = split[proj.post]
