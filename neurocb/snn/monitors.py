@@ -1,7 +1,8 @@
-"""Spike and rate monitors: `Network.run` hands them each step's fired neurons.
+"""Spike and rate monitors: `Network.run` hands them the spikes of each chunk of steps.
 
-Neither copies per-neuron state every step: a spike monitor keeps the (sorted, global) index
-arrays the network already produced, a rate monitor bins counts into fixed windows.
+`record_chunk(t0, n, steps, neurons)` receives the spikes of steps t0 … t0+n−1 as two equal-length
+arrays (step, global neuron index) in time order; the arrays may be reused by the caller, so a
+monitor copies what it keeps. Neither monitor copies per-neuron state every step.
 """
 
 from __future__ import annotations
@@ -17,22 +18,27 @@ class SpikeMonitor:
     def __init__(self, net: Network, populations: list[str] | None = None):
         self.net = net
         self.populations = list(net.pops) if populations is None else list(populations)
-        self._steps: list[int] = []
+        keep = np.zeros(net.N, dtype=bool)
+        for name in self.populations:
+            keep[net.pops[name].slice] = True
+        self._keep = keep
+        self._steps: list[np.ndarray] = []
         self._fired: list[np.ndarray] = []
 
-    def record(self, t: int, fired: np.ndarray) -> None:
-        if fired.size:
-            self._steps.append(t)
-            self._fired.append(fired)
+    def record_chunk(self, t0: int, n: int, steps: np.ndarray, neurons: np.ndarray) -> None:
+        sel = self._keep[neurons]
+        if sel.any():
+            self._steps.append(steps[sel])
+            self._fired.append(neurons[sel])
 
     def spikes(self, pop: str) -> tuple[np.ndarray, np.ndarray]:
         """(steps, local neuron indices) of population `pop`, in time order."""
+        if pop not in self.populations:
+            raise KeyError(f"population {pop!r} is not monitored (monitored: {', '.join(self.populations)})")
         if not self._fired:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
         p = self.net.pops[pop]
-        lengths = np.fromiter((f.size for f in self._fired), dtype=np.int64, count=len(self._fired))
-        steps = np.repeat(np.asarray(self._steps, dtype=np.int64), lengths)
-        fired = np.concatenate(self._fired)
+        steps, fired = np.concatenate(self._steps), np.concatenate(self._fired)
         keep = (fired >= p.start) & (fired < p.start + p.N)
         return steps[keep], fired[keep] - p.start
 
@@ -52,15 +58,20 @@ class RateMonitor:
         self._in_window = 0
         self.windows: list[np.ndarray] = []
 
-    def record(self, t: int, fired: np.ndarray) -> None:
-        self._current[fired] += 1
-        self._in_window += 1
-        self.steps += 1
-        if self._in_window == self.window:
-            self.windows.append(self._current.copy())
-            self.total += self._current
-            self._current[:] = 0
-            self._in_window = 0
+    def record_chunk(self, t0: int, n: int, steps: np.ndarray, neurons: np.ndarray) -> None:
+        done = 0
+        while done < n:
+            take = min(self.window - self._in_window, n - done)
+            lo, hi = np.searchsorted(steps, (t0 + done, t0 + done + take))
+            self._current += np.bincount(neurons[lo:hi], minlength=self.net.N)
+            self._in_window += take
+            done += take
+            if self._in_window == self.window:
+                self.windows.append(self._current.copy())
+                self.total += self._current
+                self._current[:] = 0
+                self._in_window = 0
+        self.steps += n
 
     def _totals(self) -> np.ndarray:
         return self.total + self._current

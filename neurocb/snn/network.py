@@ -20,10 +20,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config.schema import NetworkConfig
-from . import connect
+from . import compiled, connect
 from .inputs import Drive, build_drive
 from .neurons import IzhikevichState
 from .plasticity import STDP
+
+
+BACKENDS = ("auto", "numpy", "numba")
 
 
 class SimulationError(RuntimeError):
@@ -66,7 +69,12 @@ class Network:
     e.g. changing the noise leaves the connectivity of the same seed unchanged.
     """
 
-    def __init__(self, spec: NetworkConfig, seed: int | None = None):
+    def __init__(self, spec: NetworkConfig, seed: int | None = None, backend: str = "auto"):
+        if backend not in BACKENDS:
+            raise ValueError(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
+        if backend == "numba" and not compiled.AVAILABLE:
+            raise ValueError("backend 'numba' needs the numba package (pip install numba)")
+        self.backend = "numba" if backend == "numba" or (backend == "auto" and compiled.AVAILABLE) else "numpy"
         self.spec = spec
         self.seed = spec.seed if seed is None else seed
         conn_seq, noise_seq, input_seq = np.random.SeedSequence(self.seed).spawn(3)
@@ -85,6 +93,7 @@ class Network:
         self._ring = np.zeros((hist_len, self.N), dtype=np.int64)
         self._ring_n = np.zeros(hist_len, dtype=np.int64)
         self._step_neurons = self.neurons.stepper(self.numerics)
+        self._runner = None
 
     def _build_populations(self) -> None:
         self.pops: dict[str, PopulationView] = {}
@@ -206,20 +215,58 @@ class Network:
         )
 
     def run(self, steps: int, monitors: tuple = (), progress=None) -> None:
-        """Run `steps` steps, handing each step's spikes to every monitor's `record(t, fired)`.
+        """Run `steps` steps, handing the spikes to every monitor's `record_chunk(steps, neurons)`.
 
-        `progress`, if given, is called with the number of steps done every 100 steps.
+        `progress`, if given, is called with the number of steps done as the run goes.
+        The NumPy backend steps one by one; the Numba backend runs compiled chunks that end
+        where a scheduled drive changes value, with identical results.
         """
         with np.errstate(over="ignore", invalid="ignore"):
+            if self.backend == "numba":
+                self._run_compiled(steps, monitors, progress)
+                return
             for k in range(steps):
                 t = self.t
                 fired = self.step()
-                for m in monitors:
-                    m.record(t, fired)
+                if monitors:
+                    when = np.full(fired.size, t, dtype=np.int64)
+                    for m in monitors:
+                        m.record_chunk(t, 1, when, fired)
                 if progress is not None and (k + 1) % 100 == 0:
                     progress(100)
         if progress is not None and steps % 100:
             progress(steps % 100)
+
+    def _run_compiled(self, steps: int, monitors: tuple, progress) -> None:
+        if self._runner is None:
+            self._runner = compiled.ChunkRunner(self)
+        end = self.t + steps
+        while self.t < end:
+            n = min(end - self.t, self._runner.max_steps)
+            for drive in self.drives.values():
+                drive.advance(self.t)
+                if drive.schedule is not None:
+                    n = min(n, drive.schedule.hold - self.t % drive.schedule.hold)
+            ext_idx, ext_val = self._external()
+            noise = self._noise_rng.standard_normal((n, self._noisy.size)) if self._noisy.size else np.zeros((n, 0))
+            t0 = self.t
+            steps_, neurons_, bad = self._runner.run(n, ext_idx, ext_val, noise)
+            if bad >= 0:
+                self.t = int(bad)
+                self._raise_non_finite()
+            self.t = t0 + n
+            for m in monitors:
+                m.record_chunk(t0, n, steps_, neurons_)
+            if progress is not None:
+                progress(n)
+
+    def _external(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every drive's current as (global index, value) pairs, in the order `step` adds them."""
+        if not self.drives:
+            return np.zeros(0, np.int64), np.zeros(0)
+        idx = np.concatenate([np.arange(d.sl.start, d.sl.stop) for d in self.drives.values()])
+        val = np.concatenate([d.current for d in self.drives.values()])
+        return idx, val
 
     # -- plasticity and weights ---------------------------------------------------------------
 

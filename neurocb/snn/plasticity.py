@@ -32,16 +32,22 @@ class Trace:
     closed form: after Δ steps, m0 ← e·m0, m1 ← e·(m1 + Δ·m0), m2 ← e·(m2 + 2Δ·m1 + Δ²·m0),
     e = exp(−Δ/τ2). `m[0]` alone serves `EXP`. State is plain arrays (`m`, `t`), shared with the
     compiled backend, which implements the same arithmetic in the same order.
+
+    Lags are whole steps, so e = exp(−Δ/τ) is looked up in a table (`decay`) rather than computed
+    per synapse; spikes older than 40τ (weight < 5·10⁻¹⁸ of a fresh one) are forgotten.
     """
 
     def __init__(self, n: int, kind: int, amplitude: float, tau_ms: float, tau1_ms: float, nearest: bool):
         self.kind, self.amplitude, self.tau, self.tau1, self.nearest = kind, amplitude, tau_ms, tau1_ms, nearest
         self.m = np.zeros((3, n))
-        self.t = np.zeros(n)
+        self.t = np.zeros(n, dtype=np.int64)
+        horizon = int(np.ceil(40.0 * tau_ms))
+        self.decay = np.exp(-np.arange(horizon + 1) / tau_ms)
+        self.decay[horizon] = 0.0
 
     def _shifted(self, idx: np.ndarray, t: int) -> np.ndarray:
         lag = t - self.t[idx]
-        decay = np.exp(-lag / self.tau)
+        decay = self.decay[np.minimum(lag, self.decay.size - 1)]
         if self.kind == EXP:
             return (decay * self.m[0, idx])[None]
         m0, m1, m2 = self.m[:, idx]

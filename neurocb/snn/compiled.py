@@ -1,0 +1,245 @@
+"""The compiled backend: many steps of a `Network` in one Numba-compiled call.
+
+A NumPy step is a few dozen vectorised calls whose fixed cost (≈ 1 µs each) dominates a network
+of this size (~1,600 neurons, ~60,000 synapses): about 5× real time with STDP. Running a whole
+chunk of steps in compiled code removes that cost. The kernel works on the very arrays the NumPy
+engine uses (state, weights, spike ring, traces, accumulators) and performs the same arithmetic
+in the same order, so both backends give the same spikes (tests/snn/test_backends.py); the NumPy
+engine stays the readable reference and the fallback where Numba is not installed.
+
+A chunk holds external currents constant (drives change only at chunk boundaries) and takes
+its noise pre-drawn from the network's generator, so the random stream is the one NumPy uses.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:
+    import numba
+    from numba.typed import List as TypedList
+except ImportError:  # pragma: no cover - exercised where numba is absent
+    numba = None
+
+AVAILABLE = numba is not None
+njit = numba.njit(cache=True, nogil=True) if AVAILABLE else (lambda f: f)
+njit_inline = numba.njit(cache=True, nogil=True, inline="always") if AVAILABLE else (lambda f: f)
+
+# Integer parameters of one plastic projection (`ip`), then float parameters (`fp`).
+IP_PRE_KIND, IP_POST_KIND, IP_PRE_START, IP_PRE_N, IP_POST_START, IP_POST_N, IP_DELAY, IP_BLOCK, IP_EVERY, IP_NEAREST = range(10)
+FP_PRE_AMP, FP_PRE_TAU1, FP_POST_AMP, FP_POST_TAU1, FP_SIGN, FP_LO, FP_HI = range(7)
+
+
+@njit_inline
+def trace_read(m, tl, table, kind, amp, tau1, i, t):
+    lag = t - tl[i]
+    decay = table[min(lag, table.size - 1)]
+    if kind == 0:
+        return amp * (decay * m[0, i])
+    m0 = decay * m[0, i]
+    m2 = decay * (m[2, i] + 2.0 * lag * m[1, i] + lag * lag * m[0, i])
+    return amp * (m0 - m2 / (tau1 * tau1))
+
+@njit_inline
+def trace_spike(m, tl, table, kind, nearest, i, t):
+    if nearest:
+        m[0, i] = 0.0
+        m[1, i] = 0.0
+        m[2, i] = 0.0
+    else:
+        lag = t - tl[i]
+        decay = table[min(lag, table.size - 1)]
+        if kind == 0:
+            m[0, i] = decay * m[0, i]
+        else:
+            m0, m1, m2 = m[0, i], m[1, i], m[2, i]
+            m[0, i] = decay * m0
+            m[1, i] = decay * (m1 + lag * m0)
+            m[2, i] = decay * (m2 + 2.0 * lag * m1 + lag * lag * m0)
+    m[0, i] += 1.0
+    tl[i] = t
+
+@njit
+def neurons_nemo(v, u, a4, b, I):
+    for i in range(v.size):
+        vi, ui = v[i], u[i]
+        drive = I[i] * 0.25 + 35.0
+        for _ in range(4):
+            if vi < 30.0:
+                vi = (vi * 0.01 + 1.25) * vi + drive - ui * 0.25 + vi
+                ui = (b[i] * vi - ui) * a4[i] + ui
+        v[i], u[i] = vi, ui
+
+@njit
+def neurons_2003(v, u, a, b, I):
+    for i in range(v.size):
+        vi, ui = v[i], u[i]
+        for _ in range(2):
+            vi += ((((vi * 0.04 + 5.0) * vi + 140.0) - ui) + I[i]) * 0.5
+        ui += (b[i] * vi - ui) * a[i]
+        v[i], u[i] = vi, ui
+
+@njit
+def run_chunk(n_steps, t0, numerics, v, u, a, a4, b, c, d,
+              ext_idx, ext_val, noisy, noise_sigma, noise,
+              delays, del_ptr, del_items, syn_post, w, ring, ring_n,
+              plastic, out_step, out_idx):
+    N = v.size
+    H = ring_n.size
+    I = np.empty(N)
+    part = np.empty(N)
+    n_out = 0
+    for k in range(n_steps):
+        t = t0 + k
+        I[:] = 0.0
+        for g in range(delays.size):
+            slot = (t - delays[g]) % H
+            cnt = ring_n[slot]
+            if cnt:
+                into = I if g == 0 else part
+                if g > 0:
+                    part[:] = 0.0
+                for s in range(cnt):
+                    pre = ring[slot, s]
+                    for j in range(del_ptr[g, pre], del_ptr[g, pre + 1]):
+                        syn = del_items[j]
+                        into[syn_post[syn]] += w[syn]
+                if g > 0:
+                    for i in range(N):
+                        I[i] += part[i]
+        for e in range(ext_idx.size):
+            I[ext_idx[e]] += ext_val[e]
+        for e in range(noisy.size):
+            I[noisy[e]] += noise_sigma[e] * noise[k, e]
+        if numerics == 0:
+            neurons_nemo(v, u, a4, b, I)
+        else:
+            neurons_2003(v, u, a, b, I)
+        total = 0.0
+        n_fired = 0
+        slot = t % H
+        for i in range(N):
+            if v[i] >= 30.0:
+                ring[slot, n_fired] = i
+                n_fired += 1
+        for f in range(n_fired):
+            i = ring[slot, f]
+            v[i] = c[i]
+            u[i] += d[i]
+        for i in range(N):
+            total += v[i]
+        for i in range(N):
+            total += u[i]
+        ring_n[slot] = n_fired
+        if not math.isfinite(total):
+            return n_out, t
+        for f in range(n_fired):
+            out_step[n_out] = t
+            out_idx[n_out] = ring[slot, f]
+            n_out += 1
+        for p in plastic:
+            stdp_step(p, t, ring, ring_n, slot, n_fired, w)
+    return n_out, -1
+
+@njit
+def stdp_step(p, t, ring, ring_n, slot, n_fired, w):
+    (ip, fp, pre_ptr, pre_items, post_ptr, post_items, pre_l, post_l, acc,
+     pre_m, pre_t, pre_table, post_m, post_t, post_table) = p
+    H = ring_n.size
+    pre_start, pre_n = ip[IP_PRE_START], ip[IP_PRE_N]
+    post_start, post_n = ip[IP_POST_START], ip[IP_POST_N]
+    nearest = ip[IP_NEAREST] != 0
+    sent_slot = (t - ip[IP_DELAY]) % H
+    for s in range(ring_n[sent_slot]):
+        g = ring[sent_slot, s]
+        if g < pre_start or g >= pre_start + pre_n:
+            continue
+        i = g - pre_start
+        for j in range(pre_ptr[i], pre_ptr[i + 1]):
+            syn = pre_items[j]
+            acc[syn] += trace_read(post_m, post_t, post_table, ip[IP_POST_KIND], fp[FP_POST_AMP],
+                                   fp[FP_POST_TAU1], post_l[syn], t)
+    for s in range(ring_n[sent_slot]):
+        g = ring[sent_slot, s]
+        if g >= pre_start and g < pre_start + pre_n:
+            trace_spike(pre_m, pre_t, pre_table, ip[IP_PRE_KIND], nearest, g - pre_start, t)
+    for f in range(n_fired):
+        g = ring[slot, f]
+        if g < post_start or g >= post_start + post_n:
+            continue
+        i = g - post_start
+        for j in range(post_ptr[i], post_ptr[i + 1]):
+            syn = post_items[j]
+            acc[syn] += trace_read(pre_m, pre_t, pre_table, ip[IP_PRE_KIND], fp[FP_PRE_AMP],
+                                   fp[FP_PRE_TAU1], pre_l[syn], t)
+    for f in range(n_fired):
+        g = ring[slot, f]
+        if g >= post_start and g < post_start + post_n:
+            trace_spike(post_m, post_t, post_table, ip[IP_POST_KIND], nearest, g - post_start, t)
+    every = ip[IP_EVERY]
+    if every > 0 and (t + 1) % every == 0:
+        scale = fp[FP_SIGN] * 1.0
+        lo, hi = fp[FP_LO], fp[FP_HI]
+        base = ip[IP_BLOCK]
+        for s in range(acc.size):
+            x = w[base + s] + scale * acc[s]
+            if x < lo:
+                x = lo
+            if x > hi:
+                x = hi
+            w[base + s] = x
+            acc[s] = 0.0
+
+
+
+def pack_plastic(projections, pops) -> "TypedList":
+    """One tuple of arrays per plastic projection, in the layout `stdp_step` unpacks."""
+    i0, f1, f2 = np.zeros(0, np.int64), np.zeros(0), np.zeros((3, 0))
+    empty = (i0, f1, i0, i0, i0, i0, i0, i0, f1, f2, i0, f1, f2, i0, f1)
+    out = TypedList.empty_list(numba.typeof(empty))
+    for proj in projections:
+        stdp = proj.stdp
+        pre, post = pops[proj.pre], pops[proj.post]
+        pt, qt = stdp.pre_trace, stdp.post_trace
+        ip = np.array([pt.kind, qt.kind, pre.start, pre.N, post.start, post.N, proj.delay, proj.block.start,
+                       proj.apply_every or 0, int(pt.nearest)], dtype=np.int64)
+        fp = np.array([pt.amplitude, pt.tau1, qt.amplitude, qt.tau1, stdp.sign, *stdp.bounds])
+        out.append((ip, fp, stdp.by_pre.ptr, stdp.by_pre.items.astype(np.int64), stdp.by_post.ptr,
+                    stdp.by_post.items.astype(np.int64), stdp.pre.astype(np.int64), stdp.post.astype(np.int64),
+                    stdp.acc, pt.m, pt.t, pt.decay, qt.m, qt.t, qt.decay))
+    return out
+
+
+class ChunkRunner:
+    """Runs a `Network` in compiled chunks; built once per network, reusing its buffers."""
+
+    def __init__(self, net, max_spikes: int = 2_000_000):
+        self.net = net
+        groups = list(net._delivery.items())
+        self.delays = np.array([d for d, _ in groups], dtype=np.int64)
+        self.del_ptr = np.zeros((len(groups), net.N + 1), dtype=np.int64)
+        items, offset = [], 0
+        for g, (_, csr) in enumerate(groups):
+            self.del_ptr[g] = csr.ptr + offset
+            items.append(csr.items)
+            offset += csr.items.size
+        self.del_items = np.concatenate(items).astype(np.int64) if items else np.zeros(0, np.int64)
+        self.plastic = pack_plastic(net._plastic, net.pops)
+        self.max_steps = max(1, min(1000, max_spikes // max(net.N, 1)))
+        self.out_step = np.empty(self.max_steps * net.N, dtype=np.int64)
+        self.out_idx = np.empty(self.max_steps * net.N, dtype=np.int64)
+        self.numerics = 0 if net.numerics == "nemo" else 1
+
+    def run(self, n_steps: int, ext_idx: np.ndarray, ext_val: np.ndarray, noise: np.ndarray):
+        """Advance `n_steps` (≤ `max_steps`) steps; returns (steps, neurons) of all spikes and the
+        step at which the state became non-finite (−1 if none)."""
+        net, nrn = self.net, self.net.neurons
+        n_out, bad = run_chunk(
+            n_steps, net.t, self.numerics, nrn.v, nrn.u, nrn.a, nrn._quarter_a, nrn.b, nrn.c, nrn.d,
+            ext_idx, ext_val, net._noisy, net._noise_sigma, noise,
+            self.delays, self.del_ptr, self.del_items, net.syn_post, net.w, net._ring, net._ring_n,
+            self.plastic, self.out_step, self.out_idx,
+        )
+        return self.out_step[:n_out], self.out_idx[:n_out], bad
