@@ -59,18 +59,17 @@ class RateMonitor:
         self.windows: list[np.ndarray] = []
 
     def record_chunk(self, t0: int, n: int, steps: np.ndarray, neurons: np.ndarray) -> None:
-        done = 0
-        while done < n:
-            take = min(self.window - self._in_window, n - done)
-            lo, hi = np.searchsorted(steps, (t0 + done, t0 + done + take))
-            self._current += np.bincount(neurons[lo:hi], minlength=self.net.N)
-            self._in_window += take
-            done += take
-            if self._in_window == self.window:
-                self.windows.append(self._current.copy())
-                self.total += self._current
-                self._current[:] = 0
-                self._in_window = 0
+        N, first = self.net.N, t0 - self._in_window
+        slot = (steps - first) // self.window
+        n_slots = (self._in_window + n + self.window - 1) // self.window
+        counts = np.bincount(slot * N + neurons, minlength=n_slots * N).reshape(n_slots, N)
+        counts[0] += self._current
+        complete = (self._in_window + n) // self.window
+        if complete:
+            self.windows.extend(counts[:complete])
+            self.total += counts[:complete].sum(axis=0)
+        self._current = counts[complete].copy() if complete < n_slots else np.zeros(N, dtype=np.int64)
+        self._in_window = (self._in_window + n) % self.window
         self.steps += n
 
     def _totals(self) -> np.ndarray:

@@ -237,9 +237,14 @@ class Network:
         if progress is not None and steps % 100:
             progress(steps % 100)
 
-    def _run_compiled(self, steps: int, monitors: tuple, progress) -> None:
-        if self._runner is None:
+    def prepare(self) -> None:
+        """Compile (or load from Numba's cache) the kernel now rather than on the first `run`."""
+        if self.backend == "numba" and self._runner is None:
             self._runner = compiled.ChunkRunner(self)
+            self._runner.run(0, *self._external(), np.zeros((0, self._noisy.size)))
+
+    def _run_compiled(self, steps: int, monitors: tuple, progress) -> None:
+        self.prepare()
         end = self.t + steps
         while self.t < end:
             n = min(end - self.t, self._runner.max_steps)
