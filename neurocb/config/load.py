@@ -534,7 +534,11 @@ def locate_issues(problems: typing.Iterable[tuple[Sequence[str | int], str]], da
 def _issues(exc: ValidationError, data: Any, smap: SourceMap, model: type[BaseModel],
             root_file: str, prefix: DataPath) -> list[ConfigIssue]:
     grouped: dict[tuple[str, int | None, str], list[str]] = {}
-    for err in exc.errors(include_url=False):
+    errors = exc.errors(include_url=False)
+    misspelt = _misspelt_fields(errors, model)
+    for err in errors:
+        if err["type"] == "missing" and tuple(err["loc"]) in misspelt:
+            continue
         kind, loc = err["type"], tuple(err["loc"])
         if kind.startswith("union_tag_"):
             name = str((err.get("ctx") or {}).get("discriminator", "")).strip("'")
@@ -639,6 +643,23 @@ def _show(value: Any) -> str:
         return f"a list of {len(value)} item{'' if len(value) == 1 else 's'}"
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _misspelt_fields(errors: list[Mapping[str, Any]], model: type[BaseModel]) -> set[tuple]:
+    """Locations of required fields reported missing only because the user misspelt them.
+
+    A typo (`w_inti` for `w_init`) gives pydantic two errors; the unknown-field one, with its
+    did-you-mean, says everything, so the matching `missing` error is dropped.
+    """
+    missing = {tuple(e["loc"]) for e in errors if e["type"] == "missing"}
+    out = set()
+    for e in errors:
+        loc = tuple(e["loc"])
+        if e["type"] == "extra_forbidden" and loc:
+            close = difflib.get_close_matches(str(loc[-1]), _field_names(model, loc[:-1]), n=1, cutoff=0.6)
+            if close and loc[:-1] + (close[0],) in missing:
+                out.add(loc[:-1] + (close[0],))
+    return out
 
 
 def _suggestion(model: type[BaseModel], loc: tuple) -> str:

@@ -1,0 +1,179 @@
+"""The `neurocb` command line: parse, load the config, call one protocol, print a summary.
+
+User errors (a bad config, a missing file) print `file:line: field: what was expected` and exit
+with status 2, never a traceback. Each command that produces data writes a run directory
+(`runs/<experiment>/<timestamp>-<name>/`, see runs/README.md). Heavy packages (MuJoCo) are
+imported by the commands that need them, so `neurocb validate` starts fast.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.table import Table
+
+from .config import ConfigError, NetworkConfig, RobotConfig, config_hash, dump_yaml, load_config
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="A spiking cerebellar controller for a camera-guided robot arm.")
+out = Console()
+err = Console(stderr=True)
+
+SetOption = typer.Option(None, "--set", help="Override a config value: path.to.field=value (repeatable).")
+RunsDirOption = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR",
+                             help="Where run directories go (default ./runs).")
+
+
+def _fail(message: str, code: int = 2) -> None:
+    typer.echo(message, err=True)
+    raise typer.Exit(code)
+
+
+def _load(path: Path, overrides: list[str] | None, expect=None):
+    try:
+        return load_config(path, overrides or (), expect=expect)
+    except ConfigError as exc:
+        _fail(str(exc))
+
+
+def parse_duration_ms(text: str) -> int:
+    """'10s', '250ms', '1.5s' or a bare number of seconds → whole milliseconds (> 0)."""
+    m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+)\s*(ms|s)?\s*", text)
+    if not m:
+        raise typer.BadParameter(f"expected a duration like 10s or 500ms, got {text!r}")
+    value = float(m.group(1)) * (1.0 if m.group(2) == "ms" else 1000.0)
+    if value < 1 or value != int(value):
+        raise typer.BadParameter(f"duration must be a whole number of milliseconds ≥ 1, got {text!r}")
+    return int(value)
+
+
+def _progress() -> Progress:
+    return Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                    TimeElapsedColumn(), TimeRemainingColumn(), console=err, transient=False)
+
+
+@app.command()
+def validate(files: list[Path] = typer.Argument(..., help="Config files to check."),
+             overrides: Optional[list[str]] = SetOption) -> None:
+    """Check config files; print every problem as file:line: field: message."""
+    problems = 0
+    for path in files:
+        try:
+            cfg = load_config(path, overrides or ())
+        except ConfigError as exc:
+            typer.echo(str(exc), err=True)
+            problems += len(exc.issues)
+        else:
+            typer.echo(f"{path}: ok ({cfg.kind}, hash {config_hash(cfg)})")
+    if problems:
+        raise typer.Exit(2)
+
+
+@app.command()
+def simulate(config: Path = typer.Argument(..., help="A network config (kind: network)."),
+             duration: str = typer.Option("10s", "--duration", "-d", help="Simulated time, e.g. 10s or 500ms."),
+             overrides: Optional[list[str]] = SetOption,
+             seed: Optional[int] = typer.Option(None, help="Override the config's seed."),
+             backend: str = typer.Option("auto", help="auto | numpy | numba"),
+             name: str = typer.Option("simulate", help="Run name (the folder's suffix)."),
+             runs_dir: Optional[Path] = RunsDirOption,
+             mcap: bool = typer.Option(True, help="Write spikes and rates to log.mcap.")) -> None:
+    """Run a network on its own inputs; print per-population firing rates; write a run directory."""
+    from .protocols.simulate import simulate as run_simulation
+    from .runs import start_run
+    from .snn import SimulationError
+
+    duration_ms = parse_duration_ms(duration)
+    cfg: NetworkConfig = _load(config, (overrides or []) + ([f"seed={seed}"] if seed is not None else []),
+                               expect=NetworkConfig)
+    if backend not in ("auto", "numpy", "numba"):
+        _fail(f"--backend: expected auto, numpy or numba, got {backend!r}")
+    try:
+        with start_run(cfg.name, name, config_yaml=dump_yaml(cfg), config_hash=config_hash(cfg),
+                       seeds={"network": cfg.seed}, root=runs_dir, mcap=mcap, stage="simulate",
+                       metadata={"command": "simulate", "duration_ms": duration_ms}) as run:
+            out.print(f"run directory: {run.path}", markup=False, highlight=False)
+            with _progress() as bar:
+                task = bar.add_task(f"simulating {cfg.name}", total=duration_ms)
+                metrics = run_simulation(cfg, duration_ms, logger=run.log, backend=backend,
+                                         progress=lambda n: bar.advance(task, n))
+            run.write_metrics(metrics)
+    except SimulationError as exc:
+        _fail(f"simulation failed: {exc}", 1)
+    except KeyboardInterrupt:
+        _fail("interrupted: the run directory is marked interrupted and its log is readable", 130)
+    out.print(_rates_table(metrics["populations"], f"{cfg.name}: {metrics['duration_s']:g} s simulated"))
+    out.print(f"{metrics['neurons']} neurons, {metrics['synapses']} synapses, backend {metrics['backend']}: "
+              f"{metrics['run_wall_s']:.2f} s wall, {metrics['realtime_factor']:.1f}× real time",
+              markup=False, highlight=False)
+
+
+def _rates_table(populations: dict, title: str) -> Table:
+    table = Table(title=title)
+    for col in ("population", "mean (Hz)", "max (Hz)", "active"):
+        table.add_column(col, justify="left" if col == "population" else "right")
+    for pop, r in populations.items():
+        table.add_row(pop, f"{r['mean_hz']:.1f}", f"{r['max_hz']:.1f}", f"{100 * r['active_frac']:.0f} %")
+    return table
+
+
+@app.command()
+def inspect(run_dir: Path = typer.Argument(..., help="A run directory.")) -> None:
+    """Summarise a run: status, provenance, MCAP topics with message counts, firing rates."""
+    from .runs import load_run, summarize
+
+    if not (run_dir / "run.json").is_file():
+        _fail(f"{run_dir}: not a run directory (no run.json)")
+    info = load_run(run_dir)
+    git = info.get("git") or {}
+    out.print(f"[bold]{info.get('experiment')}/{info.get('name')}[/]  status: [bold]{info.get('status')}[/]")
+    out.print(f"started {info.get('start_time')}  ended {info.get('end_time')}  "
+              f"({info.get('duration_s', float('nan')):.1f} s)", highlight=False)
+    out.print(f"config hash {info.get('config_hash')}  seeds {info.get('seeds')}  "
+              f"git {git.get('commit') or '-'}{' (dirty)' if git.get('dirty') else ''}", highlight=False)
+    if info.get("error"):
+        out.print(f"[red]error:[/] {info['error'].get('type')}: {info['error'].get('message')}")
+    log = run_dir / "log.mcap"
+    if log.is_file():
+        summary = summarize(log)
+        table = Table(title=f"log.mcap{' (truncated)' if summary.get('truncated') else ''}")
+        for col in ("topic", "schema", "messages", "from (s)", "to (s)"):
+            table.add_column(col, justify="left" if col in ("topic", "schema") else "right")
+        for topic, t in sorted(summary["topics"].items()):
+            fmt = lambda x: "-" if x is None else f"{x:.3f}"  # noqa: E731
+            table.add_row(topic, str(t["schema"]), str(t["count"]), fmt(t["first_s"]), fmt(t["last_s"]))
+        out.print(table)
+        if summary.get("attachments"):
+            out.print("attachments: " + ", ".join(a if isinstance(a, str) else a.get("name", "?")
+                                                  for a in summary["attachments"]), highlight=False)
+    metrics = info.get("metrics") or {}
+    if "populations" in metrics:
+        out.print(_rates_table(metrics["populations"], "firing rates"))
+
+
+@app.command()
+def render(config: Path = typer.Argument(..., help="A robot config (kind: robot)."),
+           out_path: Path = typer.Option(Path("snapshot.png"), "--out", "-o", help="PNG to write."),
+           overrides: Optional[list[str]] = SetOption) -> None:
+    """Write what the camera sees, with the detected centroid drawn."""
+    cfg: RobotConfig = _load(config, overrides, expect=RobotConfig)
+    from .robot.snapshot import render_snapshot
+
+    summary = render_snapshot(cfg, out_path)
+    out.print(f"wrote {out_path}", markup=False, highlight=False)
+    for key, value in summary.items():
+        out.print(f"  {key}: {value}", markup=False, highlight=False)
+
+
+def main() -> None:  # pragma: no cover - console entry point
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,213 @@
+"""Robot configuration: which scene, which joints move, the camera and the sensors (SPEC §1, §9).
+
+Degrees, milliseconds and pixels live here, at the config boundary; :mod:`neurocb.robot`
+converts them to SI once.  One control cycle is one camera frame period rounded to whole
+milliseconds (:attr:`RobotConfig.cycle_ms`), so the SNN (1 ms steps) and the physics (a whole
+number of MuJoCo steps) both fit a cycle exactly.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = [
+    "ARM_JOINTS",
+    "PLANAR_JOINTS",
+    "CameraConfig",
+    "HsvRange",
+    "JointsConfig",
+    "PhysicsConfig",
+    "RobotConfig",
+    "SensorsConfig",
+    "TrackingConfig",
+    "WorkspaceConfig",
+]
+
+ARM_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
+"""UR3 joint names, base to flange, as in the MJCF."""
+
+PLANAR_JOINTS = ("shoulder_lift", "elbow", "wrist_1")
+"""The joints with parallel axes: any two of them move the tracked point in one plane."""
+
+JointName = Literal["shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3"]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PhysicsConfig(_Strict):
+    """MuJoCo integration settings.
+
+    Attributes
+    ----------
+    timestep_ms : float
+        Physics step; must divide the control cycle (:attr:`RobotConfig.cycle_ms`).
+    settle_ms : float
+        Simulated time the scene runs with the arm held after a reset, before the first
+        observation (lets a deformable object come to rest).  0 for a rigid scene.
+    """
+
+    timestep_ms: float = Field(1.0, gt=0.0, le=10.0)
+    settle_ms: float = Field(0.0, ge=0.0)
+
+
+class JointsConfig(_Strict):
+    """The controlled joint pair, its task ranges and the pose of the held joints (SPEC §9).
+
+    Attributes
+    ----------
+    controlled : (str, str)
+        Two of :data:`PLANAR_JOINTS`, proximal first (end-effector task: shoulder_lift, elbow;
+        deformable task: elbow, wrist_1).
+    range_deg : ((lo, hi), (lo, hi))
+        Task range of each controlled joint, in the order of `controlled`.
+    pose_deg : dict
+        Angle of every joint at reset.  Held joints stay there; the controlled joints' values
+        are the default start pose.
+    clamp_to_range : bool
+        A software joint limit (like a UR safety limit): the servo reference never leaves
+        `range_deg`, so a command pushing past a bound stops the joint there.
+    """
+
+    controlled: tuple[JointName, JointName]
+    range_deg: tuple[tuple[float, float], tuple[float, float]]
+    pose_deg: dict[JointName, float]
+    clamp_to_range: bool = True
+
+    @model_validator(mode="after")
+    def _check(self) -> JointsConfig:
+        a, b = self.controlled
+        if a not in PLANAR_JOINTS or b not in PLANAR_JOINTS or a == b:
+            raise ValueError(f"controlled must be two different joints of {PLANAR_JOINTS}, got {self.controlled}")
+        if PLANAR_JOINTS.index(a) > PLANAR_JOINTS.index(b):
+            raise ValueError(f"controlled must list the proximal joint first, got {self.controlled}")
+        missing = [j for j in ARM_JOINTS if j not in self.pose_deg]
+        if missing:
+            raise ValueError(f"pose_deg must give every joint; missing {missing}")
+        for name, (lo, hi) in zip(self.controlled, self.range_deg):
+            if not lo < hi:
+                raise ValueError(f"range_deg of {name} must have lo < hi, got [{lo}, {hi}]")
+            if not lo <= self.pose_deg[name] <= hi:
+                raise ValueError(f"pose_deg[{name}] = {self.pose_deg[name]} lies outside range_deg [{lo}, {hi}]")
+        return self
+
+
+class HsvRange(_Strict):
+    """One inclusive OpenCV HSV box (H in [0, 180], S and V in [0, 255])."""
+
+    low: tuple[int, int, int]
+    high: tuple[int, int, int]
+
+    @model_validator(mode="after")
+    def _check(self) -> HsvRange:
+        for lo, hi, top in zip(self.low, self.high, (180, 255, 255)):
+            if not 0 <= lo <= hi <= top:
+                raise ValueError(f"need 0 <= low <= high <= {top} per channel, got {self.low}..{self.high}")
+        return self
+
+
+class CameraConfig(_Strict):
+    """The overhead camera and its colour filter (SPEC §9).
+
+    Attributes
+    ----------
+    name : str
+        MJCF camera name.
+    mode : {"render", "ideal"}
+        ``render``: render, threshold, moments, back-project (the real pipeline).  ``ideal``:
+        skip rendering and report the simulator's tracked point (for speed only; noise,
+        dead time and hold still apply).
+    fps_hz : float
+        Frame rate; one frame per control cycle.
+    width_px, height_px : int
+        Resolution.
+    hsv_ranges : list of HsvRange
+        Pixels inside any box are the target (red needs two: hue wraps at 0/180).
+    min_area_px : int
+        Fewer target pixels than this means "not seen".
+    """
+
+    name: str = "overhead"
+    mode: Literal["render", "ideal"] = "render"
+    fps_hz: float = Field(30.0, gt=0.0, le=1000.0)
+    width_px: int = Field(320, ge=16, le=4096)
+    height_px: int = Field(240, ge=16, le=4096)
+    hsv_ranges: tuple[HsvRange, ...] = Field(min_length=1)
+    min_area_px: int = Field(20, ge=1)
+
+
+class SensorsConfig(_Strict):
+    """Latency and noise of the loop (SPEC §1).
+
+    Attributes
+    ----------
+    dead_time_cycles : int
+        τ of the camera: a frame captured at the end of cycle k is released to the controller at
+        the end of cycle k + τ; until then the controller holds the latest released value.
+    command_delay_cycles : int
+        Actuation delay: a command issued at cycle k drives the joints during cycle k + d.
+    noise_std_m : float
+        Standard deviation of Gaussian noise added to each camera coordinate at capture.
+    on_marker_lost : {"raise", "hold"}
+        What a released frame in which the target was not seen does: raise
+        :class:`neurocb.robot.MarkerNotSeen`, or report ``seen=False`` with the last seen
+        position and velocity held.
+    """
+
+    dead_time_cycles: int = Field(2, ge=0)
+    command_delay_cycles: int = Field(1, ge=0)
+    noise_std_m: float = Field(0.0, ge=0.0)
+    on_marker_lost: Literal["raise", "hold"] = "raise"
+
+
+class TrackingConfig(_Strict):
+    """What the camera tracks: a site (the tool's marker) or a flex (the deformable object).
+
+    The ground truth used by tests and metrics is the site's position or the mean of the
+    flex's vertices.
+    """
+
+    target: Literal["site", "flex"]
+    name: str
+
+
+class WorkspaceConfig(_Strict):
+    """Task geometry in the motion plane (world x, y in metres, SPEC §10).
+
+    Attributes
+    ----------
+    centre_m : (x, y)
+        The centre of the task: for reaching, the common start of the radial star.
+    """
+
+    centre_m: tuple[float, float]
+
+
+class RobotConfig(_Strict):
+    """A complete robot world: scene, joints, physics, camera, sensors, tracked point."""
+
+    kind: Literal["robot"] = "robot"
+    scene: Literal["reach", "deformable"]
+    physics: PhysicsConfig = PhysicsConfig()
+    joints: JointsConfig
+    camera: CameraConfig
+    sensors: SensorsConfig = SensorsConfig()
+    tracking: TrackingConfig
+    workspace: WorkspaceConfig
+
+    @property
+    def cycle_ms(self) -> int:
+        """Control cycle (= camera frame period) in whole milliseconds."""
+        return max(1, round(1000.0 / self.camera.fps_hz))
+
+    @model_validator(mode="after")
+    def _check(self) -> RobotConfig:
+        steps = self.cycle_ms / self.physics.timestep_ms
+        if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
+            raise ValueError(
+                f"physics.timestep_ms = {self.physics.timestep_ms} must divide the control cycle of "
+                f"{self.cycle_ms} ms (camera.fps_hz = {self.camera.fps_hz})")
+        return self

@@ -1,0 +1,110 @@
+"""The compiled (Numba) backend against the NumPy engine: the same spikes and weights, bit for bit.
+
+The NumPy engine is the readable reference (and is itself tested against independent
+integrations elsewhere); the compiled kernel must reproduce it exactly, including noise,
+scheduled inputs, delays, both STDP rules with their apply schedules, and mixed `step`/`run` use.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from neurocb.config import load_config
+from neurocb.config.schema import NetworkConfig
+from neurocb.snn import Network, RateMonitor, SimulationError, SpikeMonitor
+from neurocb.snn import compiled
+
+pytestmark = pytest.mark.skipif(not compiled.AVAILABLE, reason="numba not installed")
+
+CEREBELLUM = Path(__file__).resolve().parents[2] / "configs" / "network" / "cerebellum.yaml"
+
+
+def _run_both(spec: NetworkConfig, steps: list[int]):
+    out = {}
+    for backend in ("numpy", "numba"):
+        net = Network(spec, backend=backend)
+        spikes, rates = SpikeMonitor(net), RateMonitor(net, 7)
+        for n in steps:
+            net.run(n, (spikes, rates))
+        out[backend] = (net, spikes, rates)
+    return out
+
+
+def _assert_same(out):
+    (a, sa, ra), (b, sb, rb) = out["numpy"], out["numba"]
+    for pop in a.pops:
+        for x, y in zip(sa.spikes(pop), sb.spikes(pop)):
+            np.testing.assert_array_equal(x, y, err_msg=pop)
+    np.testing.assert_array_equal(a.w, b.w)
+    np.testing.assert_array_equal(a.neurons.v, b.neurons.v)
+    np.testing.assert_array_equal(a.neurons.u, b.neurons.u)
+    np.testing.assert_array_equal(np.stack(ra.windows), np.stack(rb.windows))
+    for pa, pb in zip(a._plastic, b._plastic):
+        np.testing.assert_array_equal(pa.stdp.acc, pb.stdp.acc)
+
+
+def test_cerebellum_with_noise_and_stdp_is_identical():
+    spec = load_config(CEREBELLUM)
+    for pop in spec.populations.values():
+        pop.noise_sigma = 2.0
+    out = _run_both(spec, [1, 333, 1000, 166])
+    assert sum(out["numpy"][2].total) > 10_000
+    assert not np.array_equal(out["numpy"][0].weights("IO_DCN"), np.full(144, 0.47)), "STDP changed nothing"
+    _assert_same(out)
+
+
+def _toy(numerics="nemo", rule=None):
+    rules = {"hat": {"rule": "symmetric", "S": 0.05, "tau1_ms": 8, "tau2_ms": 12, "apply_every_ms": 50},
+             "anti": {"rule": "antisymmetric", "S_a": 0.04, "S_b": 0.03, "tau_a_ms": 15, "tau_b_ms": 25,
+                      "apply_every_ms": 20, "pairing": "nearest"}}
+    rs = {"a": 0.02, "b": 0.2, "c": -65, "d": 8}
+    return NetworkConfig.model_validate({
+        "numerics": numerics, "seed": 11,
+        "populations": {"A": {**rs, "N": 30, "noise_sigma": 6.0}, "B": {**rs, "N": 20, "noise_sigma": 3.0},
+                        "C": {"a": 0.1, "b": 0.2, "c": -65, "d": 2, "N": 10}},
+        "projections": {
+            "AB": {"pre": "A", "post": "B", "kind": "prob", "value": 0.5, "w_init": 4.0, "w_max": 9.0,
+                   "delay_ms": 3, "plasticity": rule},
+            "BC": {"pre": "B", "post": "C", "kind": "rnd", "value": 5, "w_init": 5.0, "delay_ms": 1},
+            "CB": {"pre": "C", "post": "B", "kind": "a2a", "w_init": -2.0, "w_max": -6.0, "delay_ms": 5,
+                   "plasticity": rule},
+        },
+        "plasticity": {rule: rules[rule]} if rule else {},
+        "inputs": {"drive": {"kind": "tonic", "target": "A", "current": 4.0}},
+    })
+
+
+@pytest.mark.parametrize("rule", ["hat", "anti"])
+@pytest.mark.parametrize("numerics", ["nemo", "izhikevich2003"])
+def test_delays_rules_and_numerics_are_identical(numerics, rule):
+    out = _run_both(_toy(numerics, rule), [250, 1, 749])
+    assert out["numpy"][1].spikes("C")[0].size > 0
+    _assert_same(out)
+
+
+def test_step_and_run_interleave_on_shared_state():
+    spec = _toy("nemo", "anti")
+    ref = Network(spec, backend="numpy")
+    mixed = Network(spec, backend="numba")
+    ref.run(300)
+    mixed.run(100)
+    for _ in range(100):
+        mixed.step()
+    mixed.run(100)
+    np.testing.assert_array_equal(ref.neurons.v, mixed.neurons.v)
+    np.testing.assert_array_equal(ref.w, mixed.w)
+
+
+def test_non_finite_state_is_reported_by_both_backends():
+    spec = load_config(CEREBELLUM, ["numerics=izhikevich2003"])
+    messages = []
+    for backend in ("numpy", "numba"):
+        net = Network(spec, backend=backend)
+        with pytest.raises(SimulationError, match=r"in PC \(12 neurons\).*izhikevich2003") as info:
+            net.run(200)
+        assert net.t < 30
+        messages.append(str(info.value))
+    assert messages[0] == messages[1]

@@ -1,0 +1,142 @@
+"""The command line as a user meets it: clear one-line errors, run directories, Ctrl-C safety."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from typer.testing import CliRunner
+
+from neurocb.cli import app, parse_duration_ms
+
+ROOT = Path(__file__).resolve().parents[1]
+CEREBELLUM = ROOT / "configs" / "network" / "cerebellum.yaml"
+runner = CliRunner()
+
+
+def _copy_with(tmp_path: Path, old: str, new: str) -> tuple[Path, int]:
+    """cerebellum.yaml with one text edit; returns the file and the edited line (1-based)."""
+    text = CEREBELLUM.read_text()
+    assert text.count(old) == 1, old
+    line = text[: text.index(old)].count("\n") + 1
+    path = tmp_path / "net.yaml"
+    path.write_text(text.replace(old, new))
+    return path, line
+
+
+BAD = {
+    "typo": ("w_init: 3.6,", "w_inti: 3.6,", r"projections\.MF_GC\.w_inti: unknown field.*did you mean 'w_init'"),
+    "unknown population": ("pre: GgC, post: GC,", "pre: GgC, post: GX,", r"projections\.GgC_GC\.post: unknown population 'GX'"),
+    "probability": ("kind: prob, value: 0.01,", "kind: prob, value: 1.5,", r"projections\.GC_GgC: prob needs `value`: a connection probability in \[0, 1\]"),
+    "negative N": ("N: 1500}", "N: -3}", r"populations\.GC\.N: expected a value > 0, got -3"),
+    "non-numeric weight": ("w_init: -45.4}", "w_init: strong}", r"projections\.BC_PC\.w_init: expected a number, got 'strong'"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_config_gives_one_clear_line(tmp_path, case):
+    old, new, pattern = BAD[case]
+    path, line = _copy_with(tmp_path, old, new)
+    result = runner.invoke(app, ["validate", str(path)])
+    assert result.exit_code == 2
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith(f"{path}:{line}: "), lines[0]
+    assert re.search(pattern, lines[0]), lines[0]
+    assert "Traceback" not in result.output + result.stderr
+
+
+def test_missing_file_and_wrong_kind(tmp_path):
+    result = runner.invoke(app, ["simulate", str(tmp_path / "nope.yaml")])
+    assert result.exit_code == 2
+    assert result.stderr.strip() == f"{tmp_path / 'nope.yaml'}: file not found"
+    robot = tmp_path / "robot.yaml"
+    robot.write_text("kind: robot\n")
+    result = runner.invoke(app, ["simulate", str(robot)])
+    assert result.exit_code == 2
+    assert result.stderr.strip() == f"{robot}:1: kind: expected 'network', got kind 'robot'"
+
+
+def test_bad_override_names_set(tmp_path):
+    result = runner.invoke(app, ["validate", str(CEREBELLUM), "--set", "populations.GC.N=many"])
+    assert result.exit_code == 2
+    assert "populations.GC.N" in result.stderr and "<--set>" in result.stderr
+
+
+def test_validate_accepts_shipped_configs():
+    configs = sorted((ROOT / "configs").rglob("*.yaml"))
+    assert CEREBELLUM in configs
+    result = runner.invoke(app, ["validate", *map(str, configs)])
+    assert result.exit_code == 0, result.stderr
+    assert result.stdout.count(": ok") == len(configs)
+
+
+@pytest.mark.parametrize("text,ms", [("10s", 10_000), ("250ms", 250), ("1.5s", 1500), ("2", 2000)])
+def test_durations(text, ms):
+    assert parse_duration_ms(text) == ms
+
+
+def test_simulate_writes_a_complete_run(tmp_path):
+    result = runner.invoke(app, ["simulate", str(CEREBELLUM), "--duration", "300ms", "--runs-dir", str(tmp_path),
+                                 "--set", "seed=3"])
+    assert result.exit_code == 0, result.stderr
+    (run_dir,) = (tmp_path / "cerebellum").iterdir()
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["status"] == "completed" and info["seeds"] == {"network": 3}
+    assert {"numpy", "scipy", "neurocb"} <= set(info["versions"])
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    assert set(metrics["populations"]) == {"MF", "GC", "GgC", "PC", "BC", "IO", "DCN"}
+    assert "seed: 3" in (run_dir / "config.yaml").read_text()
+    counts: dict[str, int] = {}
+    with open(run_dir / "log.mcap", "rb") as fh:
+        reader = make_reader(fh)
+        for _schema, channel, _message in reader.iter_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        attachments = [a.name for a in reader.iter_attachments()]
+    assert counts["/snn/GgC/spikes"] == 30 and counts["/snn/PC/rate"] == 30
+    assert "config.yaml" in attachments
+    # the GgC fire tonically (SPEC §2): the logged spikes must say so
+    spikes = sum(len(json.loads(m.data)["neuron"]) for _s, c, m in make_reader(open(run_dir / "log.mcap", "rb")).iter_messages(topics=["/snn/GgC/spikes"]))
+    assert spikes > 7 * 0.3 * 150
+    shown = runner.invoke(app, ["inspect", str(run_dir)])
+    assert shown.exit_code == 0 and "completed" in shown.stdout and "/snn/MF/spikes" in shown.stdout
+
+
+def test_same_seed_same_numbers(tmp_path):
+    rates = []
+    for k in range(2):
+        result = runner.invoke(app, ["simulate", str(CEREBELLUM), "--duration", "200ms",
+                                     "--runs-dir", str(tmp_path / str(k)), "--no-mcap"])
+        assert result.exit_code == 0, result.stderr
+        (run_dir,) = (tmp_path / str(k) / "cerebellum").iterdir()
+        rates.append(json.loads((run_dir / "metrics.json").read_text())["populations"])
+    assert rates[0] == rates[1]
+
+
+@pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
+def test_ctrl_c_leaves_an_interrupted_readable_run(tmp_path):
+    env = {**os.environ, "NEUROCB_RUNS_DIR": str(tmp_path)}
+    proc = subprocess.Popen(["neurocb", "simulate", str(CEREBELLUM), "--duration", "600s", "--backend", "numpy"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and not list(tmp_path.glob("cerebellum/*/run.json")):
+        time.sleep(0.2)
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    _out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    (run_dir,) = (tmp_path / "cerebellum").iterdir()
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "interrupted"
+    with open(run_dir / "log.mcap", "rb") as fh:
+        n = sum(1 for _ in make_reader(fh).iter_messages())
+    assert n > 0
