@@ -7,6 +7,9 @@ engine uses (state, weights, spike ring, traces, accumulators) and performs the 
 in the same order, so both backends give the same spikes (tests/snn/test_backends.py); the NumPy
 engine stays the readable reference and the fallback where Numba is not installed.
 
+Reads of a trace that holds nothing (a neuron that has not spiked) are skipped: they would
+add exactly 0 to the accumulator.
+
 A chunk holds external currents constant (drives change only at chunk boundaries) and takes
 its noise pre-drawn from the network's generator, so the random stream is the one NumPy uses.
 """
@@ -159,6 +162,8 @@ def stdp_step(p, t, ring, ring_n, slot, n_fired, w):
         i = g - pre_start
         for j in range(pre_ptr[i], pre_ptr[i + 1]):
             syn = pre_items[j]
+            if post_m[0, post_l[syn]] == 0.0:
+                continue
             acc[syn] += trace_read(post_m, post_t, post_table, ip[IP_POST_KIND], fp[FP_POST_AMP],
                                    fp[FP_POST_TAU1], post_l[syn], t)
     for s in range(ring_n[sent_slot]):
@@ -172,6 +177,8 @@ def stdp_step(p, t, ring, ring_n, slot, n_fired, w):
         i = g - post_start
         for j in range(post_ptr[i], post_ptr[i + 1]):
             syn = post_items[j]
+            if pre_m[0, pre_l[syn]] == 0.0:
+                continue
             acc[syn] += trace_read(pre_m, pre_t, pre_table, ip[IP_PRE_KIND], fp[FP_PRE_AMP],
                                    fp[FP_PRE_TAU1], pre_l[syn], t)
     for f in range(n_fired):
