@@ -1,0 +1,179 @@
+"""Camera pipeline: render, colour threshold, image moments, pinhole back-projection (SPEC §9).
+
+The camera reports the tracked point the way the paper's overhead camera does: pixels whose HSV
+colour lies in the configured boxes form a mask; its moments give the centroid
+``C = (M10/M00, M01/M00)``; the pinhole model turns it into metres in the motion plane,
+``x1 = (Cx - Px)·x3/F``, ``x2 = (Cy - Py)·x3/F`` at the plane's depth x3.  Intrinsics come from
+the MuJoCo camera: ``F = (H/2)/tan(fovy/2)``, ``P = (W/2, H/2)``.  Pixel (i, j) covers
+[i, i+1) × [j, j+1), so the centroid of pixel indices is shifted by +0.5 px before use (without
+it the estimate is biased by half a pixel, 1-3 mm).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Sequence
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import cv2  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["Camera", "Intrinsics", "MarkerNotSeen", "back_project", "centroid_px", "segment"]
+
+
+class MarkerNotSeen(RuntimeError):
+    """The target is not (fully) in the image: too few pixels, or the blob touches the border.
+
+    Attributes
+    ----------
+    reason : str
+        ``"no pixels"``, ``"too small"`` or ``"touches border"``.
+    t_s : float or None
+        Simulated capture time of the frame, when known.
+    """
+
+    def __init__(self, reason: str, detail: str = "", t_s: float | None = None) -> None:
+        self.reason = reason
+        self.t_s = t_s
+        when = f" in the frame captured at t = {t_s:.3f} s" if t_s is not None else ""
+        super().__init__(f"target not seen{when}: {reason}" + (f" ({detail})" if detail else ""))
+
+
+@dataclass(frozen=True)
+class Intrinsics:
+    """Pinhole intrinsics in pixels (square pixels, principal point at the image centre)."""
+
+    width_px: int
+    height_px: int
+    focal_px: float
+    cx_px: float
+    cy_px: float
+
+    @classmethod
+    def from_mujoco(cls, model: mujoco.MjModel, camera: str, width_px: int, height_px: int) -> Intrinsics:
+        """Intrinsics of MJCF camera `camera` rendered at `width_px` × `height_px`.
+
+        MuJoCo's fovy is the vertical field of view; a camera given by sensor size and focal
+        length instead is not supported.
+        """
+        cam = model.camera(camera)
+        if np.any(model.cam_sensorsize[cam.id] > 0) or int(model.cam_projection[cam.id]) != 0:
+            raise ValueError(f"camera {camera!r} must be a perspective camera given by fovy")
+        focal = (height_px / 2.0) / np.tan(np.deg2rad(float(cam.fovy[0])) / 2.0)
+        return cls(width_px, height_px, float(focal), width_px / 2.0, height_px / 2.0)
+
+
+def segment(rgb: np.ndarray, hsv_ranges: Sequence[tuple[Sequence[int], Sequence[int]]]) -> np.ndarray:
+    """Binary mask (uint8, 0/255) of the pixels of an RGB image inside any HSV box.
+
+    OpenCV's HSV: H in [0, 180], S and V in [0, 255]; red needs two boxes (hue wraps at 0/180).
+    """
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    mask = np.zeros(rgb.shape[:2], np.uint8)
+    for low, high in hsv_ranges:
+        mask |= cv2.inRange(hsv, np.asarray(low, np.uint8), np.asarray(high, np.uint8))
+    return mask
+
+
+def centroid_px(mask: np.ndarray, min_area_px: int = 1, t_s: float | None = None) -> np.ndarray:
+    """Centroid of a mask in continuous pixel coordinates (x right, y down), SPEC §9 moments.
+
+    Raises
+    ------
+    MarkerNotSeen
+        If the mask has fewer than `min_area_px` pixels or any of them lies on the border (the
+        target may be cut off, so its centroid would be wrong).
+    """
+    m = cv2.moments(mask, binaryImage=True)
+    area = m["m00"]
+    if area == 0:
+        raise MarkerNotSeen("no pixels", t_s=t_s)
+    if area < min_area_px:
+        raise MarkerNotSeen("too small", f"{int(area)} < {min_area_px} px", t_s=t_s)
+    if mask[0, :].any() or mask[-1, :].any() or mask[:, 0].any() or mask[:, -1].any():
+        raise MarkerNotSeen("touches border", t_s=t_s)
+    return np.array([m["m10"] / area + 0.5, m["m01"] / area + 0.5])
+
+
+def back_project(c_px: np.ndarray, intr: Intrinsics, depth_m: float,
+                 cam_pos: np.ndarray, cam_mat: np.ndarray) -> np.ndarray:
+    """World point (3-D, metres) seen at pixel `c_px` on the plane `depth_m` ahead of the camera.
+
+    Implements SPEC §9's ``x1 = (Cx - Px)·x3/F``, ``x2 = (Cy - Py)·x3/F``; the camera frame is
+    MuJoCo's (looking along -z, image y down = camera -y).  `cam_pos`, `cam_mat` are the camera's
+    world pose (``data.cam_xpos``, ``data.cam_xmat`` reshaped to 3 × 3).
+    """
+    x1 = (c_px[0] - intr.cx_px) * depth_m / intr.focal_px
+    x2 = (c_px[1] - intr.cy_px) * depth_m / intr.focal_px
+    return cam_pos + cam_mat @ np.array([x1, -x2, -depth_m])
+
+
+class Camera:
+    """One MuJoCo camera with its renderer and colour pipeline.
+
+    The renderer is created once and reused; call :meth:`capture` only at capture instants.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        The scene; its offscreen buffer is enlarged if smaller than the resolution.
+    name : str
+        MJCF camera name.
+    width_px, height_px : int
+        Resolution.
+    hsv_ranges : sequence of (low, high)
+        Colour boxes of the target (OpenCV HSV).
+    min_area_px : int
+        Minimum target area in pixels.
+    depth_m : float
+        Distance from the camera to the motion plane along the optical axis (x3 of SPEC §9),
+        known from the scene's geometry as a calibrated rig would know it.
+    """
+
+    def __init__(self, model: mujoco.MjModel, name: str, width_px: int, height_px: int,
+                 hsv_ranges: Sequence[tuple[Sequence[int], Sequence[int]]], min_area_px: int,
+                 depth_m: float) -> None:
+        self.name = name
+        self.cam_id = model.camera(name).id
+        self.intrinsics = Intrinsics.from_mujoco(model, name, width_px, height_px)
+        self.hsv_ranges = [(tuple(lo), tuple(hi)) for lo, hi in hsv_ranges]
+        self.min_area_px = min_area_px
+        self.depth_m = float(depth_m)
+        model.vis.global_.offwidth = max(model.vis.global_.offwidth, width_px)
+        model.vis.global_.offheight = max(model.vis.global_.offheight, height_px)
+        self._renderer = mujoco.Renderer(model, height_px, width_px)
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        """RGB image (height × width × 3, uint8, row 0 at the top) of the current state."""
+        self._renderer.update_scene(data, camera=self.cam_id)
+        return self._renderer.render()
+
+    def locate(self, rgb: np.ndarray, data: mujoco.MjData, t_s: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Centroid in pixels and its world position (3-D) in image `rgb` taken in state `data`.
+
+        Raises
+        ------
+        MarkerNotSeen
+            See :func:`centroid_px`.
+        """
+        c = centroid_px(segment(rgb, self.hsv_ranges), self.min_area_px, t_s)
+        pos = back_project(c, self.intrinsics, self.depth_m, data.cam_xpos[self.cam_id],
+                           data.cam_xmat[self.cam_id].reshape(3, 3))
+        return c, pos
+
+    def capture(self, data: mujoco.MjData, t_s: float | None = None) -> np.ndarray:
+        """Render now and return the target's world position (3-D, metres)."""
+        return self.locate(self.render(data), data, t_s)[1]
+
+    def project(self, point: np.ndarray, data: mujoco.MjData) -> np.ndarray:
+        """Pixel (continuous, x right, y down) at which a world point appears (for drawing)."""
+        rel = data.cam_xmat[self.cam_id].reshape(3, 3).T @ (np.asarray(point) - data.cam_xpos[self.cam_id])
+        f, cx, cy = self.intrinsics.focal_px, self.intrinsics.cx_px, self.intrinsics.cy_px
+        return np.array([cx + f * rel[0] / -rel[2], cy - f * rel[1] / -rel[2]])
+
+    def close(self) -> None:
+        """Free the renderer's GL context."""
+        self._renderer.close()

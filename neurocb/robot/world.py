@@ -1,0 +1,303 @@
+"""The robot world of the control loop: one call = one control cycle (SPEC §1, §9).
+
+``World.step(u)`` applies a joint-velocity command for one cycle and returns what the sensors
+report.  Timing, in simulated time only (cycle k spans ``[k·T, (k+1)·T)``, T = one camera frame
+period rounded to whole ms, a whole number of MuJoCo steps):
+
+- the command issued at cycle k drives the servos during cycle ``k + d`` (command delay d);
+- encoders (q, q̇) are read at the end of the cycle, without delay;
+- the camera captures at the end of every cycle; a frame is released to the controller τ
+  cycles later (dead time), and the observation carries the latest released frame;
+- Gaussian noise (``noise_std_m``) is added to each coordinate at capture; the velocity
+  estimate is the difference of consecutive captures over T.
+
+A released frame in which the target was not seen raises :class:`MarkerNotSeen`
+(``on_marker_lost: raise``, the default) or is reported with ``seen=False`` while x and v hold the
+last seen values (``on_marker_lost: hold``); a wrong position is never reported silently.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from neurocb.config.robot import RobotConfig  # noqa: E402
+from neurocb.robot.arm import ARM_JOINTS, Arm  # noqa: E402
+from neurocb.robot.camera import Camera, MarkerNotSeen  # noqa: E402
+from neurocb.robot.kinematics import PlanarPair  # noqa: E402
+from neurocb.robot.scene import Cable, load_model  # noqa: E402
+from neurocb.robot.sensors import DelayLine  # noqa: E402
+
+__all__ = ["Observation", "SimulationError", "World"]
+
+
+class SimulationError(RuntimeError):
+    """MuJoCo raised a warning or the state became non-finite."""
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the sensors report at the end of a control cycle.
+
+    Attributes
+    ----------
+    t_s : float
+        Simulated time at the end of the cycle (0 at reset).
+    q, qdot : ndarray (2,)
+        Controlled joint angles (rad) and velocities (rad/s) from the encoders (true values).
+    x, v : ndarray (2,)
+        Camera estimate of the tracked point in the motion plane (world x, y, metres) and its
+        velocity (m/s), from the latest released frame.
+    seen : bool
+        False when the latest released frame did not see the target (x, v then hold the last
+        seen values; only with ``on_marker_lost: hold``).
+    x_age_s : float
+        How long before `t_s` the frame behind `x` was captured (τ·T when fresh).
+    u_applied : ndarray (2,)
+        The joint-velocity command (rad/s) that drove this cycle: delayed and speed-limited.
+    """
+
+    t_s: float
+    q: np.ndarray
+    qdot: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    seen: bool
+    x_age_s: float
+    u_applied: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Frame:
+    t_s: float
+    x: np.ndarray | None
+    v: np.ndarray | None
+    error: MarkerNotSeen | None = None
+
+
+class World:
+    """A MuJoCo UR3 scene with its camera, dead time and noise.
+
+    Build with :meth:`from_config`.  Angles are radians and lengths metres throughout.
+
+    Attributes
+    ----------
+    cycle_s : float
+        Control cycle (camera frame period).
+    steps_per_cycle : int
+        MuJoCo steps per cycle.
+    joints : tuple of str
+        The controlled joints.
+    ranges_rad : ndarray (2, 2)
+        Their task ranges.
+    """
+
+    def __init__(self, cfg: RobotConfig, rng: np.random.Generator | None = None) -> None:
+        self.cfg = cfg
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        dt = cfg.physics.timestep_ms / 1000.0
+        self.model = load_model(cfg.scene, dt)
+        self.data = mujoco.MjData(self.model)
+        self.joints = tuple(cfg.joints.controlled)
+        self.ranges_rad = np.deg2rad(np.asarray(cfg.joints.range_deg, float))
+        self.pose_rad = {j: float(np.deg2rad(cfg.joints.pose_deg[j])) for j in ARM_JOINTS}
+        self.arm = Arm(self.model, self.joints, self.ranges_rad if cfg.joints.clamp_to_range else None)
+        self.steps_per_cycle = round(cfg.cycle_ms / cfg.physics.timestep_ms)
+        self.cycle_s = self.steps_per_cycle * dt
+        self._settle_steps = round(cfg.physics.settle_ms / cfg.physics.timestep_ms)
+
+        self.cable: Cable | None = None
+        if cfg.tracking.target == "flex":
+            self.cable = Cable(self.model, cfg.tracking.name)
+        else:
+            self._site_id = self.model.site(cfg.tracking.name).id
+        self._place(self.pose_rad)
+        self.planar = self._measure_planar()
+        self._camera: Camera | None = None
+        self._depth_m = self._plane_depth()
+        if cfg.camera.mode == "render":
+            self.camera  # noqa: B018 (create the renderer now, not mid-run)
+        self.reset()
+
+    @classmethod
+    def from_config(cls, cfg: RobotConfig, rng: np.random.Generator | None = None) -> World:
+        """Build the world of `cfg`; `rng` draws the sensor noise (default: seed 0)."""
+        return cls(cfg, rng)
+
+    # ---------------------------------------------------------------- geometry
+    def _place(self, pose_rad: dict[str, float]) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.arm.set_pose(self.data, pose_rad)
+        if self.cable is not None:
+            self.cable.place(self.data)
+        mujoco.mj_forward(self.model, self.data)
+
+    def _measure_planar(self) -> PlanarPair:
+        if self.cable is None:
+            sid = self._site_id
+            return PlanarPair.from_model(self.model, self.pose_rad, self.joints,
+                                         lambda d: d.site_xpos[sid], self.ranges_rad)
+        cable = self.cable
+        return PlanarPair.from_model(self.model, self.pose_rad, self.joints, cable.grip_point,
+                                     self.ranges_rad, cable.anchor(self.data), cable.mean_fraction)
+
+    def _true_point3(self) -> np.ndarray:
+        if self.cable is not None:
+            return self.cable.centroid(self.data)
+        return self.data.site_xpos[self._site_id].copy()
+
+    def _plane_depth(self) -> float:
+        cam = self.model.camera(self.cfg.camera.name).id
+        rel = self.data.cam_xmat[cam].reshape(3, 3).T @ (self._true_point3() - self.data.cam_xpos[cam])
+        return float(-rel[2])
+
+    @property
+    def camera(self) -> Camera:
+        """The scene's camera pipeline (created on first use)."""
+        if self._camera is None:
+            c = self.cfg.camera
+            self._camera = Camera(self.model, c.name, c.width_px, c.height_px,
+                                  [(r.low, r.high) for r in c.hsv_ranges], c.min_area_px, self._depth_m)
+        return self._camera
+
+    def true_point(self) -> np.ndarray:
+        """Simulator's tracked point now, world (x, y) in metres (for tests and metrics only)."""
+        return self._true_point3()[:2]
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """Tracked point (x, y) at controlled joint angles `q` (analytic, quasi-static for a cable)."""
+        return self.planar.fk(q)
+
+    def ik(self, x_target: np.ndarray) -> np.ndarray:
+        """Controlled joint angles (rad) inside the task ranges that put the tracked point at
+        `x_target` (world x, y, metres).  Raises :class:`UnreachableError` otherwise."""
+        return self.planar.ik(x_target)
+
+    def jacobian(self) -> np.ndarray:
+        """d(x, y)/d(q_a, q_b) of the tracked point at the current state (2 × 2, m/rad).
+
+        From MuJoCo (``mj_jacSite`` for the marker; for the cable, the grip point's Jacobian
+        times the mean fraction of the cable's points along it, the taut-string model).
+        """
+        jacp = np.zeros((3, self.model.nv))
+        if self.cable is None:
+            mujoco.mj_jacSite(self.model, self.data, jacp, None, self._site_id)
+            scale = 1.0
+        else:
+            mujoco.mj_jac(self.model, self.data, jacp, None, self.cable.grip_point(self.data),
+                          self.cable.grip_body)
+            scale = self.cable.mean_fraction
+        return scale * jacp[:2, self.arm.controlled_dofs]
+
+    # ---------------------------------------------------------------- loop
+    def reset(self, q: np.ndarray | None = None) -> Observation:
+        """Teleport the controlled joints to `q` (rad; default: the config's pose), hold the
+        others, let the scene settle, restart time at 0 and return the first observation.
+
+        The delay lines are filled as if the arm had rested here for ever: zero commands, and
+        τ copies of the first frame (velocity 0).
+        """
+        q = np.asarray(self.planar.q_ref if q is None else q, float)
+        if q.shape != (2,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"q must be 2 finite joint angles (rad), got {q!r}")
+        lo, hi = self.ranges_rad[:, 0] - 1e-9, self.ranges_rad[:, 1] + 1e-9
+        if np.any(q < lo) or np.any(q > hi):
+            raise ValueError(f"reset pose {np.rad2deg(q).round(3).tolist()} deg lies outside the task "
+                             f"ranges {np.rad2deg(self.ranges_rad).tolist()} deg of {self.joints}")
+        pose = dict(self.pose_rad)
+        pose.update(zip(self.joints, q))
+        self._place(pose)
+        if self._settle_steps:
+            self.arm.command(self.data, np.zeros(2))
+            mujoco.mj_step(self.model, self.data, nstep=self._settle_steps)
+        self.data.time = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self._warnings = np.zeros(len(self.data.warning), int)
+        self._check_health()
+        self._warnings = self._warning_counts()
+        self._last_capture: _Frame | None = None
+        first = self._capture()
+        if first.x is not None:
+            first = _Frame(first.t_s, first.x, np.zeros(2))
+        self._last_capture = first
+        self._commands = DelayLine(self.cfg.sensors.command_delay_cycles, np.zeros(2))
+        self._frames = DelayLine(self.cfg.sensors.dead_time_cycles, first)
+        self._held = first if first.x is not None else None
+        return self._observe(first, np.zeros(2))
+
+    def step(self, u: np.ndarray) -> Observation:
+        """Issue joint-velocity command `u` (rad/s, controlled joints) and run one control cycle.
+
+        Raises
+        ------
+        MarkerNotSeen
+            A released frame did not see the target and ``on_marker_lost`` is ``raise``.
+        SimulationError
+            MuJoCo warned (instability, constraint overflow) or the state became non-finite.
+        """
+        u = np.asarray(u, float)
+        if u.shape != (2,) or not np.all(np.isfinite(u)):
+            raise ValueError(f"u must be 2 finite joint velocities (rad/s), got {u!r}")
+        applied = self.arm.command(self.data, self._commands.push(u.copy()))
+        mujoco.mj_step(self.model, self.data, nstep=self.steps_per_cycle)
+        self._check_health()
+        frame = self._capture()
+        return self._observe(self._frames.push(frame), applied)
+
+    def render(self) -> np.ndarray:
+        """What the camera sees now (RGB, uint8)."""
+        return self.camera.render(self.data)
+
+    def close(self) -> None:
+        """Release the renderer."""
+        if self._camera is not None:
+            self._camera.close()
+            self._camera = None
+
+    # ---------------------------------------------------------------- sensors
+    def _capture(self) -> _Frame:
+        t = float(self.data.time)
+        try:
+            if self.cfg.camera.mode == "render":
+                p = self.camera.capture(self.data, t)
+            else:
+                p = self._true_point3()
+        except MarkerNotSeen as err:
+            self._last_capture = _Frame(t, None, None, err)
+            return self._last_capture
+        x = p[:2] + self.rng.normal(0.0, self.cfg.sensors.noise_std_m, 2)
+        prev = self._last_capture
+        v = (x - prev.x) / (t - prev.t_s) if prev is not None and prev.x is not None and t > prev.t_s else None
+        self._last_capture = _Frame(t, x, v)
+        return self._last_capture
+
+    def _observe(self, frame: _Frame, applied: np.ndarray) -> Observation:
+        seen = frame.x is not None
+        if seen:
+            if frame.v is None and self._held is not None:
+                frame = _Frame(frame.t_s, frame.x, self._held.v)
+            self._held = frame
+        elif self.cfg.sensors.on_marker_lost == "raise" or self._held is None:
+            raise frame.error
+        held = self._held
+        return Observation(t_s=float(self.data.time), q=self.arm.q(self.data), qdot=self.arm.qdot(self.data),
+                           x=held.x.copy(), v=(held.v if held.v is not None else np.zeros(2)).copy(),
+                           seen=seen, x_age_s=float(self.data.time) - (frame.t_s if seen else held.t_s),
+                           u_applied=np.asarray(applied, float).copy())
+
+    def _warning_counts(self) -> np.ndarray:
+        return np.array([w.number for w in self.data.warning])
+
+    def _check_health(self) -> None:
+        counts = self._warning_counts()
+        new = np.flatnonzero(counts > self._warnings)
+        if new.size:
+            names = [mujoco.mjtWarning(int(i)).name for i in new]
+            raise SimulationError(f"MuJoCo warned at t = {self.data.time:.3f} s: {names}")
+        if not (np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel))):
+            raise SimulationError(f"non-finite state at t = {self.data.time:.3f} s")

@@ -1,0 +1,120 @@
+"""The control-cycle world: latency, noise, velocity servo, determinism, deformable scene (SPEC §1, §9)."""
+
+import numpy as np
+import pytest
+from _robot_cfg import load_robot, with_camera
+
+from neurocb.robot import World
+
+
+def _ideal(name, **sensors):
+    return with_camera(load_robot(name, **sensors), mode="ideal")
+
+
+@pytest.mark.parametrize("mode", ["ideal", "render"])
+def test_step_change_appears_exactly_dead_time_later(mode):
+    tau, delay = 3, 2
+    cfg = with_camera(load_robot("ur3_reach", dead_time_cycles=tau, command_delay_cycles=delay, noise_std_m=0.0),
+                      mode=mode)
+    world = World.from_config(cfg)
+    first = world.reset()
+    u = [np.array([2.0, -2.0])] + [np.zeros(2)] * 12
+    obs, truth = [], []
+    for ui in u:
+        obs.append(world.step(ui))
+        truth.append(world.true_point())
+    moved_q = [not np.array_equal(o.q, first.q) for o in obs]
+    assert moved_q.index(True) == delay
+    moved_x = [not np.array_equal(o.x, first.x) for o in obs]
+    assert moved_x.index(True) == delay + tau
+    tol = 0.0 if mode == "ideal" else 2e-3
+    for s in range(tau, len(obs)):
+        assert np.abs(obs[s].x - truth[s - tau]).max() <= tol
+        assert obs[s].x_age_s == pytest.approx(tau * world.cycle_s)
+    assert np.linalg.norm(truth[delay] - first.x) > 0.005
+    world.close()
+
+
+def test_noise_is_gaussian_with_configured_std(rng):
+    world = World.from_config(_ideal("ur3_reach", noise_std_m=0.001, dead_time_cycles=0), rng)
+    world.reset()
+    x = np.array([world.step(np.zeros(2)).x for _ in range(400)])
+    err = x - world.true_point()
+    assert np.abs(err.mean(axis=0)).max() < 2.5e-4
+    assert np.allclose(err.std(axis=0), 0.001, rtol=0.15)
+
+
+def test_joints_track_velocity_and_stop_at_range():
+    world = World.from_config(_ideal("ur3_reach", command_delay_cycles=0, dead_time_cycles=0, noise_std_m=0.0))
+    world.reset()
+    u = np.array([0.5, -0.4])
+    for _ in range(6):
+        obs = world.step(u)
+    assert np.allclose(obs.qdot, u, atol=0.01)
+    assert np.allclose(obs.v, world.jacobian() @ u, rtol=0.05, atol=0.003)
+    for _ in range(60):
+        obs = world.step(np.array([3.0, -3.0]))
+    hi_a, lo_b = world.ranges_rad[0, 1], world.ranges_rad[1, 0]
+    assert obs.q[0] <= hi_a + 1e-3 and obs.q[1] >= lo_b - 1e-3
+    assert np.abs(obs.qdot).max() < 0.01
+
+
+def test_same_seed_same_trajectory_and_reset_rerun_identity():
+    cmds = [np.array([np.sin(0.2 * k), np.cos(0.3 * k)]) * 0.5 for k in range(40)]
+
+    def run(world):
+        world.reset()
+        return np.array([np.r_[o.q, o.x, o.v] for o in (world.step(u) for u in cmds)])
+
+    cfg = _ideal("ur3_reach", noise_std_m=0.0005)
+    a = World.from_config(cfg, np.random.default_rng(7))
+    first = run(a)
+    assert np.array_equal(first, run(World.from_config(cfg, np.random.default_rng(7))))
+    other = run(World.from_config(cfg, np.random.default_rng(8)))
+    assert np.array_equal(other[:, :2], first[:, :2]) and not np.array_equal(other[:, 2:4], first[:, 2:4])
+    a.reset()
+    assert not np.array_equal(run(a), first), "the noise stream continues across resets"
+    b = World.from_config(cfg, np.random.default_rng(7))
+    assert np.array_equal(run(b)[:, :2], first[:, :2])
+
+
+def test_deformable_runs_10s_smoothly_and_repeatably():
+    world = World.from_config(load_robot("ur3_deformable", noise_std_m=0.0))
+    (a0, a1), (b0, b1) = world.ranges_rad
+    n = int(round(10.0 / world.cycle_s))
+    t = np.arange(n) * world.cycle_s
+    centre, half = world.ranges_rad.mean(axis=1), 0.45 * np.diff(world.ranges_rad, axis=1)[:, 0]
+    w = 2 * np.pi / np.array([5.0, 3.3])
+    q_ref = centre - half * np.cos(np.outer(t, w))
+    u_ref = half * w * np.sin(np.outer(t, w))
+
+    def run():
+        obs = world.reset(q_ref[0])
+        xs, truth = [obs.x], [world.true_point()]
+        for k in range(1, n):
+            obs = world.step(u_ref[k - 1])
+            xs.append(obs.x)
+            truth.append(world.true_point())
+        return np.array(xs), np.array(truth)
+
+    xs, truth = run()
+    assert np.all(np.isfinite(xs)) and np.all(np.isfinite(world.data.qpos))
+    assert np.ptp(xs, axis=0).min() > 0.02, f"centroid range {np.ptp(xs, axis=0)} m"
+    steps = np.linalg.norm(np.diff(xs, axis=0), axis=1)
+    assert steps.max() < 0.01
+    px_m = world.camera.depth_m / world.camera.intrinsics.focal_px
+    jerk = np.abs(np.diff(xs, 2, axis=0)).max()
+    assert jerk < 2 * px_m, f"centroid jerks by {jerk / px_m:.2f} px between cycles"
+    assert np.abs(xs[2:] - truth[:-2]).max() < 5e-3
+    again, _ = run()
+    assert np.array_equal(xs, again)
+    world.close()
+
+
+def test_deformable_centroid_spans_centimetres_over_ranges():
+    world = World.from_config(load_robot("ur3_deformable", noise_std_m=0.0))
+    (a0, a1), (b0, b1) = world.ranges_rad
+    corners = np.array([world.reset(np.array([qa, qb])).x for qa in (a0, a1) for qb in (b0, b1)])
+    d = np.linalg.norm(corners[:, None] - corners[None], axis=-1)
+    assert d[d > 0].min() > 0.02
+    world.close()
