@@ -26,7 +26,8 @@ def decode(rates: np.ndarray, centres: np.ndarray, default: float = np.nan) -> n
     total = rates.sum(axis=-1)
     with np.errstate(invalid="ignore", divide="ignore"):
         est = (rates * centres).sum(axis=-1) / total
-    return np.where(total > 0, est, default)
+    out = np.where(total > 0, est, default)
+    return float(out) if out.ndim == 0 else out
 
 
 def rates_hz(spike_counts: np.ndarray, window_ms: float) -> np.ndarray:

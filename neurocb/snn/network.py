@@ -75,6 +75,9 @@ class Network:
         if backend == "numba" and not compiled.AVAILABLE:
             raise ValueError("backend 'numba' needs the numba package (pip install numba)")
         self.backend = "numba" if backend == "numba" or (backend == "auto" and compiled.AVAILABLE) else "numpy"
+        problems = [f"{'.'.join(map(str, loc))}: {msg}" for loc, msg in spec.reference_issues()]
+        if problems:
+            raise ValueError("inconsistent network config: " + "; ".join(problems))
         self.spec = spec
         self.seed = spec.seed if seed is None else seed
         conn_seq, noise_seq, input_seq = np.random.SeedSequence(self.seed).spawn(3)
@@ -165,7 +168,8 @@ class Network:
         if self._noisy.size:
             I[self._noisy] += self._noise_sigma * self._noise_rng.standard_normal(self._noisy.size)
         u_before = self.neurons.u[force] if force is not None and len(force) else None
-        fired = self._step_neurons(I)
+        with np.errstate(over="ignore", invalid="ignore"):
+            fired = self._step_neurons(I)
         if force is not None and len(force):
             fired = self._force(np.asarray(force, dtype=np.int64), fired, u_before)
         if not math.isfinite(self.neurons.v.sum() + self.neurons.u.sum()):

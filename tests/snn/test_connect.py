@@ -1,0 +1,206 @@
+"""Connectivity rules of SPEC §3 and seeding (DESIGN: one SeedSequence tree).
+
+References: binomial statistics for `prob`; exact set properties for `rnd`, `a2a`, `o2o`;
+connectivity probed *behaviourally* (force one pre neuron, see which post neurons fire on
+arrival through a huge weight), so the tests do not depend on how synapses are stored.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from neurocb.config.schema import NetworkConfig
+from neurocb.snn import Network, SpikeMonitor
+
+from snndrive import edges, gidx, probe_adjacency
+from snnref import RS, pop, spec
+
+CEREBELLUM_YAML = Path(__file__).resolve().parents[2] / "configs" / "network" / "cerebellum.yaml"
+QUIET = RS  # rests at ≈ −70 mV with no input
+
+
+def _two_pops(n_pre, n_post, proj, seed=0):
+    return Network(spec({"A": pop(QUIET, N=n_pre), "B": pop(QUIET, N=n_post)},
+                        projections={"AB": {"pre": "A", "post": "B", "w_init": 0.1, **proj}}, seed=seed))
+
+
+def _adjacency_from_edges(net, proj, n_pre, n_post):
+    pre, post = edges(net, proj)
+    adj = np.zeros((n_pre, n_post), dtype=int)
+    np.add.at(adj, (pre, post), 1)
+    return adj
+
+
+def test_edges_are_what_delivers(seed, rng):
+    """The helper `edges` (used by the STDP tests) lists exactly the synapses that carry spikes,
+    in the order of `weights()`: setting one synapse's weight huge makes exactly its post fire."""
+    net = _two_pops(30, 40, {"kind": "prob", "value": 0.2}, seed)
+    adj = probe_adjacency(net, "AB", "A", "B")
+    assert np.array_equal(adj, _adjacency_from_edges(net, "AB", 30, 40) > 0)
+    pre, post = edges(net, "AB")
+    w = net.weights("AB")
+    for k in rng.choice(w.size, size=10, replace=False):
+        w[:] = 0.0
+        w[k] = 1000.0
+        net.step(force=gidx(net, "A", [pre[k]]))
+        assert net.local("B", net.step()).tolist() == [post[k]]
+
+
+@pytest.mark.parametrize("n_pre, n_post, p", [(50, 80, 0.01), (200, 150, 0.1), (100, 100, 0.5), (300, 40, 0.8), (120, 90, 0.97)])
+def test_prob_edge_count_binomial(n_pre, n_post, p, seed):
+    pairs = n_pre * n_post
+    mean, sd = pairs * p, np.sqrt(pairs * p * (1 - p))
+    counts = []
+    for s in range(5):
+        net = _two_pops(n_pre, n_post, {"kind": "prob", "value": p}, seed + s)
+        n = net.weights("AB").size
+        assert abs(n - mean) <= 4 * sd, f"{n} synapses, expected {mean:.0f} ± 4·{sd:.1f}"
+        counts.append(n)
+        adj = _adjacency_from_edges(net, "AB", n_pre, n_post)
+        assert adj.max() <= 1, "no duplicate pairs"
+    # five draws of the same distribution are not all equal (seeded, but random)
+    assert len(set(counts)) > 1
+    # the mean over 5 nets is tighter: within 4σ/√5
+    assert abs(np.mean(counts) - mean) <= 4 * sd / np.sqrt(5)
+
+
+def test_prob_pairs_independent(seed):
+    """Per-pre and per-post degrees of a prob projection have binomial mean and variance
+    (a rule that gave every pre the same fan-out would have zero variance)."""
+    n_pre, n_post, p = 400, 300, 0.3
+    adj = _adjacency_from_edges(_two_pops(n_pre, n_post, {"kind": "prob", "value": p}, seed), "AB", n_pre, n_post)
+    out_deg, in_deg = adj.sum(1), adj.sum(0)
+    assert out_deg.mean() == pytest.approx(n_post * p, rel=0.02)
+    assert out_deg.var() == pytest.approx(n_post * p * (1 - p), rel=0.25)
+    assert in_deg.var() == pytest.approx(n_pre * p * (1 - p), rel=0.25)
+
+
+@pytest.mark.parametrize("p, expected", [(0.0, 0), (1.0, 1)])
+def test_prob_extremes(p, expected, seed):
+    net = _two_pops(20, 30, {"kind": "prob", "value": p}, seed)
+    adj = probe_adjacency(net, "AB", "A", "B") if p else np.zeros((20, 30), bool)
+    assert net.weights("AB").size == expected * 600
+    assert np.all(adj == bool(expected))
+
+
+@pytest.mark.parametrize("n_pre, n_post, k", [(10, 50, 1), (10, 50, 4), (40, 200, 7), (5, 20, 5)])
+def test_rnd_exact_fan_in_distinct(n_pre, n_post, k, seed):
+    net = _two_pops(n_pre, n_post, {"kind": "rnd", "value": k}, seed)
+    adj = probe_adjacency(net, "AB", "A", "B")
+    assert np.array_equal(adj.sum(0), np.full(n_post, k)), "exact fan-in, distinct pre"
+    assert np.array_equal(adj, _adjacency_from_edges(net, "AB", n_pre, n_post) > 0)
+    assert net.weights("AB").size == n_post * k
+    if k < n_pre:  # random choice: not every post gets the same set
+        assert len({tuple(np.flatnonzero(c)) for c in adj.T}) > 1
+        # every pre neuron is used about equally often: n_post·k/n_pre each
+        if n_pre * (1 - k / n_pre) ** n_post < 1e-6:  # chance that some pre goes unused
+            assert adj.sum(1).min() > 0
+
+
+def _cerebellum_data():
+    return yaml.safe_load(CEREBELLUM_YAML.read_text())
+
+
+def test_mf_gc_one_pre_per_assembly():
+    """MF→GC of cerebellum.yaml (rnd 4, per_pre_assembly): every GC gets exactly one MF from
+    each of q1, q2, vx, vy. Probed behaviourally on the MF and GC of that file."""
+    data = _cerebellum_data()
+    data["projections"] = {"MF_GC": data["projections"]["MF_GC"]}
+    data["inputs"] = {}
+    net = Network(NetworkConfig.model_validate(data))
+    adj = probe_adjacency(net, "MF_GC", "MF", "GC")
+    assert adj.shape == (40, 1500)
+    for a, sl in net.spec.populations["MF"].assembly_slices().items():
+        assert np.array_equal(adj[sl].sum(0), np.ones(1500)), f"assembly {a}"
+    # each MF neuron is used by ≈ 1500/10 = 150 GC (the pick within an assembly is uniform)
+    use = adj.sum(1)
+    assert use.sum() == 6000 and np.all(np.abs(use - 150) < 4 * np.sqrt(150 * 0.9))
+
+
+def test_a2a_all_pairs(seed):
+    net = _two_pops(7, 9, {"kind": "a2a"}, seed)
+    assert np.all(probe_adjacency(net, "AB", "A", "B"))
+    assert net.weights("AB").size == 63
+
+
+def test_o2o_identity(seed):
+    net = _two_pops(13, 13, {"kind": "o2o"}, seed)
+    assert np.array_equal(probe_adjacency(net, "AB", "A", "B"), np.eye(13, dtype=bool))
+
+
+# -- seeding ------------------------------------------------------------------------------
+
+def _cerebellum(seed=None, **changes):
+    data = _cerebellum_data()
+    for path, value in changes.items():
+        node = data
+        *head, last = path.split("__")
+        for key in head:
+            node = node[key]
+        node[last] = value
+    if seed is not None:
+        data["seed"] = seed
+    return NetworkConfig.model_validate(data)
+
+
+def _run_cerebellum(cfg, steps=300, seed=None):
+    net = Network(cfg, seed=seed)
+    mon = SpikeMonitor(net)
+    net.run(steps, (mon,))
+    return net, {p: mon.spikes(p) for p in net.pops}
+
+
+def test_same_seed_same_network_and_spikes(seed):
+    cfg = _cerebellum(seed=seed)
+    a, sa = _run_cerebellum(cfg)
+    b, sb = _run_cerebellum(cfg)
+    for name in cfg.projections:
+        assert np.array_equal(a.weights(name), b.weights(name))  # plastic weights too
+        for x, y in zip(edges(a, name), edges(b, name)):
+            assert np.array_equal(x, y)
+    for p in cfg.populations:
+        for x, y in zip(sa[p], sb[p]):
+            assert np.array_equal(x, y), p
+    assert sum(sa[p][0].size for p in sa) > 1000  # the network was active
+    assert sa["MF"][0].size > 0 and sa["GC"][0].size > 0 and sa["IO"][0].size > 0
+
+
+def test_different_seed_different_connectivity(seed):
+    cfg = _cerebellum(seed=seed)
+    a = Network(cfg)
+    b = Network(cfg, seed=seed + 1)
+    c = Network(_cerebellum(seed=seed + 1))
+    for name in ("MF_GC", "GC_PC", "GgC_GC", "BC_PC"):
+        ea, eb = edges(a, name), edges(b, name)
+        assert ea[0].size != eb[0].size or not np.array_equal(ea[0], eb[0]) or not np.array_equal(ea[1], eb[1]), name
+        assert all(np.array_equal(x, y) for x, y in zip(edges(b, name), edges(c, name))), "seed= overrides spec.seed"
+
+
+def test_noise_and_inputs_leave_connectivity_unchanged(seed):
+    """Connectivity, noise and input schedules draw from separate child generators
+    (Network docstring): changing the noise or the input schedule keeps the same synapses."""
+    base = Network(_cerebellum(seed=seed))
+    noisy = Network(_cerebellum(seed=seed, populations__GC__noise_sigma=2.0,
+                                inputs__mossy__schedule={"kind": "random", "hold_ms": 50}))
+    for name in base.spec.projections:
+        assert all(np.array_equal(x, y) for x, y in zip(edges(base, name), edges(noisy, name))), name
+
+
+def test_cerebellum_projection_sizes(seed):
+    """Sizes of the cerebellum's projections against SPEC §3 (exact for rnd/a2a/o2o, 4σ for prob)."""
+    net = Network(_cerebellum(seed=seed))
+    N = {k: v.N for k, v in net.spec.populations.items()}
+    exact = {"MF_GC": 4 * N["GC"], "MF_GgC": N["GgC"], "MF_DCN": N["MF"] * N["DCN"], "IO_PC": 12,
+             "IO_DCN": 144, "PC_DCN": 12}
+    for name, n in exact.items():
+        assert net.weights(name).size == n, name
+    for name, proj in net.spec.projections.items():
+        if proj.kind == "prob":
+            pairs = N[proj.pre] * N[proj.post]
+            mean, sd = pairs * proj.value, np.sqrt(pairs * proj.value * (1 - proj.value))
+            assert abs(net.weights(name).size - mean) <= 4 * sd, name
+        assert np.all(net.weights(name) == proj.w_init), name
