@@ -79,6 +79,9 @@ class Projection(Strict):
     delay_ms: int = Field(1, ge=1, description="axonal delay in whole ms (steps)")
     plasticity: str | None = Field(None, description="name of a rule in the network's `plasticity`")
     per_pre_assembly: bool = False
+    lateral_sigma_neurons: float | None = Field(
+        None, gt=0, description="lateral inhibition within each assembly (SPEC §6): pre = post, kind a2a; "
+        "the weight between neurons d apart is w_init·(1 − exp(−d²/2σ²)), weak to near, strong to far; no self-synapse")
 
     @model_validator(mode="after")
     def _value_fits_kind(self) -> "Projection":
@@ -94,6 +97,8 @@ class Projection(Strict):
             raise ValueError("o2o takes no `value`")
         if self.per_pre_assembly and self.kind != "rnd":
             raise ValueError("per_pre_assembly applies to rnd projections only")
+        if self.lateral_sigma_neurons is not None and (self.kind != "a2a" or self.pre != self.post):
+            raise ValueError("lateral_sigma_neurons needs kind a2a from a population to itself")
         if self.w_max is not None:
             if self.w_init == 0.0 or (self.w_max > 0) != (self.w_init > 0):
                 raise ValueError(f"w_max = {self.w_max} must have the sign of w_init = {self.w_init}")
@@ -260,6 +265,8 @@ class NetworkConfig(Strict):
             if proj.pre not in pops or proj.post not in pops:
                 continue
             pre, post = pops[proj.pre], pops[proj.post]
+            if proj.lateral_sigma_neurons is not None and not pre.assemblies:
+                yield ("projections", name, "lateral_sigma_neurons"), f"{proj.pre} has no assemblies to inhibit within"
             if proj.kind == "o2o" and pre.N != post.N:
                 yield ("projections", name, "kind"), f"o2o needs equal sizes, {proj.pre} has {pre.N} and {proj.post} {post.N}"
             if proj.kind == "rnd":

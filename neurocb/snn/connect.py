@@ -85,3 +85,19 @@ class CSR:
             return self.items[:0]
         shift = np.repeat(starts - (np.cumsum(counts) - counts), counts)
         return self.items[shift + np.arange(total)]
+
+
+def lateral(assemblies: list[slice], w_far: float, sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Lateral inhibition within each assembly (SPEC §6): every ordered pair i ≠ j of one
+    assembly, weight w_far·(1 − exp(−d²/(2σ²))) with d = |i − j| neurons — weak between
+    neighbours, strong between distant neurons. Returns (pre, post, weights)."""
+    pres, posts = [], []
+    for a in assemblies:
+        idx = np.arange(a.start, a.stop)
+        pre, post = np.repeat(idx, idx.size), np.tile(idx, idx.size)
+        keep = pre != post
+        pres.append(pre[keep])
+        posts.append(post[keep])
+    pre, post = np.concatenate(pres), np.concatenate(posts)
+    d = (pre - post).astype(float)
+    return pre, post, w_far * (1.0 - np.exp(-(d * d) / (2.0 * sigma * sigma)))

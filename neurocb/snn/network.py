@@ -123,8 +123,13 @@ class Network:
         offset = 0
         for name, proj in self.spec.projections.items():
             pre, post = self.pops[proj.pre], self.pops[proj.post]
-            groups = list(self.spec.populations[proj.pre].assembly_slices().values()) if proj.per_pre_assembly else None
-            pre_l, post_l = connect.build(proj.kind, proj.value, pre.N, post.N, rng, groups)
+            slices = list(self.spec.populations[proj.pre].assembly_slices().values())
+            if proj.lateral_sigma_neurons is not None:
+                pre_l, post_l, w0 = connect.lateral(slices, proj.w_init, proj.lateral_sigma_neurons)
+            else:
+                pre_l, post_l = connect.build(proj.kind, proj.value, pre.N, post.N, rng,
+                                              slices if proj.per_pre_assembly else None)
+                w0 = np.full(pre_l.size, proj.w_init)
             n = pre_l.size
             view = ProjectionView(name, proj.pre, proj.post, slice(offset, offset + n), pre_l, post_l, proj.delay_ms)
             if proj.plasticity is not None:
@@ -132,7 +137,7 @@ class Network:
                 view.stdp = STDP(rule, pre_l, post_l, pre.N, post.N, proj.sign, proj.w_max)
                 view.apply_every = rule.apply_every_ms
             self.projections[name] = view
-            weights.append(np.full(n, proj.w_init))
+            weights.append(w0)
             pres.append(pre_l + pre.start)
             posts.append(post_l + post.start)
             delays.append(np.full(n, proj.delay_ms))

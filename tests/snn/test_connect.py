@@ -204,3 +204,20 @@ def test_cerebellum_projection_sizes(seed):
             mean, sd = pairs * proj.value, np.sqrt(pairs * proj.value * (1 - proj.value))
             assert abs(net.weights(name).size - mean) <= 4 * sd, name
         assert np.all(net.weights(name) == proj.w_init), name
+
+
+def test_lateral_inhibition_within_assemblies_grows_with_distance():
+    """SPEC §6: weak to near neighbours, strong to far ones; none across assemblies, none to self."""
+    spec = NetworkConfig.model_validate({
+        "populations": {"O": {"a": 0.02, "b": 0.2, "c": -65, "d": 8, "N": 12, "assemblies": {"x": 7, "y": 5}}},
+        "projections": {"lat": {"pre": "O", "post": "O", "kind": "a2a", "w_init": -4.0, "lateral_sigma_neurons": 2.0}},
+    })
+    net = Network(spec)
+    view = net.projections["lat"]
+    pre, post, w = view.pre_local, view.post_local, net.weights("lat")
+    assert pre.size == 7 * 6 + 5 * 4
+    assert not np.any(pre == post)
+    assert np.all((pre < 7) == (post < 7))
+    d = np.abs(pre - post)
+    np.testing.assert_allclose(w, -4.0 * (1 - np.exp(-(d**2) / 8.0)))
+    assert np.all(np.diff(w[(pre == 0)]) < 0)
