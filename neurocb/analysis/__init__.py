@@ -1,0 +1,26 @@
+"""Figures and reports of run data (DESIGN.md: ``analysis`` reads results, nothing imports it).
+
+``plots`` holds pure figure functions (arrays in, matplotlib Figure out); ``report`` reads a run
+directory through :mod:`neurocb.runs` and writes PNGs; ``reference`` is SPEC §10's table of the
+paper's and biology's firing rates. matplotlib is imported with the submodules, not here, so
+``import neurocb.analysis`` stays cheap.
+"""
+
+from .reference import PAPER_RATES, PopulationReference, RateReference, reference_for
+
+__all__ = [
+    "PAPER_RATES",
+    "PopulationReference",
+    "RateReference",
+    "plots",
+    "reference_for",
+    "report",
+]
+
+
+def __getattr__(name: str):
+    if name in ("plots", "report"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
