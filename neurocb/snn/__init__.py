@@ -4,7 +4,7 @@ Knows nothing of robots, cerebella or files (DESIGN.md). `Network(spec)` builds 
 `config.schema.NetworkConfig` into arrays; monitors record what it does.
 """
 
-from .monitors import RateMonitor, SpikeMonitor
+from .monitors import RateMonitor, SpikeCounter, SpikeMonitor
 from .network import Network, SimulationError
 
-__all__ = ["Network", "SimulationError", "SpikeMonitor", "RateMonitor"]
+__all__ = ["Network", "SimulationError", "SpikeMonitor", "RateMonitor", "SpikeCounter"]

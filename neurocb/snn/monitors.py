@@ -98,3 +98,25 @@ class RateMonitor:
             r = self.neuron_rates_hz(name)
             out[name] = {"mean_hz": float(r.mean()), "max_hz": float(r.max()), "active_frac": float((r > 0).mean())}
         return out
+
+
+class SpikeCounter:
+    """Spike counts per neuron since the last `reset`: the cheapest way to read rates over a
+    control window (decoding, SPEC §5)."""
+
+    def __init__(self, net: Network):
+        self.net = net
+        self.counts = np.zeros(net.N, dtype=np.int64)
+        self.steps = 0
+
+    def record_chunk(self, t0: int, n: int, steps: np.ndarray, neurons: np.ndarray) -> None:
+        self.counts += np.bincount(neurons, minlength=self.net.N)
+        self.steps += n
+
+    def rates_hz(self, pop: str) -> np.ndarray:
+        """Each neuron's rate over the counted steps (Hz)."""
+        return self.counts[self.net.pops[pop].slice] * (1000.0 / max(self.steps, 1))
+
+    def reset(self) -> None:
+        self.counts[:] = 0
+        self.steps = 0

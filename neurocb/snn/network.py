@@ -284,8 +284,12 @@ class Network:
 
     # -- plasticity and weights ---------------------------------------------------------------
 
-    def apply_plasticity(self, reward: float = 1.0, projections: list[str] | None = None) -> None:
-        """Add accumulated STDP changes (× reward) to the weights, as NeMo's `apply_stdp`."""
+    def apply_plasticity(self, reward: float | np.ndarray = 1.0, projections: list[str] | None = None) -> None:
+        """Add accumulated STDP changes (× reward) to the weights, as NeMo's `apply_stdp`.
+
+        `reward` may also be an array with one value per neuron of the projections' common
+        postsynaptic population (see `STDP.apply`).
+        """
         for proj in self._plastic:
             if projections is None or proj.name in projections:
                 proj.stdp.apply(self.w[proj.block], reward)

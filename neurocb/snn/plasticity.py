@@ -103,8 +103,16 @@ class STDP:
             self.acc[syn] += self.pre_trace.read(self.pre[syn], t)
             self.post_trace.spike(fired, t)
 
-    def apply(self, w: np.ndarray, reward: float = 1.0) -> None:
-        """w += sign·reward·acc, clipped to the sign-preserving bounds; the accumulator is cleared."""
-        w += (self.sign * reward) * self.acc
+    def apply(self, w: np.ndarray, reward: float | np.ndarray = 1.0) -> None:
+        """w += sign·reward·acc, clipped to the sign-preserving bounds; the accumulator is cleared.
+
+        `reward` is one number (NeMo's global `apply_stdp(reward)`) or one per postsynaptic neuron:
+        a local teaching signal, e.g. each Purkinje cell's climbing fibre gating its own parallel
+        fibres (reward 0 discards that neuron's accumulated pairings).
+        """
+        if np.ndim(reward) == 0:
+            w += (self.sign * reward) * self.acc
+        else:
+            w += self.sign * np.asarray(reward, float)[self.post] * self.acc
         np.clip(w, *self.bounds, out=w)
         self.acc[:] = 0.0
