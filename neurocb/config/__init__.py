@@ -1,7 +1,7 @@
 """Declarative configs: pydantic schemas and a YAML loader with `file:line` errors.
 
 `load_config(path)` reads any top-level config file and validates it against the schema its
-`kind` names (`network`, `robot`, `experiment`), including the cross-reference checks a schema declares with
+`kind` names (`network`, `robot`, `dm`, `experiment`), including the cross-reference checks a schema declares with
 a `reference_issues()` method.
 """
 
@@ -13,13 +13,15 @@ from collections.abc import Sequence
 from pydantic import BaseModel
 
 from .load import ConfigError, ConfigIssue, config_hash, dump_yaml, locate_issues, read_yaml, validate_data
+from .dm import DMConfig
 from .experiment import ExperimentConfig
 from .robot import RobotConfig
 from .schema import NetworkConfig
 
-KINDS: dict[str, type[BaseModel]] = {"network": NetworkConfig, "robot": RobotConfig, "experiment": ExperimentConfig}
+KINDS: dict[str, type[BaseModel]] = {"network": NetworkConfig, "robot": RobotConfig, "experiment": ExperimentConfig,
+                                    "dm": DMConfig}
 
-__all__ = ["KINDS", "ConfigError", "ConfigIssue", "ExperimentConfig", "NetworkConfig", "RobotConfig", "config_hash",
+__all__ = ["KINDS", "ConfigError", "ConfigIssue", "DMConfig", "ExperimentConfig", "NetworkConfig", "RobotConfig", "config_hash",
            "dump_yaml", "load_config"]
 
 

@@ -11,9 +11,35 @@ from typing import Literal
 
 from pydantic import Field
 
+from .dm import DMConfig
 from .optimise import OptimiseConfig
 from .robot import RobotConfig
 from .schema import NetworkConfig, Strict
+
+
+class BabbleProtocol(Strict):
+    """Motor babbling (SPEC §6): random joint targets reached by straight joint-space moves."""
+
+    n_targets: int = Field(100, gt=0, description="100 for the reaching task, 300 for the deformable one")
+    joint_speed_deg_s: float = Field(30.0, gt=0)
+    tolerance_deg: float = Field(0.5, gt=0)
+    max_cycles_per_target: int = Field(200, gt=0)
+
+
+class ReachProtocol(Strict):
+    """One reach: servo the tracked point to a target until `tolerance_m` or `timeout_s`."""
+
+    tolerance_m: float = Field(0.003, gt=0)
+    timeout_s: float = Field(10.0, gt=0)
+
+
+class RadialProtocol(Strict):
+    """The radial (8-target star) experiment of SPEC §10 (Fortier 2002)."""
+
+    radius_m: float = Field(0.07, gt=0)
+    directions: int = Field(8, gt=0)
+    test_repetitions: int = Field(10, gt=0, description="reaches per direction in each test")
+    train_repetitions: int = Field(6, gt=0, description="CB training reaches per direction, direction by direction")
 
 
 class ExperimentConfig(Strict):
@@ -23,10 +49,16 @@ class ExperimentConfig(Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9._-]+$")
     seed: int = Field(0, ge=0)
     robot: RobotConfig
+    dm: DMConfig
     cerebellum: NetworkConfig
+    babble: BabbleProtocol = Field(default_factory=BabbleProtocol)
+    reach: ReachProtocol = Field(default_factory=ReachProtocol)
+    radial: RadialProtocol = Field(default_factory=RadialProtocol)
     optimise: OptimiseConfig = Field(default_factory=OptimiseConfig)
 
     def reference_issues(self):
         """Cross-reference problems of the embedded networks, located under their section."""
         for loc, message in self.cerebellum.reference_issues():
             yield ("cerebellum", *loc), message
+        for loc, message in self.dm.reference_issues():
+            yield ("dm", *loc), message

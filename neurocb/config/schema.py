@@ -191,14 +191,14 @@ class GaussianInput(Strict):
     """Gaussian population-coded current into named assemblies (SPEC §5).
 
     Neuron i of the assembly encoding ψ gets I_i = i_max·exp(−(ψ − ψ_c,i)² / (2σ_i²)) on every
-    step. `variables` maps assembly name → variable; ψ follows `schedule`.
+    step. `variables` maps assembly name → variable; ψ follows `schedule`, or a protocol sets it.
     """
 
     kind: Literal["gaussian"]
     target: str
     i_max: float = Field(ge=0)
     variables: dict[str, EncodedVariable] = Field(min_length=1)
-    schedule: Schedule
+    schedule: Schedule | None = Field(None, description="standalone value changes; null: set by a protocol")
 
 
 class TonicInput(Strict):

@@ -1,0 +1,129 @@
+"""Experiment commands: `neurocb babble`, `neurocb train --stage dm`, `neurocb eval radial`.
+
+Each runs the stages it needs through a `protocols.stages.Pipeline`, reusing every completed
+stage whose key matches (pass `--force STAGE` to redo one), with a progress bar per stage.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.table import Table
+
+DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
+
+
+def _pipeline(experiment: Path, overrides, runs_dir, force, bar):
+    from .cli import _load, out
+    from .config import ExperimentConfig
+    from .protocols.stages import Pipeline
+
+    cfg = _load(experiment, overrides, expect=ExperimentConfig)
+
+    def progress(description: str, total: int):
+        task = bar.add_task(description, total=total)
+        return lambda n: bar.advance(task, n)
+
+    return Pipeline(cfg, root=runs_dir, progress=progress, force=set(force or ()),
+                    log=lambda m: out.print(m, markup=False, highlight=False))
+
+
+def _guard(body):
+    """Run a command body; user-facing failures become one line and an exit status."""
+    from .cli import _fail
+    from .robot import MarkerNotSeen, UnreachableError
+    from .snn import SimulationError
+
+    try:
+        return body()
+    except KeyboardInterrupt:
+        _fail("interrupted: the running stage is marked interrupted; finished stages are kept and "
+              "the next run resumes from them", 130)
+    except (SimulationError, MarkerNotSeen, UnreachableError) as exc:
+        _fail(f"failed: {type(exc).__name__}: {exc}", 1)
+
+
+def register(app: typer.Typer) -> None:
+    from .cli import RunsDirOption, SetOption, _progress, out
+
+    force_option = typer.Option(None, "--force", help="Redo this stage even if cached (repeatable).")
+
+    @app.command()
+    def babble(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
+               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
+               force: Optional[list[str]] = force_option) -> None:
+        """Motor babbling: random joint targets, straight joint-space moves, every cycle sensed (SPEC §6)."""
+        from .protocols.pipeline import babble_stage
+
+        with _progress() as bar:
+            p = _pipeline(experiment, overrides, runs_dir, force or ["babble"], bar)
+            run_dir = _guard(lambda: babble_stage(p))
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        out.print(f"babbling: {metrics['targets']} targets, {metrics['cycles']} control cycles "
+                  f"({metrics['simulated_s']:.1f} s simulated) → {run_dir}", markup=False, highlight=False)
+
+    @app.command()
+    def train(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
+              stage: str = typer.Option("dm", "--stage", help="dm (the differential map)"),
+              overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
+              force: Optional[list[str]] = force_option) -> None:
+        """Train a stage; reuses a cached babbling run with the same config, otherwise babbles first."""
+        from .cli import _fail
+        from .protocols.pipeline import dm_stage
+
+        stages = {"dm": dm_stage}
+        if stage not in stages:
+            _fail(f"--stage: expected one of {', '.join(stages)}, got {stage!r}")
+        with _progress() as bar:
+            p = _pipeline(experiment, overrides, runs_dir, force or [stage], bar)
+            run_dir = _guard(lambda: stages[stage](p))
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        check = metrics["map_check"]
+        out.print(f"DM trained on {metrics['samples']} samples → {run_dir}", markup=False, highlight=False)
+        out.print(f"map check (q̇ through MuJoCo's Jacobian vs v*): mean {check['mean_deg']:.1f}°, "
+                  f"median {check['median_deg']:.1f}°, 90th percentile {check['p90_deg']:.1f}°, "
+                  f"speed {check['speed_ratio_median']:.2f} × reference", markup=False, highlight=False)
+
+    evaluate = typer.Typer(help="Run an evaluation experiment end to end.", no_args_is_help=True)
+    app.add_typer(evaluate, name="eval")
+
+    @evaluate.command("radial")
+    def radial(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
+               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
+               force: Optional[list[str]] = force_option) -> None:
+        """The radial (8-target star) experiment: every stage it needs, then the reaches (SPEC §10)."""
+        from .protocols.evaluate import radial_stage
+
+        with _progress() as bar:
+            p = _pipeline(experiment, overrides, runs_dir, force, bar)
+            run_dir = _guard(lambda: radial_stage(p))
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        out.print(_radial_table(metrics))
+        out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
+                  markup=False, highlight=False)
+
+
+def _radial_table(metrics: dict) -> Table:
+    conditions = list(metrics["conditions"])
+    table = Table(title="radial reaching, per direction")
+    table.add_column("direction", justify="right")
+    for c in conditions:
+        for col in ("success", "max dev (mm)", "time (s)"):
+            table.add_column(f"{c} {col}", justify="right")
+    n = len(metrics["conditions"][conditions[0]]["per_direction"])
+    fmt = lambda x, scale=1.0, p=1: "-" if x is None or x != x else f"{x * scale:.{p}f}"  # noqa: E731
+    for k in range(n):
+        row = [f"{360 * k // n}°"]
+        for c in conditions:
+            d = metrics["conditions"][c]["per_direction"][k]
+            row += [f"{100 * d['success']:.0f} %", fmt(d["max_deviation_m"], 1000), fmt(d["execution_time_s"], p=2)]
+        table.add_row(*row)
+    row = ["mean"]
+    for c in conditions:
+        m = metrics["conditions"][c]["mean"]
+        row += [f"{100 * m['success']:.0f} %", fmt(m["max_deviation_m"], 1000), fmt(m["execution_time_s"], p=2)]
+    table.add_row(*row, style="bold")
+    return table

@@ -1,0 +1,37 @@
+"""The controller of SPEC §1: the target generator's direction v*, then u = f(q, ·) by DM.
+
+DM alone feeds DM with v* itself; with the cerebellum (a Smith predictor, `models.smith`) DM is
+fed the corrected v̂. Both are this one controller, the cerebellum switched off or on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def desired_direction(x: np.ndarray, x_target: np.ndarray) -> np.ndarray:
+    """v* = (x* − x)/‖x* − x‖ (SPEC §1); zero at the target."""
+    d = np.asarray(x_target, float) - np.asarray(x, float)
+    n = float(np.linalg.norm(d))
+    return d / n if n > 0 else np.zeros_like(d)
+
+
+class Controller:
+    """u = f(q, v*) (DM alone), or u = f(q, v̂) with v̂ from a Smith predictor."""
+
+    def __init__(self, dm, smith=None):
+        self.dm, self.smith = dm, smith
+
+    @property
+    def label(self) -> str:
+        return "DM" if self.smith is None else "DM+CB"
+
+    def reset(self) -> None:
+        if self.smith is not None:
+            self.smith.reset()
+
+    def command(self, obs, x_target: np.ndarray) -> np.ndarray:
+        """Joint-velocity command (rad/s) from an observation and the target point (m)."""
+        v_star = desired_direction(obs.x, x_target)
+        v_in = v_star if self.smith is None else self.smith.correct(obs, v_star)
+        return self.dm.command(obs.q, v_in)

@@ -1,0 +1,99 @@
+"""The experiment's stages in order — babbling, DM training, … — each cached (see `stages`).
+
+Each `*_stage` function returns the run directory holding that stage's artefacts, running it
+(and whatever it needs) only if no completed run with the same key exists.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..models.dm import DM, samples_from_babbling
+from ..robot import World
+from .babble import BabbleData, babble, joint_targets
+from .dm_map import map_error
+from .stages import Pipeline, rng_for, stage_key
+
+BABBLE_FILE = "babble.npz"
+DM_FILE = "dm.npz"
+
+
+def make_world(p: Pipeline, *names: str) -> World:
+    """The experiment's robot world, its sensor noise seeded for one named use."""
+    return World.from_config(p.experiment.robot, rng_for(p.experiment.seed, "world", *names))
+
+
+def babble_key(p: Pipeline) -> str:
+    exp = p.experiment
+    return stage_key("babble", exp.seed, exp.robot, exp.babble)
+
+
+def babble_stage(p: Pipeline) -> Path:
+    """Motor babbling (SPEC §6); artefact `babble.npz` (see `BabbleData`)."""
+    exp = p.experiment
+
+    def compute(run) -> dict:
+        world = make_world(p, "babble")
+        cfg = exp.babble
+        targets = joint_targets(world.ranges_rad, cfg.n_targets, rng_for(exp.seed, "babble", "targets"))
+        data = babble(world, targets, joint_speed_rad_s=np.deg2rad(cfg.joint_speed_deg_s),
+                      tolerance_rad=np.deg2rad(cfg.tolerance_deg), max_cycles=cfg.max_cycles_per_target,
+                      logger=run.log, progress=p.progress("babbling", cfg.n_targets))
+        world.close()
+        data.save(run.artefact(BABBLE_FILE))
+        speed = np.linalg.norm(data.v, axis=1)
+        return {"targets": cfg.n_targets, "cycles": len(data), "simulated_s": float(data.t_s[-1]) if len(data) else 0.0,
+                "seen_fraction": float(np.mean(data.seen)) if len(data) else 0.0,
+                "camera_speed_m_s": {"median": float(np.median(speed)), "p95": float(np.percentile(speed, 95))}}
+
+    return p.stage("babble", babble_key(p), compute)
+
+
+def dm_key(p: Pipeline) -> str:
+    exp = p.experiment
+    return stage_key("dm", babble_key(p), exp.seed, exp.dm)
+
+
+def new_dm(p: Pipeline) -> DM:
+    """An untrained DM for the experiment's robot (joint ranges, control cycle)."""
+    exp = p.experiment
+    ranges = np.deg2rad(np.asarray(exp.robot.joints.range_deg, float))
+    return DM(exp.dm, ranges, exp.robot.cycle_ms, seed=exp.dm.network.seed + exp.seed)
+
+
+def dm_stage(p: Pipeline) -> Path:
+    """DM trained on the babbling data (SPEC §6); artefact `dm.npz`; metrics include the
+    independent map check (`dm_map.map_error`)."""
+    exp = p.experiment
+    babble_dir = babble_stage(p)
+
+    def compute(run) -> dict:
+        data = BabbleData.load(babble_dir / BABBLE_FILE)
+        samples = samples_from_babbling(data.q, data.qdot, data.v,
+                                        dead_time_cycles=exp.robot.sensors.dead_time_cycles,
+                                        reference_speed_m_s=exp.dm.reference_speed_m_s,
+                                        min_speed_m_s=exp.dm.training.min_speed_m_s)
+        if len(samples) == 0:
+            raise ValueError(f"{babble_dir / BABBLE_FILE}: no babbling sample faster than "
+                             f"dm.training.min_speed_m_s = {exp.dm.training.min_speed_m_s}")
+        dm = new_dm(p)
+        rng = rng_for(exp.seed, "dm", "training")
+        dm.fit_coding(samples, rng)
+        dm.train(samples, rng, progress=p.progress("training DM", len(samples) * exp.dm.training.epochs))
+        dm.save(run.artefact(DM_FILE))
+        world = make_world(p, "dm-check")
+        check = map_error(dm, world)
+        world.close()
+        check.pop("errors_deg")
+        return {"babble_run": str(babble_dir), "samples": len(samples), "map_check": check}
+
+    return p.stage("dm", dm_key(p), compute)
+
+
+def trained_dm(p: Pipeline) -> DM:
+    """The DM of the experiment, trained (or reused from a cached stage)."""
+    dm = new_dm(p)
+    dm.load(dm_stage(p) / DM_FILE)
+    return dm

@@ -1,0 +1,60 @@
+"""The radial (8-target star) experiment of SPEC §10 (Fortier 2002): reaches from rest at a common
+centre to targets 45° apart at `radius_m`, several repetitions per direction.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from .reach import Reach, Shifted, reach
+
+
+def star(centre: np.ndarray, radius_m: float, directions: int) -> np.ndarray:
+    """Target points: `directions` equally spaced angles (0 first, counter-clockwise) at `radius_m`."""
+    angles = np.arange(directions) * (2 * np.pi / directions)
+    return np.asarray(centre, float) + radius_m * np.stack((np.cos(angles), np.sin(angles)), axis=1)
+
+
+def run_star(world, controller, centre: np.ndarray, targets: np.ndarray, repetitions: int, *, tolerance_m: float,
+             timeout_s: float, logger=None, clock_s: float = 0.0,
+             progress: Callable[[int], None] | None = None) -> tuple[list[list[Reach]], float]:
+    """`repetitions` reaches to each target in turn, each from rest at the centre.
+
+    Returns the reaches, [direction][repetition], and the log clock after them: logged times run
+    on from `clock_s` (see `Shifted`) so consecutive calls never overlap in the log.
+    """
+    start_q = world.ik(centre)
+    out = []
+    for k, target in enumerate(targets):
+        reaches = []
+        for r in range(repetitions):
+            log = None if logger is None else Shifted(logger, clock_s)
+            if log is not None:
+                log.event("/protocol/phase", 0.0, {"phase": controller.label, "direction": k, "repetition": r,
+                                                   "target_m": np.asarray(target).tolist()})
+                log.pose("/target", 0.0, (*target, 0.0))
+            done = reach(world, controller, start_q, target, tolerance_m=tolerance_m, timeout_s=timeout_s, logger=log)
+            clock_s += float(done.t_s[-1]) + 0.5
+            reaches.append(done)
+            if progress is not None:
+                progress(1)
+        out.append(reaches)
+    return out, clock_s
+
+
+def summarise(reaches: list[list[Reach]]) -> dict:
+    """Per direction: success rate, mean max deviation (m), mean execution time (s, reached only),
+    and where along the path the largest deviation lies; plus the means over directions."""
+    rows = []
+    for per_dir in reaches:
+        ok = [r for r in per_dir if r.reached]
+        rows.append({
+            "success": len(ok) / len(per_dir),
+            "max_deviation_m": float(np.mean([r.max_deviation_m() for r in per_dir])),
+            "execution_time_s": float(np.mean([r.duration_s for r in ok])) if ok else float("nan"),
+            "where_max_deviation": float(np.mean([r.where_max_deviation() for r in per_dir])),
+        })
+    mean = {key: float(np.nanmean([row[key] for row in rows])) for key in rows[0]}
+    return {"per_direction": rows, "mean": mean}

@@ -1,0 +1,82 @@
+"""Cached pipeline stages: each stage's output lives in a run directory keyed by a hash of
+everything it depends on (its config sections, the experiment seed, its inputs' keys).
+
+`neurocb eval radial` asks for the stages it needs; a stage whose key matches a completed run is
+reused, anything else runs and is recorded. An interrupted stage leaves its run directory marked
+interrupted and is simply run again next time: finished stages are never lost.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+from pydantic import BaseModel
+
+from .. import __version__
+from ..config import ExperimentConfig, dump_yaml
+from ..runs import Run, default_runs_root, find_completed, start_run
+
+Progress = Callable[[str, int], Callable[[int], None]]
+"""`progress(description, total)` → `advance(n)`: how a stage reports progress to the CLI."""
+
+
+def _quiet(description: str, total: int) -> Callable[[int], None]:
+    return lambda n: None
+
+
+def stage_key(stage: str, *parts: Any) -> str:
+    """Content hash of a stage: its name, the package version and every part it depends on."""
+    def plain(x):
+        return x.model_dump(mode="json") if isinstance(x, BaseModel) else x
+    text = json.dumps([stage, __version__, *map(plain, parts)], sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def rng_for(seed: int, *names: str) -> np.random.Generator:
+    """A generator for one named use of the experiment seed (e.g. `rng_for(seed, "babble", "targets")`),
+    independent of every other name and stable across versions."""
+    words = [int.from_bytes(hashlib.sha256(n.encode()).digest()[:4], "little") for n in names]
+    return np.random.default_rng(np.random.SeedSequence([seed, *words]))
+
+
+@dataclass
+class Pipeline:
+    """Where stages run and how they report: the experiment, the runs root, progress, reuse policy."""
+
+    experiment: ExperimentConfig
+    root: Path | None = None
+    progress: Progress = _quiet
+    force: set[str] = field(default_factory=set)
+    log: Callable[[str], None] = lambda message: None
+    reused: list[str] = field(default_factory=list)
+    ran: list[str] = field(default_factory=list)
+
+    @property
+    def runs_root(self) -> Path:
+        return self.root if self.root is not None else default_runs_root()
+
+    def stage(self, name: str, key: str, compute: Callable[[Run], dict], *, mcap: bool = True) -> Path:
+        """The run directory of stage `name` with key `key`: reused if completed, else computed.
+
+        `compute(run)` does the work, writes artefacts with `run.artefact(...)`, and returns the
+        stage's metrics (written to metrics.json).
+        """
+        if name not in self.force:
+            cached = find_completed(self.root, self.experiment.name, name, key)
+            if cached is not None:
+                self.reused.append(name)
+                self.log(f"{name}: reusing {cached}")
+                return cached
+        exp = self.experiment
+        with start_run(exp.name, name, config_yaml=dump_yaml(exp), config_hash=key,
+                       seeds={"experiment": exp.seed}, root=self.root, mcap=mcap, stage=name,
+                       metadata={"stage": name}) as run:
+            self.log(f"{name}: running in {run.path}")
+            run.write_metrics(compute(run))
+        self.ran.append(name)
+        return run.path
