@@ -171,6 +171,15 @@ def render(config: Path = typer.Argument(..., help="A robot config (kind: robot)
         out.print(f"  {key}: {value}", markup=False, highlight=False)
 
 
+from .cli_experiment import register as _register_experiment  # noqa: E402
+from .cli_optimise import register as _register_optimise  # noqa: E402
+from .cli_plot import register as _register_plot  # noqa: E402
+
+_register_experiment(app)
+_register_optimise(app)
+_register_plot(app)
+
+
 def main() -> None:  # pragma: no cover - console entry point
     app()
 

@@ -15,11 +15,12 @@ from pydantic import BaseModel
 from .load import ConfigError, ConfigIssue, config_hash, dump_yaml, locate_issues, read_yaml, validate_data
 from .dm import DMConfig
 from .experiment import ExperimentConfig
+from .optimise import STAGE_KINDS
 from .robot import RobotConfig
 from .schema import NetworkConfig
 
 KINDS: dict[str, type[BaseModel]] = {"network": NetworkConfig, "robot": RobotConfig, "experiment": ExperimentConfig,
-                                    "dm": DMConfig}
+                                    "dm": DMConfig, **STAGE_KINDS}
 
 __all__ = ["KINDS", "ConfigError", "ConfigIssue", "DMConfig", "ExperimentConfig", "NetworkConfig", "RobotConfig", "config_hash",
            "dump_yaml", "load_config"]

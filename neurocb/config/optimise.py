@@ -1,9 +1,144 @@
-"""Layer-by-layer optimisation settings (SPEC §8): one stage per layer (MF, GC, PC, DCN)."""
+"""Layer-by-layer optimisation settings (SPEC §8): one stage per layer, in order MF, GC, PC, DCN.
+
+Each stage declares its hyperparameter subset H_i as a search space whose keys are dotted paths
+of the experiment (the same paths `--set` takes, e.g. ``cerebellum.inputs.mossy.i_max``), and
+the targets, test inputs, budget and objective weights w_i of its objective f_i = O_i · w_i.
+A search dimension is written ``[distribution, low, high]`` (``[quniform, low, high, q]``);
+``loguniform`` bounds are the values themselves, not their logarithms. A stage file has
+``kind: optimise-<layer>`` so that `neurocb validate` can check it on its own.
+"""
 
 from __future__ import annotations
 
+import math
+from typing import Any, Literal
+
+from pydantic import Field, model_validator
+
 from .schema import Strict
+
+LAYERS = ("mf", "gc", "pc", "dcn")
+STAGE_KINDS: dict[str, type] = {}
+
+
+class Dimension(Strict):
+    """One hyperparameter's prior: uniform, log-uniform or quantised uniform over [low, high].
+
+    Written in YAML as a list, ``[uniform, 0.02, 0.3]`` or ``[quniform, 2, 16, 1]``.
+    """
+
+    dist: Literal["uniform", "loguniform", "quniform"]
+    low: float
+    high: float
+    q: float | None = Field(None, gt=0)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_list(cls, value: Any) -> Any:
+        if isinstance(value, (list, tuple)):
+            if not 3 <= len(value) <= 4:
+                raise ValueError("expected [distribution, low, high] or [quniform, low, high, q]")
+            return dict(zip(("dist", "low", "high", "q"), value))
+        return value
+
+    @model_validator(mode="after")
+    def _bounds(self) -> "Dimension":
+        if not (math.isfinite(self.low) and math.isfinite(self.high) and self.low < self.high):
+            raise ValueError(f"bounds must be finite with low < high, got [{self.low}, {self.high}]")
+        if self.dist == "loguniform" and self.low <= 0:
+            raise ValueError(f"loguniform needs low > 0, got {self.low}")
+        if (self.dist == "quniform") != (self.q is not None):
+            raise ValueError("quniform takes a step q as 4th entry; the other distributions take none")
+        return self
+
+
+class Stage(Strict):
+    """What every stage has: its search space, budget, test inputs and algorithm.
+
+    Each of the `n_test` test inputs holds the mossy-fibre code of one random (q1, q2, v*) for
+    `settle_ms` (not scored, the network settles) and then `window_ms` (spikes counted).
+    `velocity` names the MF assemblies carrying v*, drawn as a random unit vector; the other
+    variables are drawn uniformly in their ranges.
+    """
+
+    space: dict[str, Dimension] = Field(min_length=1)
+    n_trials: int = Field(gt=0)
+    n_test: int = Field(20, gt=0)
+    settle_ms: int = Field(50, ge=0)
+    window_ms: int = Field(250, gt=0)
+    algorithm: Literal["atpe", "tpe"] = "atpe"
+    velocity: tuple[str, str] | None = ("vx", "vy")
+
+
+class MFStage(Stage):
+    """f1 (SPEC §8): MF maximum rate and Gaussian firing pattern; w = [0.5, 0.5]."""
+
+    kind: Literal["optimise-mf"] = "optimise-mf"
+
+    desired_max_hz: float = Field(62.0, gt=0)
+    weights: tuple[float, float] = (0.5, 0.5)
+
+
+class GCStage(Stage):
+    """f2 (SPEC §8): GC/GgC maximum rates, GC sparsity and uniqueness; w = [0.1, 0.1, 0.2, 0.6].
+
+    A GC is active for an input when its rate exceeds `active_fraction` · `gc_desired_hz`; `phi`
+    is Λ_n when no GC is active.
+    """
+
+    kind: Literal["optimise-gc"] = "optimise-gc"
+
+    gc_desired_hz: float = Field(86.0, gt=0)
+    ggc_desired_hz: float = Field(gt=0)
+    active_fraction: float = Field(0.33, gt=0, le=1)
+    phi: float = Field(gt=0)
+    weights: tuple[float, float, float, float] = (0.1, 0.1, 0.2, 0.6)
+
+
+class PCStage(Stage):
+    """f3 (SPEC §8): PC simple- and complex-spike rates and alternating groups; w = [0.2, 0.2, 0.6].
+
+    Each test input is scored twice: with the IO silent (simple spikes, from GC/BC input) and
+    with a per-DOF error of random sign and magnitude in `error_magnitude` driving IO (complex
+    spikes). A PC assembly is active above `active_threshold_hz` (default: `ss_desired_hz`, the
+    paper's "maximum firing frequency of the simple spikes").
+    """
+
+    kind: Literal["optimise-pc"] = "optimise-pc"
+
+    ss_desired_hz: float = Field(70.0, gt=0)
+    cs_desired_hz: float = Field(160.0, gt=0)
+    active_threshold_hz: float | None = Field(None, gt=0)
+    error_magnitude: tuple[float, float] = (0.5, 1.0)
+    weights: tuple[float, float, float] = (0.2, 0.2, 0.6)
+
+    @property
+    def threshold_hz(self) -> float:
+        return self.ss_desired_hz if self.active_threshold_hz is None else self.active_threshold_hz
+
+
+class DCNStage(Stage):
+    """f4 (SPEC §8): DCN output during `repeats` simulated reaches; w = [0.3, 0.1, 0.1, 0.1, 0.2, 0.2].
+
+    O4² and O4³ start at 1 and lose `decrement` for every reach in which mean e_pred
+    (resp. execution time) fell.
+    """
+
+    kind: Literal["optimise-dcn"] = "optimise-dcn"
+
+    desired_max_hz: float = Field(40.0, gt=0)
+    repeats: int = Field(4, ge=2)
+    decrement: float = Field(0.33, gt=0)
+    weights: tuple[float, float, float, float, float, float] = (0.3, 0.1, 0.1, 0.1, 0.2, 0.2)
 
 
 class OptimiseConfig(Strict):
-    """Stages of the layer-by-layer optimisation, in order MF, GC, PC, DCN."""
+    """Stages of the layer-by-layer optimisation, in order MF, GC, PC, DCN (absent: not configured)."""
+
+    mf: MFStage | None = None
+    gc: GCStage | None = None
+    pc: PCStage | None = None
+    dcn: DCNStage | None = None
+
+
+STAGE_KINDS.update({"optimise-mf": MFStage, "optimise-gc": GCStage, "optimise-pc": PCStage, "optimise-dcn": DCNStage})

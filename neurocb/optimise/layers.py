@@ -1,0 +1,170 @@
+"""Per-layer evaluation harness: build the cerebellum of a candidate, drive it, score one layer.
+
+A stage's N_test test inputs are drawn once from the stage's seed, so that between trials only
+the hyperparameters change; the network is built with the cerebellum's own seed (same
+connectivity and noise for every candidate). For each test input the mossy fibres carry the
+Gaussian code of one (q1, q2, v*) (SPEC §5, §7) for `settle_ms`, unscored, then for `window_ms`,
+in which every neuron's spikes are counted. PC (f3) scores each input twice: IO silent (simple
+spikes), then IO driven by a signed per-DOF error (complex spikes). The network runs on through
+all inputs without reset, as it would in the loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config.experiment import ExperimentConfig
+from ..config.schema import ErrorInput, GaussianInput, NetworkConfig
+from ..snn import Network
+from . import objectives
+from .objectives import Objective
+
+__all__ = ["LAYER_INDEX", "NeedsReachLoop", "TestInputs", "draw_tests", "evaluate_layer"]
+
+LAYER_INDEX = {"mf": 0, "gc": 1, "pc": 2, "dcn": 3}
+REACH_LOOP_MESSAGE = ("--layer dcn needs the cerebellum reach loop (issue 5); not yet available. "
+                      "The f4 terms exist as functions (neurocb.optimise.objectives.f4_dcn).")
+
+
+class NeedsReachLoop(RuntimeError):
+    """f4 (DCN) is scored on simulated reaches, which the project cannot run yet."""
+
+
+@dataclass(frozen=True)
+class TestInputs:
+    """The N_test inputs of a stage: MF variable values and, for PC, per-DOF errors."""
+
+    mossy: np.ndarray
+    errors: np.ndarray | None = None
+
+
+def _input(net: NetworkConfig, kind: type, target: str) -> str:
+    names = [n for n, i in net.inputs.items() if isinstance(i, kind) and i.target == target]
+    if not names:
+        raise ValueError(f"the cerebellum has no {kind.__name__} input into {target}")
+    return names[0]
+
+
+def draw_tests(experiment: ExperimentConfig, layer: str, seed: int | None = None) -> TestInputs:
+    """Draw a stage's test inputs from `seed` (default: the experiment's) and the layer.
+
+    Each MF variable is uniform in its range, except the `velocity` pair, which is a unit
+    vector at a uniform angle (v* is a unit desired velocity, SPEC §1). For PC each DOF gets an
+    error of random sign and magnitude uniform in `error_magnitude`.
+    """
+    stage = getattr(experiment.optimise, layer)
+    net = experiment.cerebellum
+    rng = np.random.default_rng(np.random.SeedSequence([experiment.seed if seed is None else seed,
+                                                        LAYER_INDEX[layer]]))
+    mossy = net.inputs[_input(net, GaussianInput, "MF")]
+    names = list(mossy.variables)
+    values = np.stack([rng.uniform(*mossy.variables[v].range, size=stage.n_test) for v in names], axis=1)
+    if stage.velocity is not None and all(v in names for v in stage.velocity):
+        angle = rng.uniform(0.0, 2.0 * np.pi, size=stage.n_test)
+        values[:, names.index(stage.velocity[0])] = np.cos(angle)
+        values[:, names.index(stage.velocity[1])] = np.sin(angle)
+    errors = None
+    if layer == "pc":
+        olive = net.inputs[_input(net, ErrorInput, "IO")]
+        shape = (stage.n_test, len(olive.dofs))
+        errors = rng.choice([-1.0, 1.0], size=shape) * rng.uniform(*stage.error_magnitude, size=shape)
+    return TestInputs(values, errors)
+
+
+class _Counter:
+    """Spike counts of every neuron since the last `reset` (a `Network.run` monitor)."""
+
+    def __init__(self, n: int):
+        self.counts = np.zeros(n, dtype=np.int64)
+
+    def record_chunk(self, t0: int, n: int, steps: np.ndarray, neurons: np.ndarray) -> None:
+        if neurons.size:
+            self.counts += np.bincount(neurons, minlength=self.counts.size)
+
+    def reset(self) -> None:
+        self.counts[:] = 0
+
+
+def _run_windows(net: Network, blocks: list[dict[str, np.ndarray]], settle_ms: int, window_ms: int) -> np.ndarray:
+    """Set each block's drive values, settle, count a window: (n_blocks, N) global counts."""
+    counter = _Counter(net.N)
+    out = np.zeros((len(blocks), net.N), dtype=np.int64)
+    for b, values in enumerate(blocks):
+        for name, value in values.items():
+            net.drives[name].set(value)
+        if settle_ms:
+            net.run(settle_ms)
+        counter.reset()
+        net.run(window_ms, (counter,))
+        out[b] = counter.counts
+    return out
+
+
+def _build(net_cfg: NetworkConfig, backend: str) -> Network:
+    net = Network(net_cfg, backend=backend)
+    for drive in net.drives.values():
+        drive.schedule = None
+    return net
+
+
+def _groups(net_cfg: NetworkConfig, pop: str, olive: ErrorInput) -> list[tuple[slice, slice]]:
+    sl = net_cfg.populations[pop].assembly_slices()
+    return [(sl[d.positive], sl[d.negative]) for d in olive.dofs]
+
+
+def evaluate_layer(experiment: ExperimentConfig, layer: str, tests: TestInputs, backend: str = "auto") -> Objective:
+    """Score one candidate experiment on `layer` (f1, f2 or f3 of SPEC §8).
+
+    Raises
+    ------
+    NeedsReachLoop
+        For ``dcn``: f4 needs simulated reaches of the robot.
+    neurocb.snn.SimulationError
+        When the candidate network's state becomes non-finite.
+    """
+    if layer == "dcn":
+        raise NeedsReachLoop(REACH_LOOP_MESSAGE)
+    stage = getattr(experiment.optimise, layer)
+    net_cfg = experiment.cerebellum
+    net = _build(net_cfg, backend)
+    mossy_name = _input(net_cfg, GaussianInput, "MF")
+    mossy = net.drives[mossy_name]
+    view = net.pops
+    if layer == "pc":
+        olive_name = _input(net_cfg, ErrorInput, "IO")
+        olive_spec = net_cfg.inputs[olive_name]
+        zero = np.zeros(len(olive_spec.dofs))
+        blocks = []
+        for m, e in zip(tests.mossy, tests.errors):
+            blocks += [{mossy_name: m, olive_name: zero}, {olive_name: e}]
+        counts = _run_windows(net, blocks, stage.settle_ms, stage.window_ms)
+        pc = counts[:, view["PC"].slice]
+        driven = _driven(net_cfg, olive_spec, tests.errors)
+        return objectives.f3_pc(pc[0::2], pc[1::2], driven, _groups(net_cfg, "PC", olive_spec), stage.window_ms,
+                                stage.ss_desired_hz, stage.cs_desired_hz, stage.threshold_hz, stage.weights,
+                                io_counts=counts[1::2, view["IO"].slice])
+    counts = _run_windows(net, [{mossy_name: m} for m in tests.mossy], stage.settle_ms, stage.window_ms)
+    if layer == "mf":
+        assemblies = dict(zip(mossy.names, mossy.local))
+        nearest = np.stack([np.abs(tests.mossy[:, [k]] - c[None, :]).argmin(axis=1)
+                            for k, c in enumerate(mossy.centres)], axis=1)
+        return objectives.f1_mf(counts[:, view["MF"].slice], assemblies, nearest, stage.window_ms,
+                                stage.desired_max_hz, stage.weights)
+    return objectives.f2_gc(counts[:, view["GC"].slice], counts[:, view["GgC"].slice], stage.window_ms,
+                            stage.gc_desired_hz, stage.ggc_desired_hz, stage.phi, stage.active_fraction,
+                            stage.weights)
+
+
+def _driven(net_cfg: NetworkConfig, olive: ErrorInput, errors: np.ndarray) -> np.ndarray:
+    """(N_test, N_PC) mask of the PCs whose IO assembly (same name) receives the error current."""
+    sl = net_cfg.populations["PC"].assembly_slices()
+    mask = np.zeros((errors.shape[0], net_cfg.populations["PC"].N), dtype=bool)
+    for n, row in enumerate(errors):
+        for e, dof in zip(row, olive.dofs):
+            if e > olive.threshold:
+                mask[n, sl[dof.positive]] = True
+            elif e < -olive.threshold:
+                mask[n, sl[dof.negative]] = True
+    return mask

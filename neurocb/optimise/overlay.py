@@ -1,0 +1,92 @@
+"""Config overlays: a stage's winning hyperparameters as ``--set`` overrides (``best.yaml``).
+
+An overlay file is YAML::
+
+    kind: overlay
+    experiment: radial
+    layer: mf
+    loss: 0.41
+    set:                                   # experiment path → value, applied as --set path=value
+      cerebellum.inputs.mossy.i_max: 15.25
+      cerebellum.populations.MF.d: 9.0
+
+:func:`overlay_overrides` turns overlay files into the override strings every `neurocb` command
+takes (`--overlay FILE` is shorthand for their ``--set`` lines); :func:`load_experiment` loads an
+experiment with overlays and overrides applied, through the ordinary config loader.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..config import ConfigError, ExperimentConfig, load_config
+from ..config.load import ConfigIssue
+
+__all__ = ["format_value", "to_overrides", "write_overlay", "read_overlay", "overlay_overrides", "load_experiment"]
+
+
+def format_value(value: float) -> str:
+    """A number as YAML that reads back as the same float (PyYAML wants a '.' before an exponent)."""
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"cannot set a non-finite value {value!r}")
+    text = repr(value)
+    mantissa, e, exp = text.partition("e")
+    if e and "." not in mantissa:
+        text = f"{mantissa}.0e{exp}"
+    return text
+
+
+def to_overrides(params: Mapping[str, float]) -> list[str]:
+    """``path=value`` override strings for a parameter mapping, in its order."""
+    return [f"{path}={format_value(v)}" for path, v in params.items()]
+
+
+def write_overlay(path: str | os.PathLike, params: Mapping[str, float], **info: Any) -> Path:
+    """Write an overlay file: `info` fields (experiment, layer, loss, terms …) then ``set``."""
+    path = Path(path)
+    doc = {"kind": "overlay", **info, "set": {k: float(v) for k, v in params.items()}}
+    path.write_text("# neurocb optimise: winning hyperparameters; apply with --overlay " + path.name + "\n"
+                    + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    return path
+
+
+def read_overlay(path: str | os.PathLike) -> dict[str, float]:
+    """The ``set`` mapping of an overlay file.
+
+    Raises
+    ------
+    ConfigError
+        When the file is missing, not an overlay, or its ``set`` is not a mapping of numbers.
+    """
+    shown = str(path)
+    try:
+        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError([ConfigIssue(shown, None, "", "overlay file not found")]) from None
+    except yaml.YAMLError as exc:
+        raise ConfigError([ConfigIssue(shown, None, "", f"invalid YAML: {exc}")]) from None
+    if not isinstance(doc, dict) or doc.get("kind") != "overlay":
+        raise ConfigError([ConfigIssue(shown, None, "kind", "expected an overlay file (kind: overlay)")])
+    entries = doc.get("set")
+    if not isinstance(entries, dict) or not all(
+            isinstance(k, str) and isinstance(v, (int, float)) and not isinstance(v, bool) for k, v in entries.items()):
+        raise ConfigError([ConfigIssue(shown, None, "set", "expected a mapping of config path → number")])
+    return {k: float(v) for k, v in entries.items()}
+
+
+def overlay_overrides(paths: Sequence[str | os.PathLike]) -> list[str]:
+    """Override strings of several overlay files, applied in order (later ones win)."""
+    return [o for p in paths for o in to_overrides(read_overlay(p))]
+
+
+def load_experiment(path: str | os.PathLike, overlays: Sequence[str | os.PathLike] = (),
+                    overrides: Sequence[str] = ()) -> ExperimentConfig:
+    """Load an experiment with overlay files, then ``--set`` overrides, applied."""
+    return load_config(path, [*overlay_overrides(overlays), *overrides], expect=ExperimentConfig)

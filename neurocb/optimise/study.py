@@ -1,0 +1,447 @@
+"""One stage of the layer-by-layer optimisation (SPEC §8): a persistent, resumable hyperopt study.
+
+`optimise_layer(experiment, "gc")`:
+
+1. loads the experiment with the winners of the previous stages frozen: the ``best.yaml`` of
+   the newest completed run of each earlier stage whose inputs hash the same (run dirs, stage
+   ``optimise-<layer>``) is applied as overrides; a stage not yet run keeps the config's values;
+2. keys the stage by a content hash of that frozen experiment (less its ``optimise`` section),
+   the layer and the stage's settings (less ``n_trials``), so the same study can be extended;
+3. evaluates the baseline (the frozen config's own values), then runs trials until `n_trials`,
+   appending every finished trial to ``trials.jsonl`` in the run directory. A study that was
+   interrupted (or ran fewer trials) under the same hash is resumed: its records are copied into
+   the new run and the search continues where it stopped, with the same suggestions an
+   uninterrupted study makes (see `search`). Failed trials (invalid config, non-finite network
+   state, NaN loss, any exception) are recorded with ``status: fail`` and the study goes on;
+4. writes ``best.yaml`` (an overlay, see `overlay`) and ``metrics.json`` (before/after terms and
+   statistics, timings).
+
+With `spark` set, trials are evaluated by hyperopt's `SparkTrials` (``pip install
+'neurocb[spark]'``); its suggestions are made while other trials run, so it is not
+reproducible trial for trial, and hyperopt cannot hand a `SparkTrials` an earlier history:
+a Spark study always starts from trial 0. Its log has the same format, so a study begun under
+Spark and interrupted can be resumed in-process (without ``--spark``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import tempfile
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hyperopt import STATUS_FAIL, STATUS_OK
+from hyperopt.base import Domain
+
+from ..config import ConfigError, ExperimentConfig, dump_yaml, load_config
+from ..config.load import ConfigIssue, locate_issues, read_yaml
+from ..config.optimise import LAYERS
+from ..runs import default_runs_root, find_completed, start_run
+from ..runs.jsonio import to_jsonable
+from . import layers, overlay, search
+from .objectives import Objective
+
+__all__ = ["StudyError", "StudyResult", "TrialObjective", "optimise_layer", "stage_name", "stage_hash",
+           "previous_overlays"]
+
+TRIALS_LOG = "trials.jsonl"
+BEST_YAML = "best.yaml"
+
+
+class StudyError(RuntimeError):
+    """The study cannot run or produced no result (message says why)."""
+
+
+def stage_name(layer: str) -> str:
+    return f"optimise-{layer}"
+
+
+def stage_hash(experiment: ExperimentConfig, layer: str) -> str:
+    """Hash of everything a stage's trials depend on: the frozen experiment less `optimise`, the
+    layer, and the stage settings less `n_trials` (so a finished study can be extended)."""
+    stage = getattr(experiment.optimise, layer)
+    key = {"experiment": experiment.model_dump(mode="json", exclude={"optimise"}), "layer": layer,
+           "stage": stage.model_dump(mode="json", exclude={"n_trials"})}
+    canonical = json.dumps(key, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()[:16]
+
+
+# ---------------------------------------------------------------------------------------------
+# Candidates
+
+
+_MATERIALISED: dict[str, str] = {}
+
+
+def _materialise(text: str) -> str:
+    """A per-process file holding `text`, for the loader (works on Spark executors too)."""
+    key = hashlib.sha256(text.encode()).hexdigest()
+    path = _MATERIALISED.get(key)
+    if path is None or not os.path.exists(path):
+        fd, path = tempfile.mkstemp(prefix="neurocb-candidate-", suffix=".yaml")
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        _MATERIALISED[key] = path
+    return path
+
+
+class TrialObjective:
+    """Evaluate one candidate: the frozen experiment with `params` set, scored on one layer.
+
+    Picklable (for Spark): holds the frozen experiment as YAML text and the test inputs. The
+    candidate is built by the ordinary config loader with ``path=value`` overrides, so it is
+    validated exactly as ``--set`` would be. Returns a hyperopt result dict that also carries
+    every objective term, the measured statistics and the wall time.
+    """
+
+    def __init__(self, experiment_yaml: str, layer: str, tests: layers.TestInputs, backend: str = "auto"):
+        self.experiment_yaml, self.layer, self.tests, self.backend = experiment_yaml, layer, tests, backend
+
+    def candidate(self, params: Mapping[str, float]) -> ExperimentConfig:
+        return load_config(_materialise(self.experiment_yaml), overlay.to_overrides(params), expect=ExperimentConfig)
+
+    def score(self, params: Mapping[str, float]) -> Objective:
+        return layers.evaluate_layer(self.candidate(params), self.layer, self.tests, self.backend)
+
+    def __call__(self, params: Mapping[str, float]) -> dict[str, Any]:
+        t0 = time.perf_counter()
+        try:
+            obj = self.score(params)
+            loss = obj.loss
+            if not math.isfinite(loss):
+                raise FloatingPointError(f"loss is {loss}")
+        except KeyboardInterrupt:
+            raise
+        except Exception as exc:
+            text = str(exc).replace(_materialise(self.experiment_yaml), "<candidate>")
+            return {"status": STATUS_FAIL, "loss": None, "error": f"{type(exc).__name__}: {text}",
+                    "wall_s": time.perf_counter() - t0}
+        return {"status": STATUS_OK, "loss": loss, "terms": obj.terms, "stats": obj.stats,
+                "wall_s": time.perf_counter() - t0}
+
+
+# ---------------------------------------------------------------------------------------------
+# Stage chaining
+
+
+def previous_overlays(experiment_path: str | os.PathLike, layer: str, overrides: Sequence[str] = (),
+                      runs_dir: str | os.PathLike | None = None) -> tuple[list[Path], list[str]]:
+    """``best.yaml`` files of the earlier stages to freeze, and the earlier stages not yet run.
+
+    Each earlier configured stage is looked up under the hash of the experiment frozen with
+    the stages before it, so a stage whose inputs changed is not taken.
+    """
+    found, missing = [], []
+    for prev in LAYERS[:LAYERS.index(layer)]:
+        exp = overlay.load_experiment(experiment_path, found, overrides)
+        if getattr(exp.optimise, prev) is None:
+            continue
+        run = find_completed(runs_dir, exp.name, stage_name(prev), stage_hash(exp, prev))
+        if run is not None and (run / BEST_YAML).is_file():
+            found.append(run / BEST_YAML)
+        else:
+            missing.append(prev)
+    return found, missing
+
+
+def _space_issues(experiment_path, layer: str, frozen: ExperimentConfig, overrides: Sequence[str]) -> list[ConfigIssue]:
+    """Search-space paths that do not name a number of the experiment, located in the YAML."""
+    data, smap = read_yaml(experiment_path, overrides)
+    values = frozen.model_dump(mode="python")
+    problems = []
+    for path in getattr(frozen.optimise, layer).space:
+        node: Any = values
+        for part in path.split("."):
+            node = node.get(part) if isinstance(node, dict) else (
+                node[int(part)] if isinstance(node, list) and part.lstrip("-").isdigit()
+                and -len(node) <= int(part) < len(node) else None)
+            if node is None:
+                break
+        if isinstance(node, bool) or not isinstance(node, (int, float)):
+            problems.append((("optimise", layer, "space", path), "does not name a number of the experiment"))
+    return locate_issues(problems, data, smap, root_file=str(experiment_path))
+
+
+def _current_values(frozen: ExperimentConfig, space: Mapping[str, Any]) -> dict[str, float]:
+    values = frozen.model_dump(mode="python")
+    out = {}
+    for path in space:
+        node: Any = values
+        for part in path.split("."):
+            node = node[int(part)] if isinstance(node, list) else node[part]
+        out[path] = float(node)
+    return out
+
+
+def _unfinished_log(runs_dir, experiment: str, stage: str, digest: str) -> tuple[Path | None, list[dict]]:
+    """Newest run of this stage and hash holding a trial log, with its records."""
+    base = (Path(runs_dir) if runs_dir is not None else default_runs_root()) / experiment
+    best: tuple[str, Path] | None = None
+    if base.is_dir():
+        for run in base.iterdir():
+            try:
+                info = json.loads((run / "run.json").read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                continue
+            if info.get("stage") == stage and info.get("config_hash") == digest and (run / TRIALS_LOG).is_file():
+                key = (info.get("start_time") or "", run.name)
+                if best is None or key > best[0]:
+                    best = (key, run)
+    if best is None:
+        return None, []
+    return best[1], read_log(best[1] / TRIALS_LOG)
+
+
+def read_log(path: Path) -> list[dict]:
+    """Trial records of a ``trials.jsonl``; a last line cut off by a crash is dropped."""
+    records = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            records.append(json.loads(line))
+        except ValueError:
+            break
+    return sorted({r["tid"]: r for r in records}.values(), key=lambda r: r["tid"])
+
+
+def _append(path: Path, record: Mapping[str, Any]) -> None:
+    with path.open("a", encoding="utf-8") as fh:
+        fh.write(json.dumps(to_jsonable(dict(record)), allow_nan=False) + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+# ---------------------------------------------------------------------------------------------
+# The study
+
+
+@dataclass
+class StudyResult:
+    """What a stage produced; `run_dir` holds ``trials.jsonl``, ``best.yaml``, ``metrics.json``."""
+
+    layer: str
+    run_dir: Path
+    best_params: dict[str, float]
+    baseline_params: dict[str, float]
+    best: dict[str, Any]
+    baseline: dict[str, Any]
+    weights: dict[str, float]
+    n_trials: int
+    n_failed: int
+    resumed: int
+    wall_s: float
+    trial_wall_s: float
+    suggest_wall_s: float
+    reused: bool = False
+    missing_previous: list[str] = field(default_factory=list)
+    overlays: list[str] = field(default_factory=list)
+
+    @property
+    def best_loss(self) -> float:
+        return self.best["loss"]
+
+
+def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides: Sequence[str] = (),
+                   n_trials: int | None = None, runs_dir: str | os.PathLike | None = None,
+                   spark: str | None = None, fresh: bool = False, backend: str = "auto",
+                   progress: Callable[[int, int, float | None], None] | None = None,
+                   stop_after: int | None = None) -> StudyResult:
+    """Run (or resume, or reuse) the study of one layer; see the module docstring.
+
+    Parameters
+    ----------
+    experiment_path : path
+        The experiment YAML (kind: experiment) with an ``optimise.<layer>`` section.
+    layer : {"mf", "gc", "pc", "dcn"}
+    overrides : sequence of str
+        ``--set`` overrides applied before the earlier stages' winners.
+    n_trials : int, optional
+        Budget; default the stage's ``n_trials``.
+    runs_dir : path, optional
+        Runs root (default ``$NEUROCB_RUNS_DIR`` or ``./runs``).
+    spark : str, optional
+        Spark master URL (e.g. ``local[2]``): evaluate with `SparkTrials`.
+    fresh : bool
+        Ignore earlier runs of this stage (start from trial 0).
+    progress : callable(done, total, best_loss), optional
+        Called after the baseline and every trial.
+    stop_after : int, optional
+        Stop (as if interrupted, raising KeyboardInterrupt) after this many new trials; for tests.
+
+    Raises
+    ------
+    ConfigError
+        For a bad experiment or search space.
+    NeedsReachLoop
+        For ``dcn``.
+    StudyError
+        When the stage is not configured or every trial failed.
+    """
+    if layer not in LAYERS:
+        raise StudyError(f"unknown layer {layer!r}; expected one of {', '.join(LAYERS)}")
+    experiment_path = Path(experiment_path)
+    base = overlay.load_experiment(experiment_path, (), overrides)
+    if getattr(base.optimise, layer) is None:
+        raise StudyError(f"{experiment_path}: no optimise.{layer} section; nothing to optimise")
+    if layer == "dcn":
+        raise layers.NeedsReachLoop(layers.REACH_LOOP_MESSAGE)
+    found, missing = previous_overlays(experiment_path, layer, overrides, runs_dir)
+    frozen_overrides = [*overlay.overlay_overrides(found), *overrides]
+    frozen = overlay.load_experiment(experiment_path, found, overrides)
+    issues = _space_issues(experiment_path, layer, frozen, frozen_overrides)
+    if issues:
+        raise ConfigError(issues)
+    stage = getattr(frozen.optimise, layer)
+    budget = stage.n_trials if n_trials is None else n_trials
+    digest = stage_hash(frozen, layer)
+    name = stage_name(layer)
+
+    previous_run, records = (None, []) if fresh else _unfinished_log(runs_dir, frozen.name, name, digest)
+    if previous_run is not None and len(records) >= budget and _status(previous_run) == "completed":
+        return _reuse(previous_run, layer, budget, found, missing)
+    if spark is not None and records:
+        records = []
+    records = records[:budget]
+
+    tests = layers.draw_tests(frozen, layer)
+    frozen_yaml = dump_yaml(frozen)
+    objective = TrialObjective(frozen_yaml, layer, tests, backend)
+    baseline_params = _current_values(frozen, stage.space)
+    study_seed = int(frozen.seed) * len(LAYERS) + LAYERS.index(layer)
+    meta = {"command": "optimise", "layer": layer, "n_trials": budget, "algorithm": stage.algorithm,
+            "spark": spark, "overlays": [str(p) for p in found], "resumed_from": str(previous_run) if records else None,
+            "resumed_trials": len(records)}
+    t0 = time.perf_counter()
+    with start_run(frozen.name, name, config_yaml=frozen_yaml, config_hash=digest, mcap=False, stage=name,
+                   seeds={"experiment": frozen.seed, "network": frozen.cerebellum.seed, "study": study_seed},
+                   root=Path(runs_dir) if runs_dir is not None else None, metadata=meta) as run:
+        log = run.path / TRIALS_LOG
+        for r in records:
+            _append(log, r)
+        baseline = objective(baseline_params)
+        if baseline["status"] != STATUS_OK:
+            raise StudyError(f"the baseline config fails on {layer}: {baseline.get('error')}")
+        best = min((r for r in records if r["status"] == STATUS_OK), key=lambda r: r["loss"], default=None)
+        if progress is not None:
+            progress(len(records), budget, best["loss"] if best else None)
+        algo = search.SeededSuggest(stage.algorithm, study_seed)
+        space = search.build_space(stage.space)
+        timing = {"suggest": 0.0}
+
+        def finished(record: dict) -> None:
+            nonlocal best
+            _append(log, record)
+            records.append(record)
+            if record["status"] == STATUS_OK and (best is None or record["loss"] < best["loss"]):
+                best = record
+            if progress is not None:
+                progress(len(records), budget, best["loss"] if best else None)
+
+        if spark is not None:
+            _run_spark(objective, space, algo, budget, spark, finished)
+        else:
+            _run_local(objective, space, algo, budget, records, finished, timing, stop_after)
+        wall = time.perf_counter() - t0
+        ok = [r for r in records if r["status"] == STATUS_OK]
+        if not ok:
+            raise StudyError(f"all {len(records)} trials failed; first error: {records[0].get('error')}")
+        best = min(ok, key=lambda r: (r["loss"], r["tid"]))
+        weights = dict(zip(best["terms"], stage.weights))
+        overlay.write_overlay(run.artefact(BEST_YAML), best["params"], experiment=frozen.name, layer=layer,
+                              loss=best["loss"], trial=best["tid"], terms=best["terms"],
+                              frozen=[str(p) for p in found])
+        result = StudyResult(layer, run.path, best["params"], baseline_params,
+                             {"loss": best["loss"], "terms": best["terms"], "stats": best["stats"]},
+                             {"loss": baseline["loss"], "terms": baseline["terms"], "stats": baseline["stats"]},
+                             weights, len(records), len(records) - len(ok), meta["resumed_trials"], wall,
+                             _mean([r.get("wall_s") for r in records[meta["resumed_trials"]:]]),
+                             timing["suggest"] / max(1, len(records) - meta["resumed_trials"]),
+                             missing_previous=missing, overlays=[str(p) for p in found])
+        run.write_metrics(_metrics(result))
+        run.update(best_loss=best["loss"], n_trials=len(records), n_failed=result.n_failed)
+    return result
+
+
+def _status(run: Path) -> str | None:
+    try:
+        return json.loads((run / "run.json").read_text(encoding="utf-8")).get("status")
+    except (OSError, ValueError):
+        return None
+
+
+def _mean(xs) -> float:
+    xs = [x for x in xs if x is not None]
+    return sum(xs) / len(xs) if xs else float("nan")
+
+
+def _metrics(r: StudyResult) -> dict[str, Any]:
+    return {"layer": r.layer, "best_params": r.best_params, "baseline_params": r.baseline_params,
+            "best": r.best, "baseline": r.baseline, "weights": r.weights, "n_trials": r.n_trials,
+            "n_failed": r.n_failed, "resumed_trials": r.resumed, "wall_s": r.wall_s,
+            "trial_wall_s": r.trial_wall_s, "suggest_wall_s": r.suggest_wall_s,
+            "overlays": r.overlays, "missing_previous": r.missing_previous}
+
+
+def _reuse(run: Path, layer: str, budget: int, found, missing) -> StudyResult:
+    m = json.loads((run / "metrics.json").read_text(encoding="utf-8"))
+    return StudyResult(layer, run, m["best_params"], m["baseline_params"], m["best"], m["baseline"], m["weights"],
+                       m["n_trials"], m["n_failed"], m["resumed_trials"], m["wall_s"], m["trial_wall_s"],
+                       m["suggest_wall_s"], reused=True, missing_previous=list(missing),
+                       overlays=[str(p) for p in found])
+
+
+def _run_local(objective: TrialObjective, space, algo: search.SeededSuggest, budget: int, records: list[dict],
+               finished: Callable[[dict], None], timing: dict, stop_after: int | None) -> None:
+    domain = Domain(objective, space)
+    done_here = 0
+    while len(records) < budget:
+        if stop_after is not None and done_here >= stop_after:
+            raise KeyboardInterrupt
+        tid = len(records)
+        t0 = time.perf_counter()
+        params = search.propose(records, domain, algo, tid)
+        timing["suggest"] += time.perf_counter() - t0
+        result = objective(params)
+        finished({"tid": tid, "params": params, **result})
+        done_here += 1
+
+
+def spark_session(master: str):
+    """A Spark session for `SparkTrials`; a clear error when pyspark is missing."""
+    try:
+        from pyspark.sql import SparkSession
+    except ImportError:
+        raise StudyError("--spark needs pyspark (and Java): pip install 'neurocb[spark]'") from None
+    spark = (SparkSession.builder.master(master).appName("neurocb-optimise")
+             .config("spark.ui.enabled", "false").config("spark.ui.showConsoleProgress", "false").getOrCreate())
+    spark.sparkContext.setLogLevel("ERROR")
+    return spark
+
+
+def _run_spark(objective: TrialObjective, space, algo: search.SeededSuggest, budget: int, master: str,
+               finished: Callable[[dict], None]) -> None:
+    from hyperopt import fmin
+    from hyperopt.spark import SparkTrials
+
+    import numpy as np
+
+    spark = spark_session(master)
+    parallelism = max(1, spark.sparkContext.defaultParallelism)
+    trials = SparkTrials(parallelism=parallelism, spark_session=spark)
+    logged: set[int] = set()
+
+    def log_new(trials_, *args):
+        for r in search.trials_to_records(trials_):
+            if r["tid"] not in logged:
+                logged.add(r["tid"])
+                finished(r)
+        return False, args
+
+    fmin(objective, space, algo=algo, max_evals=budget, trials=trials, rstate=np.random.default_rng(algo.study_seed),
+         show_progressbar=False, early_stop_fn=log_new)
+    log_new(trials)
