@@ -3,4 +3,27 @@ kind: experiment
 name: radial
 seed: 0
 robot: !include ../configs/robot/ur3_reach.yaml
-cerebellum: !include ../configs/network/cerebellum.yaml
+dm: !include ../configs/network/dm.yaml
+cerebellum: !include ../configs/network/cerebellum_tuned.yaml
+cb:
+  dcn_max_hz: 100
+  v_max: 2.0
+  smoothing_cycles: 4
+babble:
+  n_targets: 100
+  joint_speed_deg_s: 30
+  tolerance_deg: 0.5
+  max_cycles_per_target: 200
+reach:
+  tolerance_m: 0.003
+  timeout_s: 10
+radial:
+  radius_m: 0.07
+  directions: 8
+  test_repetitions: 10
+  train_repetitions: 6
+optimise:
+  mf: !include ../configs/optimise/mf.yaml
+  gc: !include ../configs/optimise/gc.yaml
+  pc: !include ../configs/optimise/pc.yaml
+  dcn: !include ../configs/optimise/dcn.yaml

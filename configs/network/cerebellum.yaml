@@ -18,8 +18,10 @@ populations:
   BC:   {a: 0.95, b: 0.4,  c: -68, d: 16, N: 70}
   IO:   {a: 0.02, b: 0.25, c: -65, d: 6,  N: 12,
          assemblies: {"x+": 3, "x-": 3, "y+": 3, "y-": 3}}
+  # DCN assemblies are listed in crossed order so that the one-to-one PC→DCN projection sends
+  # PC x+ (taught by IO x+) to DCN x−: the sign chain of docs/cerebellum.md.
   DCN:  {a: 0.45, b: 0.08, c: -56, d: 17, N: 12,
-         assemblies: {"x+": 3, "x-": 3, "y+": 3, "y-": 3}}
+         assemblies: {"x-": 3, "x+": 3, "y-": 3, "y+": 3}}
 
 projections:
   MF_GC:   {pre: MF,  post: GC,  kind: rnd,  value: 4,    w_init: 3.6, per_pre_assembly: true}

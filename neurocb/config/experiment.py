@@ -11,6 +11,7 @@ from typing import Literal
 
 from pydantic import Field
 
+from .cerebellum import CBConfig
 from .dm import DMConfig
 from .optimise import OptimiseConfig
 from .robot import RobotConfig
@@ -51,6 +52,7 @@ class ExperimentConfig(Strict):
     robot: RobotConfig
     dm: DMConfig
     cerebellum: NetworkConfig
+    cb: CBConfig = Field(default_factory=CBConfig)
     babble: BabbleProtocol = Field(default_factory=BabbleProtocol)
     reach: ReachProtocol = Field(default_factory=ReachProtocol)
     radial: RadialProtocol = Field(default_factory=RadialProtocol)
@@ -62,3 +64,6 @@ class ExperimentConfig(Strict):
             yield ("cerebellum", *loc), message
         for loc, message in self.dm.reference_issues():
             yield ("dm", *loc), message
+        for i, name in enumerate(self.cb.gated):
+            if name not in self.cerebellum.projections:
+                yield ("cb", "gated", i), f"unknown projection '{name}' of the cerebellum"

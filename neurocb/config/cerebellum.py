@@ -1,0 +1,23 @@
+"""How the cerebellar network is used as a forward model (SPEC §7): decoding and teaching."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from .schema import Strict
+
+
+class CBConfig(Strict):
+    """Decoding of the deep nuclei and the teaching of the cerebellum (SPEC §7).
+
+    Velocities are in units of DM's reference speed, so v_max = 2 allows predictions up to twice
+    the speed DM asks for.
+    """
+
+    dcn_max_hz: float = Field(100.0, gt=0, description="Θ_DCN,max of the decoding")
+    v_max: float = Field(2.0, gt=0, description="v_max,j of the decoding, units of s_ref")
+    smoothing_cycles: float = Field(4.0, ge=1, description="DCN rates averaged over about this many cycles")
+    soa_iterations: int = Field(3000, gt=0, description="SOA iterations for the MF centres")
+    gated: list[str] = Field(default_factory=lambda: ["GC_PC", "IO_DCN"],
+                             description="plastic projections taught cell by cell by their climbing fibres")
+    learn_in_test: bool = Field(False, description="keep the cerebellum learning during test reaches")

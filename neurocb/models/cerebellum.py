@@ -1,0 +1,173 @@
+"""The forward cerebellar model (CB): ṽ = g̃(q, v*), learnt from the inferior olive (SPEC §7).
+
+Mossy fibres encode the joint angles q and the desired direction v* (Gaussian codes, centres
+from the SOA on babbling data); the inferior olive fires on the signed per-DOF error
+e_j = v_j − ṽ_j beyond the threshold Υ; the deep nuclei are decoded as
+ṽ_j = (Σ Θ_DCN+,j − Σ Θ_DCN−,j) / (Θ_DCN,max · n_DCN) · v_max,j.
+
+Velocities are in units of DM's reference speed (v / s_ref), so that a perfect DM makes the
+sensed velocity equal v* and the Smith predictor's v̂ = 2v* − v̌ mixes like with like.
+
+The sign chain (SPEC §4 leaves it open; docs/cerebellum.md):
+  e_j > Υ ─► IO+_j fires ─► climbing fibre ─► PC+_j complex spikes, which open PC+_j's parallel
+  fibres to STDP (a per-cell reward: PF are modulated only when the cell's IO is active) ─►
+  potentiation of the PF of the granule cells active in this state ─► PC+_j fires more here ─►
+  PC+_j inhibits DCN−_j (one-to-one, crossed by the DCN's assembly order) ─► DCN−_j quieter ─►
+  ṽ_j rises. The opponent PC−_j's PF are depressed in the same cycle (push-pull), so a weight
+  can come back down when the error changes sign. Mirror-wise for e_j < −Υ. The IO→DCN synapses
+  are gated the same way (IO±_j teaches DCN±_j), the fast, state-independent part of the correction.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..config.schema import ErrorInput, GaussianInput, NetworkConfig
+from ..snn import Network, SpikeCounter
+from ..snn import coding
+
+MOSSY_VARIABLES = ("q1", "q2", "vx", "vy")
+DOFS = ("x", "y")
+
+
+class Cerebellum:
+    """The cerebellar network, its codes, one prediction per control cycle, and its teaching.
+
+    Parameters
+    ----------
+    cfg : NetworkConfig
+        Populations MF (assemblies q1, q2, vx, vy), GC, GgC, PC, BC, IO, DCN (assemblies x+, x−,
+        y+, y− in any order), a gaussian input `mossy` into MF and an error input `olive` into IO.
+    window_ms : int
+        SNN steps per control cycle; rates are read over this window.
+    dcn_max_hz, v_max : float
+        Θ_DCN,max and v_max,j of the decoding (SPEC §7), v_max in units of s_ref.
+    gated : list of str
+        Plastic projections whose changes are applied per postsynaptic cell, gated by that cell's
+        olivary partner (PC: IO of the same assembly name; DCN: IO of the same name).
+    """
+
+    def __init__(self, cfg: NetworkConfig, window_ms: int, *, dcn_max_hz: float, v_max: float,
+                 smoothing_cycles: float = 1.0, gated: tuple[str, ...] = ("GC_PC", "IO_DCN"),
+                 seed: int | None = None, backend: str = "auto"):
+        self._check(cfg)
+        cfg = cfg.model_copy(deep=True)
+        for name in gated:
+            rule = cfg.projections[name].plasticity
+            if rule is not None:
+                cfg.plasticity[rule] = cfg.plasticity[rule].model_copy(update={"apply_every_ms": None})
+        self.cfg, self.window, self.gated = cfg, int(window_ms), list(gated)
+        self.dcn_max_hz, self.v_max = dcn_max_hz, v_max
+        self._keep = 1.0 - 1.0 / max(smoothing_cycles, 1.0)
+        self._dcn_hz: np.ndarray | None = None
+        self.net = Network(cfg, seed=seed, backend=backend)
+        self.counter = SpikeCounter(self.net)
+        self.mossy, self.olive = self.net.drives["mossy"], self.net.drives["olive"]
+        self._ungated = [n for n, p in cfg.projections.items() if p.plasticity is not None and n not in gated
+                         and cfg.plasticity[p.plasticity].apply_every_ms is None]
+        self._partner = {pop: self._partners(pop) for pop in {cfg.projections[n].post for n in gated}}
+
+    @staticmethod
+    def _check(cfg: NetworkConfig) -> None:
+        mossy, olive = cfg.inputs.get("mossy"), cfg.inputs.get("olive")
+        if not isinstance(mossy, GaussianInput) or tuple(mossy.variables) != MOSSY_VARIABLES:
+            raise ValueError(f"the cerebellum needs a gaussian input 'mossy' with variables {', '.join(MOSSY_VARIABLES)}")
+        if not isinstance(olive, ErrorInput) or len(olive.dofs) != 2:
+            raise ValueError("the cerebellum needs an error input 'olive' with two DOFs")
+        for pop in ("PC", "IO", "DCN"):
+            names = set(cfg.populations[pop].assemblies) if pop in cfg.populations else set()
+            if names != {f"{d}{s}" for d in DOFS for s in "+-"}:
+                raise ValueError(f"population {pop} needs assemblies x+, x-, y+, y-")
+
+    def _partners(self, pop: str) -> np.ndarray:
+        """For each neuron of `pop`, the global index ranges of its olivary partner assembly (same
+        name) and of the partner's opponent (same DOF, other sign): columns lo, hi, lo', hi'."""
+        io = self.net.pops["IO"].assemblies
+        out = np.zeros((self.net.pops[pop].N, 4), dtype=np.int64)
+        start = self.net.pops[pop].start
+        for name, sl in self.net.pops[pop].assemblies.items():
+            opponent = name[:-1] + ("-" if name.endswith("+") else "+")
+            out[sl.start - start: sl.stop - start] = (io[name].start, io[name].stop, io[opponent].start, io[opponent].stop)
+        return out
+
+    # -- coding -------------------------------------------------------------------------------
+
+    def fit_mossy(self, q: np.ndarray, v_dir: np.ndarray, rng: np.random.Generator, *, iterations: int = 3000) -> None:
+        """MF centres from the SOA on babbling data (SPEC §5, §7): q (rad) and directions v (unit)."""
+        data = np.column_stack((q, v_dir))
+        for k, name in enumerate(MOSSY_VARIABLES):
+            n = len(self.mossy.centres[k])
+            lo, hi = (-1.0, 1.0) if name.startswith("v") else (float(q[:, k].min()), float(q[:, k].max()))
+            theta = coding.soa(data[:, k], n, rng, iterations=iterations, lo=lo, hi=hi)
+            self.mossy.set_coding(name, theta, coding.spacing_sigma(theta))
+
+    # -- one control cycle --------------------------------------------------------------------
+
+    def step(self, q: np.ndarray, v_star: np.ndarray, error: np.ndarray | None = None, *, learn: bool = True) -> np.ndarray:
+        """Run one control cycle with MF encoding (q, v*) and IO driven by `error` (per DOF, units
+        of s_ref; None: no teaching signal); apply plasticity; return the decoded ṽ."""
+        self.mossy.set(np.concatenate((q, v_star)))
+        self.olive.set(np.zeros(2) if error is None else error)
+        self.counter.reset()
+        self.net.run(self.window, (self.counter,))
+        if learn:
+            self._learn()
+        else:
+            self.net.apply_plasticity(0.0)
+        return self.decode()
+
+    def _learn(self) -> None:
+        """Apply the cycle's STDP: each gated cell's changes × +1 if its climbing fibre (IO partner)
+        fired this cycle, × −1 if its opponent's did (push-pull: the opponent's PF depress), else
+        discarded; ungated plastic projections with no schedule of their own × 1."""
+        cum = np.concatenate(([0], np.cumsum(self.counter.counts)))
+        for name in self.gated:
+            lo, hi, olo, ohi = self._partner[self.cfg.projections[name].post].T
+            reward = (cum[hi] - cum[lo] > 0).astype(float) - (cum[ohi] - cum[olo] > 0).astype(float)
+            self.net.apply_plasticity(reward, [name])
+        if self._ungated:
+            self.net.apply_plasticity(1.0, self._ungated)
+
+    def decode(self) -> np.ndarray:
+        """ṽ_j = (Σ Θ_DCN+,j − Σ Θ_DCN−,j) / (Θ_max · n_DCN) · v_max (SPEC §7).
+
+        Θ is the DCN rate over the last cycle, or with `smoothing_cycles` > 1 an exponential
+        average over about that many cycles: three DCN per assembly fire only a few spikes in one
+        33 ms cycle, so a single cycle's rate is coarse.
+        """
+        dcn = self.net.pops["DCN"]
+        now = self.counter.counts[dcn.slice] * (1000.0 / max(self.counter.steps, 1))
+        self._dcn_hz = now if self._dcn_hz is None else self._keep * self._dcn_hz + (1.0 - self._keep) * now
+        out = np.empty(2)
+        for j, d in enumerate(DOFS):
+            plus, minus = (slice(s.start - dcn.start, s.stop - dcn.start) for s in (dcn.assemblies[f"{d}+"], dcn.assemblies[f"{d}-"]))
+            n = plus.stop - plus.start
+            out[j] = (self._dcn_hz[plus].sum() - self._dcn_hz[minus].sum()) / (self.dcn_max_hz * n) * self.v_max
+        return out
+
+    def reset_state(self) -> None:
+        """Forget the smoothed DCN rates (e.g. between reaches); weights are kept."""
+        self._dcn_hz = None
+
+    def rates_hz(self, pop: str) -> np.ndarray:
+        """Rates of a population over the last cycle (Hz)."""
+        return self.counter.rates_hz(pop)
+
+    # -- state --------------------------------------------------------------------------------
+
+    def save(self, path: str | Path) -> None:
+        arrays = {"w": self.net.w}
+        for k, name in enumerate(MOSSY_VARIABLES):
+            arrays[f"mossy/{name}/centres"] = self.mossy.centres[k]
+            arrays[f"mossy/{name}/sigma"] = self.mossy.sigmas[k]
+        np.savez(path, **arrays)
+
+    def load(self, path: str | Path) -> None:
+        with np.load(path) as data:
+            if data["w"].shape != self.net.w.shape:
+                raise ValueError(f"{path}: {data['w'].size} weights, this cerebellum has {self.net.w.size}")
+            self.net.w[:] = data["w"]
+            for name in MOSSY_VARIABLES:
+                self.mossy.set_coding(name, data[f"mossy/{name}/centres"], data[f"mossy/{name}/sigma"])
