@@ -39,12 +39,21 @@ class DMTraining(Strict):
     window with the teacher silent, and that window's STDP is applied with the opposite reward
     (NeMo's `apply_stdp(reward)`). The net change is ∝ r_in·(r_out,taught − r_out,free), a
     delta rule: learning stops where the network already produces the taught q̇ (docs/dm.md).
-    Without it, training is the purely Hebbian association of SPEC §6.
+    It is a true delta rule only if the taught window's output is the teacher's pattern, not
+    teacher + the network's own drive: `teacher_surround` (a negative current on every output
+    neuron while teaching) silences the neurons the teacher does not drive, so the free window's
+    wrong spikes are unlearnt. Without `contrastive`, training is the purely Hebbian
+    association of SPEC §6.
     """
 
     epochs: int = Field(1, gt=0)
     contrastive: bool = True
     learning_rate: float = Field(1.0, gt=0, description="reward passed to apply_stdp for taught windows")
+    teacher_surround: float = Field(0.0, ge=0, description="during taught windows every output neuron "
+                                    "also gets this negative current (the teacher's surround), so neurons "
+                                    "away from the taught q̇ are silenced whatever their input drive")
+    final_learning_fraction: float = Field(1.0, gt=0, le=1, description="the reward falls linearly over "
+                                           "training from `learning_rate` to this fraction of it (1: constant)")
     min_speed_m_s: float = Field(0.01, ge=0)
     shuffle: bool = True
     qdot_percentile: float = Field(0.5, ge=0, lt=50, description="q̇ range: the data's percentiles "

@@ -64,6 +64,8 @@ class Cerebellum:
         self._dcn_hz: np.ndarray | None = None
         self.net = Network(cfg, seed=seed, backend=backend)
         self.counter = SpikeCounter(self.net)
+        self.total = np.zeros(self.net.N, dtype=np.int64)
+        self.total_steps = 0
         self.mossy, self.olive = self.net.drives["mossy"], self.net.drives["olive"]
         self._ungated = [n for n, p in cfg.projections.items() if p.plasticity is not None and n not in gated
                          and cfg.plasticity[p.plasticity].apply_every_ms is None]
@@ -112,6 +114,8 @@ class Cerebellum:
         self.olive.set(np.zeros(2) if error is None else error)
         self.counter.reset()
         self.net.run(self.window, (self.counter,))
+        self.total += self.counter.counts
+        self.total_steps += self.window
         if learn:
             self._learn()
         else:
@@ -154,6 +158,15 @@ class Cerebellum:
     def rates_hz(self, pop: str) -> np.ndarray:
         """Rates of a population over the last cycle (Hz)."""
         return self.counter.rates_hz(pop)
+
+    def mean_rates(self) -> dict[str, dict[str, float]]:
+        """Per population, mean and max neuron rate (Hz) over every cycle since `clear_rates`."""
+        r = self.total * (1000.0 / max(self.total_steps, 1))
+        return {p: {"mean_hz": float(r[v.slice].mean()), "max_hz": float(r[v.slice].max())} for p, v in self.net.pops.items()}
+
+    def clear_rates(self) -> None:
+        self.total[:] = 0
+        self.total_steps = 0
 
     # -- state --------------------------------------------------------------------------------
 

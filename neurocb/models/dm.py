@@ -5,7 +5,8 @@ encode joint velocities q̇. During training a teacher current drives the output
 q̇ the arm actually had, and symmetric STDP on the all-to-all input → output synapses associates
 the two layers; nothing else (no least squares, no Jacobian) enters the model. In control the
 teacher is silent, q and v* are encoded, and q̇ is decoded as the centre of mass of the output
-rates over one window (SPEC §5).
+rates over one window (SPEC §5), optionally after lowering each assembly's rates by a fraction of
+its peak (`decode_threshold`, the "central neuron" reading).
 
 Units: the map is learnt per unit Cartesian speed. A babbling sample with camera velocity v and
 joint velocity q̇ is presented as direction v/‖v‖ with target q̇·s_ref/‖v‖, so the decoded q̇ is
@@ -111,13 +112,17 @@ class DM:
         """Teacher-driven STDP over the samples, `epochs` times (SPEC §6), contrastive if configured.
 
         Rewards are signed per synapse type: a taught window strengthens excitation and weakens
-        inhibition where input and output fire together; a free window does the reverse.
+        inhibition where input and output fire together; a free window does the reverse. During
+        taught windows every output neuron also gets −`teacher_surround`, so the taught pattern is
+        the teacher's bump alone and the pair of windows is a delta rule (docs/dm.md).
         """
         training = self.cfg.training
-        lr = training.learning_rate
+        total, done = training.epochs * len(samples), 0
         for _ in range(training.epochs):
             order = rng.permutation(len(samples)) if training.shuffle else np.arange(len(samples))
             for i in order:
+                lr = training.learning_rate * (1.0 - (1.0 - training.final_learning_fraction) * done / max(total, 1))
+                done += 1
                 self.drives["joint_angles"].set(samples.q[i])
                 self.drives["velocity"].set(samples.v[i])
                 self._teach(samples.qdot[i])
@@ -135,6 +140,8 @@ class DM:
         teacher = self.drives["teacher"]
         teacher.i_max = 0.0 if qdot is None else self.teacher_i_max
         teacher.set(np.zeros(2) if qdot is None else qdot)
+        if qdot is not None and self.cfg.training.teacher_surround:
+            teacher.current -= self.cfg.training.teacher_surround
 
     def _apply(self, reward: float) -> None:
         self.net.apply_plasticity(reward, self._excitatory)

@@ -1,8 +1,10 @@
 """`neurocb eval radial`: the whole radial experiment from one command (SPEC §10).
 
-Stages: babbling → DM → (cerebellum, when built) → the test: `test_repetitions` reaches per
-direction for each controller. Trajectories are saved as an artefact (`radial.npz`), every
-reach is logged to the run's MCAP file, and metrics.json holds the per-direction figures.
+Stages: babbling → DM → CB training → the test: `test_repetitions` reaches per direction with DM
+alone and with DM + CB. Trajectories are saved as an artefact (`radial.npz`), every reach is
+logged to the run's MCAP file, metrics.json holds the per-direction figures and the paper's
+improvement figures, and `figures/` the star at the start, middle and end of training, e_pred
+over training and the population rates.
 """
 
 from __future__ import annotations
@@ -15,11 +17,21 @@ from .radial import run_star, star, summarise
 from .stages import Pipeline, stage_key
 
 RADIAL_FILE = "radial.npz"
+PAPER = {"max_deviation_improvement_pct": 310.0, "execution_time_improvement_pct": 235.0}
 
 
 def radial_key(p: Pipeline) -> str:
     exp = p.experiment
-    return stage_key("radial", pl.dm_key(p), exp.seed, exp.radial, exp.reach)
+    return stage_key("radial", pl.cb_key(p), exp.seed, exp.radial, exp.reach, exp.cb.learn_in_test)
+
+
+def improvement(dm: dict, dmcb: dict, key: str) -> dict:
+    """SPEC §10's "reduced by X %" read as (DM − DMCB)/DMCB × 100, and the plain ratio DM/DMCB, of the
+    mean over directions of `key`."""
+    a, b = dm["mean"][key], dmcb["mean"][key]
+    return {"dm": a, "dmcb": b, "reduction_pct": (a - b) / b * 100.0 if b else float("nan"),
+            "ratio": a / b if b else float("nan"),
+            "directions_better": int(sum(x[key] > y[key] for x, y in zip(dm["per_direction"], dmcb["per_direction"])))}
 
 
 def _save(path, results: dict) -> None:
@@ -29,21 +41,47 @@ def _save(path, results: dict) -> None:
             for r, rec in enumerate(reaches):
                 for field in ("t_s", "x_seen", "x_true", "q", "u"):
                     arrays[f"{label}/{k}/{r}/{field}"] = getattr(rec, field)
-                arrays[f"{label}/{k}/{r}/target"] = rec.target
     np.savez_compressed(path, **arrays)
 
 
+def _figures(run, centre, targets, results, cb_dir, training) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ..analysis import plots
+
+    figures = run.artefact("figures/x").parent
+    reps = max(t["repetition"] for t in training["trials"]) + 1
+    with np.load(cb_dir / pl.CB_TRAINING_FILE) as data:
+        stages = {}
+        for label, r in (("start", 0), ("middle", reps // 2), ("end", reps - 1)):
+            stages[f"{label} of training (reach {r + 1})"] = {
+                "DM": [results["DM"][k][0].x_true for k in range(len(targets))],
+                "DM+CB": [data[f"{k}/{r}/x_true"] for k in range(len(targets))]}
+    plots.radial_stars(centre, targets, stages).savefig(figures / "radial_training.png")
+    plots.radial_star(centre, targets, {c: [per_dir[0].x_true for per_dir in results[c]] for c in results},
+                      title="Radial test (first repetition)").savefig(figures / "radial_test.png")
+    e = np.array(training["e_pred_by_repetition_deg"])
+    plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (per direction)",
+                 "mean e_pred (deg)").savefig(figures / "e_pred.png")
+
+
 def radial_stage(p: Pipeline):
-    """Run (or reuse) the radial test of every available controller."""
+    """Run (or reuse) the radial test of DM alone and DM + CB."""
+    import json
+
     exp = p.experiment
     dm = pl.trained_dm(p)
+    cb_dir = pl.cb_stage(p)
+    cb = pl.trained_cerebellum(p)
 
     def compute(run) -> dict:
         world = pl.make_world(p, "radial")
         centre = np.asarray(exp.robot.workspace.centre_m, float)
         targets = star(centre, exp.radial.radius_m, exp.radial.directions)
-        controllers = [Controller(dm)]
+        controllers = [Controller(dm), Controller(dm, pl.smith(p, cb, learn=exp.cb.learn_in_test))]
         results, summaries, clock = {}, {}, 0.0
+        cb.clear_rates()
         for controller in controllers:
             n = exp.radial.directions * exp.radial.test_repetitions
             results[controller.label], clock = run_star(
@@ -53,6 +91,15 @@ def radial_stage(p: Pipeline):
             summaries[controller.label] = summarise(results[controller.label])
         world.close()
         _save(run.artefact(RADIAL_FILE), results)
-        return {"centre_m": centre.tolist(), "targets_m": targets.tolist(), "conditions": summaries}
+        training = json.loads((cb_dir / "metrics.json").read_text())
+        _figures(run, centre, targets, results, cb_dir, training)
+        return {
+            "centre_m": centre.tolist(), "targets_m": targets.tolist(), "conditions": summaries,
+            "improvement": {"max_deviation": improvement(summaries["DM"], summaries["DM+CB"], "max_deviation_m"),
+                            "execution_time": improvement(summaries["DM"], summaries["DM+CB"], "execution_time_s")},
+            "paper": PAPER,
+            "e_pred_by_training_repetition_deg": training["e_pred_by_repetition_deg"],
+            "rates": {"cerebellum_test": cb.mean_rates(), "cerebellum_training": training["rates"]},
+        }
 
     return p.stage("radial", radial_key(p), compute)

@@ -97,3 +97,85 @@ def trained_dm(p: Pipeline) -> DM:
     dm = new_dm(p)
     dm.load(dm_stage(p) / DM_FILE)
     return dm
+
+
+CB_FILE = "cerebellum.npz"
+CB_TRAINING_FILE = "cb_training.npz"
+
+
+def cb_key(p: Pipeline) -> str:
+    exp = p.experiment
+    return stage_key("cb", dm_key(p), exp.seed, exp.cerebellum, exp.cb, exp.radial.train_repetitions,
+                     exp.radial.radius_m, exp.radial.directions, exp.reach)
+
+
+def new_cerebellum(p: Pipeline):
+    """An untrained cerebellum with MF centres from the SOA on the babbling data (SPEC §7)."""
+    from ..models.cerebellum import Cerebellum
+
+    exp = p.experiment
+    cb = Cerebellum(exp.cerebellum, exp.robot.cycle_ms, dcn_max_hz=exp.cb.dcn_max_hz, v_max=exp.cb.v_max,
+                    smoothing_cycles=exp.cb.smoothing_cycles, gated=tuple(exp.cb.gated),
+                    seed=exp.cerebellum.seed + exp.seed)
+    data = BabbleData.load(babble_stage(p) / BABBLE_FILE)
+    speed = np.linalg.norm(data.v, axis=1)
+    moving = speed > exp.dm.training.min_speed_m_s
+    cb.fit_mossy(data.q[moving], data.v[moving] / speed[moving, None], rng_for(exp.seed, "cb", "soa"),
+                 iterations=exp.cb.soa_iterations)
+    return cb
+
+
+def smith(p: Pipeline, cb, learn: bool):
+    from ..models.smith import SmithPredictor
+
+    exp = p.experiment
+    return SmithPredictor(cb, exp.robot.sensors.dead_time_cycles, exp.dm.reference_speed_m_s, learn=learn)
+
+
+def cb_stage(p: Pipeline) -> Path:
+    """CB training (SPEC §10): `train_repetitions` reaches per direction, direction by direction,
+    with DM + CB learning; artefacts `cerebellum.npz` and the training reaches."""
+    from ..models.controller import Controller
+    from .radial import star
+    from .reach import Shifted, reach
+
+    exp = p.experiment
+    dm = trained_dm(p)
+
+    def compute(run) -> dict:
+        cb = new_cerebellum(p)
+        predictor = smith(p, cb, learn=True)
+        controller = Controller(dm, predictor)
+        world = make_world(p, "cb-training")
+        centre = np.asarray(exp.robot.workspace.centre_m, float)
+        targets = star(centre, exp.radial.radius_m, exp.radial.directions)
+        start_q = world.ik(centre)
+        reps = exp.radial.train_repetitions
+        advance = p.progress("training CB", len(targets) * reps)
+        trials, arrays, clock = [], {}, 0.0
+        for k, target in enumerate(targets):
+            for r in range(reps):
+                log = Shifted(run.log, clock) if run.log is not None else None
+                done = reach(world, controller, start_q, target, tolerance_m=exp.reach.tolerance_m,
+                             timeout_s=exp.reach.timeout_s, logger=log)
+                clock += float(done.t_s[-1]) + 0.5
+                trials.append({"direction": k, "repetition": r, "reached": done.reached,
+                               "e_pred_deg": float(np.nanmean(predictor.e_pred)) if predictor.e_pred else float("nan"),
+                               "max_deviation_m": done.max_deviation_m(), "execution_time_s": done.duration_s})
+                for field in ("t_s", "x_true"):
+                    arrays[f"{k}/{r}/{field}"] = getattr(done, field)
+                advance(1)
+        world.close()
+        cb.save(run.artefact(CB_FILE))
+        np.savez_compressed(run.artefact(CB_TRAINING_FILE), **arrays)
+        e = np.array([[t["e_pred_deg"] for t in trials if t["repetition"] == r] for r in range(reps)])
+        return {"trials": trials, "e_pred_by_repetition_deg": np.nanmean(e, axis=1).tolist(),
+                "rates": cb.mean_rates()}
+
+    return p.stage("cb", cb_key(p), compute)
+
+
+def trained_cerebellum(p: Pipeline):
+    cb = new_cerebellum(p)
+    cb.load(cb_stage(p) / CB_FILE)
+    return cb

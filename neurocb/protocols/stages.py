@@ -55,6 +55,7 @@ class Pipeline:
     log: Callable[[str], None] = lambda message: None
     reused: list[str] = field(default_factory=list)
     ran: list[str] = field(default_factory=list)
+    _known: dict[tuple[str, str], Path] = field(default_factory=dict, repr=False)
 
     @property
     def runs_root(self) -> Path:
@@ -66,11 +67,14 @@ class Pipeline:
         `compute(run)` does the work, writes artefacts with `run.artefact(...)`, and returns the
         stage's metrics (written to metrics.json).
         """
+        if (name, key) in self._known:
+            return self._known[(name, key)]
         if name not in self.force:
             cached = find_completed(self.root, self.experiment.name, name, key)
             if cached is not None:
                 self.reused.append(name)
                 self.log(f"{name}: reusing {cached}")
+                self._known[(name, key)] = cached
                 return cached
         exp = self.experiment
         with start_run(exp.name, name, config_yaml=dump_yaml(exp), config_hash=key,
@@ -79,4 +83,5 @@ class Pipeline:
             self.log(f"{name}: running in {run.path}")
             run.write_metrics(compute(run))
         self.ran.append(name)
+        self._known[(name, key)] = run.path
         return run.path

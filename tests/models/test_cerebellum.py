@@ -1,0 +1,60 @@
+"""The cerebellum learns a fixed, known mapping with no robot (issue 5): the decoded prediction
+error falls over trials, and the correction has the right sign for both directions of both DOF."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from neurocb.config import load_config
+from neurocb.models.cerebellum import Cerebellum
+
+TUNED = Path(__file__).resolve().parents[2] / "configs" / "network" / "cerebellum_tuned.yaml"
+
+
+def _cerebellum(rng, states=4):
+    cfg = load_config(TUNED)
+    cb = Cerebellum(cfg, 33, dcn_max_hz=100.0, v_max=2.0, smoothing_cycles=4)
+    q = np.column_stack((rng.uniform(-2.9, -2.4, states), rng.uniform(-1.0, -0.1, states)))
+    angle = rng.uniform(0, 2 * np.pi, states)
+    v = np.column_stack((np.cos(angle), np.sin(angle)))
+    cb.fit_mossy(q, v, rng)
+    return cb, q, v
+
+
+def _trial(cb, q, v, target, cycles=8):
+    """One pass over the states, teaching with e = target − ṽ; mean prediction and |error|."""
+    preds, errors = [], []
+    for k in range(len(q)):
+        pred = cb.step(q[k], v[k], None)
+        for _ in range(cycles):
+            error = target[k] - pred
+            pred = cb.step(q[k], v[k], error)
+            preds.append(pred)
+            errors.append(np.abs(error).mean())
+    return np.mean(preds, axis=0), float(np.mean(errors))
+
+
+@pytest.mark.parametrize("signs", [(1, 1), (1, -1), (-1, 1), (-1, -1)])
+def test_correction_has_the_errors_sign_on_both_dofs(signs):
+    rng = np.random.default_rng([3 + signs[0], 3 + signs[1]])
+    cb, q, v = _cerebellum(rng)
+    target = np.tile(0.6 * np.array(signs, float), (len(q), 1))
+    first, _ = _trial(cb, q, v, target)
+    for _ in range(4):
+        last, _ = _trial(cb, q, v, target)
+    for j in range(2):
+        assert np.sign(last[j]) == signs[j], (signs, last)
+        assert abs(last[j]) > 0.2 and signs[j] * (last[j] - first[j]) > 0.1, (signs, first, last)
+
+
+def test_prediction_error_falls_on_a_state_dependent_mapping():
+    """v = 0.8·R(23°)·v*: each state's prediction must be learnt separately."""
+    rng = np.random.default_rng(7)
+    cb, q, v = _cerebellum(rng, states=6)
+    c, s = np.cos(0.4), np.sin(0.4)
+    target = 0.8 * v @ np.array([[c, -s], [s, c]]).T
+    errors = [_trial(cb, q, v, target, cycles=10)[1] for _ in range(10)]
+    assert np.mean(errors[-3:]) < 0.85 * np.mean(errors[:2]), errors
