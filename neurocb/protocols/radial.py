@@ -56,5 +56,10 @@ def summarise(reaches: list[list[Reach]]) -> dict:
             "execution_time_s": float(np.mean([r.duration_s for r in ok])) if ok else float("nan"),
             "where_max_deviation": float(np.mean([r.where_max_deviation() for r in per_dir])),
         })
-    mean = {key: float(np.nanmean([row[key] for row in rows])) for key in rows[0]}
-    return {"per_direction": rows, "mean": mean}
+    return {"per_direction": rows, "mean": {key: _mean_of_finite([row[key] for row in rows]) for key in rows[0]}}
+
+
+def _mean_of_finite(values: list[float]) -> float:
+    """Mean over the values that exist (a direction never reached has no execution time); NaN if none."""
+    finite = [v for v in values if np.isfinite(v)]
+    return float(np.mean(finite)) if finite else float("nan")

@@ -1,0 +1,71 @@
+"""The experiment pipeline end to end on a tiny budget: every stage runs once, a second run reuses
+every cached stage, a changed config reruns only what depends on it, and the same seed gives the
+same trained weights bit for bit."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from neurocb.config import load_config
+from neurocb.protocols import pipeline as pl
+from neurocb.protocols.evaluate import radial_stage
+from neurocb.protocols.stages import Pipeline
+
+RADIAL = Path(__file__).resolve().parents[2] / "experiments" / "radial.yaml"
+TINY = ["babble.n_targets=6", "radial.directions=2", "radial.test_repetitions=1", "radial.train_repetitions=1",
+        "reach.timeout_s=0.5", "robot.camera.mode=ideal", "cb.soa_iterations=200"]
+
+
+def _pipeline(root, extra=()):
+    return Pipeline(load_config(RADIAL, TINY + list(extra)), root=root)
+
+
+def test_stages_are_cached_and_invalidated_by_their_inputs(tmp_path):
+    first = _pipeline(tmp_path)
+    run_dir = radial_stage(first)
+    assert first.ran == ["babble", "dm", "cb", "radial"]
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    assert set(metrics["conditions"]) == {"DM", "DM+CB"}
+    assert (run_dir / "figures" / "radial_training.png").stat().st_size > 0
+
+    again = _pipeline(tmp_path)
+    assert radial_stage(again) == run_dir
+    assert again.ran == [] and set(again.reused) == {"babble", "dm", "cb", "radial"}
+
+    changed = _pipeline(tmp_path, ["dm.training.epochs=2"])
+    radial_stage(changed)
+    assert changed.reused == ["babble"] and changed.ran == ["dm", "cb", "radial"]
+
+
+def test_same_seed_same_dm_weights(tmp_path):
+    weights = []
+    for k in range(2):
+        p = _pipeline(tmp_path / str(k))
+        dm = pl.trained_dm(p)
+        weights.append(dm.net.w.copy())
+    np.testing.assert_array_equal(weights[0], weights[1])
+    other = pl.trained_dm(_pipeline(tmp_path / "2", ["seed=1"]))
+    assert not np.array_equal(weights[0], other.net.w)
+
+
+def test_interrupted_stage_is_marked_and_resumed(tmp_path, monkeypatch):
+    p = _pipeline(tmp_path)
+    pl.babble_stage(p)
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pl, "samples_from_babbling", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        pl.dm_stage(_pipeline(tmp_path))
+    statuses = {json.loads(f.read_text())["stage"]: json.loads(f.read_text())["status"]
+                for f in (tmp_path / "radial").glob("*/run.json")}
+    assert statuses == {"babble": "completed", "dm": "interrupted"}
+    monkeypatch.undo()
+    resumed = _pipeline(tmp_path)
+    pl.dm_stage(resumed)
+    assert resumed.reused == ["babble"] and resumed.ran == ["dm"]
