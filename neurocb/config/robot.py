@@ -151,6 +151,11 @@ class SensorsConfig(_Strict):
         Actuation delay: a command issued at cycle k drives the joints during cycle k + d.
     noise_std_m : float
         Standard deviation of Gaussian noise added to each camera coordinate at capture.
+    velocity_frames : int
+        The camera velocity is the finite difference over this many frames,
+        (x_k − x_{k−n}) / (t_k − t_{k−n}): n = 1 is the raw frame-to-frame difference, whose noise
+        (√2·σ / T ≈ 21 mm/s for σ = 0.5 mm at 30 Hz) is as large as a slow reach; larger n trades
+        noise (÷ n) for (n − 1)/2 frames of lag, as a camera pipeline's smoothing would.
     on_marker_lost : {"raise", "hold"}
         What a released frame in which the target was not seen does: raise
         :class:`neurocb.robot.MarkerNotSeen`, or report ``seen=False`` with the last seen
@@ -160,6 +165,7 @@ class SensorsConfig(_Strict):
     dead_time_cycles: int = Field(2, ge=0)
     command_delay_cycles: int = Field(1, ge=0)
     noise_std_m: float = Field(0.0, ge=0.0)
+    velocity_frames: int = Field(1, ge=1)
     on_marker_lost: Literal["raise", "hold"] = "raise"
 
 

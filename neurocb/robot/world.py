@@ -18,6 +18,8 @@ last seen values (``on_marker_lost: hold``); a wrong position is never reported 
 
 from __future__ import annotations
 
+from collections import deque
+
 import os
 from dataclasses import dataclass
 
@@ -221,6 +223,7 @@ class World:
         self._check_health()
         self._warnings = self._warning_counts()
         self._last_capture: _Frame | None = None
+        self._seen_frames: deque = deque(maxlen=self.cfg.sensors.velocity_frames + 1)
         first = self._capture()
         if first.x is not None:
             first = _Frame(first.t_s, first.x, np.zeros(2))
@@ -271,8 +274,11 @@ class World:
             self._last_capture = _Frame(t, None, None, err)
             return self._last_capture
         x = p[:2] + self.rng.normal(0.0, self.cfg.sensors.noise_std_m, 2)
-        prev = self._last_capture
-        v = (x - prev.x) / (t - prev.t_s) if prev is not None and prev.x is not None and t > prev.t_s else None
+        if self._last_capture is None or self._last_capture.x is None:
+            self._seen_frames.clear()
+        self._seen_frames.append((t, x))
+        t0, x0 = self._seen_frames[0]
+        v = (x - x0) / (t - t0) if t > t0 else None
         self._last_capture = _Frame(t, x, v)
         return self._last_capture
 

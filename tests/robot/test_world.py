@@ -118,3 +118,20 @@ def test_deformable_centroid_spans_centimetres_over_ranges():
     d = np.linalg.norm(corners[:, None] - corners[None], axis=-1)
     assert d[d > 0].min() > 0.02
     world.close()
+
+
+@pytest.mark.parametrize("frames", [1, 3])
+def test_velocity_is_the_finite_difference_over_velocity_frames(frames):
+    """v released at cycle k is (x_c − x_{c−n}) / (n·T) of the true points c = k − τ (noise off)."""
+    cfg = _ideal("ur3_reach", noise_std_m=0.0, dead_time_cycles=1, velocity_frames=frames)
+    world = World.from_config(cfg)
+    world.reset()
+    truth, obs = [world.true_point()], []
+    for k in range(10):
+        obs.append(world.step(np.array([0.5, -0.3 + 0.05 * k])))
+        truth.append(world.true_point())
+    for k in range(frames + 1, 10):
+        captured = k  # obs[k] ends cycle k + 1 and releases the frame of cycle k + 1 − τ
+        expected = (truth[captured] - truth[captured - frames]) / (frames * world.cycle_s)
+        np.testing.assert_allclose(obs[k].v, expected, atol=1e-9)
+    world.close()
