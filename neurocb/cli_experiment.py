@@ -67,25 +67,30 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def train(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
-              stage: str = typer.Option("dm", "--stage", help="dm (the differential map)"),
+              stage: str = typer.Option("dm", "--stage", help="dm (the differential map) or cb (the cerebellum)"),
               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
               force: Optional[list[str]] = force_option) -> None:
         """Train a stage; reuses a cached babbling run with the same config, otherwise babbles first."""
         from .cli import _fail
-        from .protocols.pipeline import dm_stage
+        from .protocols.pipeline import cb_stage, dm_stage
 
-        stages = {"dm": dm_stage}
+        stages = {"dm": dm_stage, "cb": cb_stage}
         if stage not in stages:
             _fail(f"--stage: expected one of {', '.join(stages)}, got {stage!r}")
         with _progress() as bar:
             p = _pipeline(experiment, overrides, runs_dir, force or [stage], bar)
             run_dir = _guard(lambda: stages[stage](p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
-        check = metrics["map_check"]
-        out.print(f"DM trained on {metrics['samples']} samples → {run_dir}", markup=False, highlight=False)
-        out.print(f"map check (q̇ through MuJoCo's Jacobian vs v*): mean {check['mean_deg']:.1f}°, "
-                  f"median {check['median_deg']:.1f}°, 90th percentile {check['p90_deg']:.1f}°, "
-                  f"speed {check['speed_ratio_median']:.2f} × reference", markup=False, highlight=False)
+        if stage == "dm":
+            check = metrics["map_check"]
+            out.print(f"DM trained on {metrics['samples']} samples → {run_dir}", markup=False, highlight=False)
+            out.print(f"map check (q̇ through MuJoCo's Jacobian vs v*): mean {check['mean_deg']:.1f}°, "
+                      f"median {check['median_deg']:.1f}°, 90th percentile {check['p90_deg']:.1f}°, "
+                      f"speed {check['speed_ratio_median']:.2f} × reference", markup=False, highlight=False)
+        else:
+            e = ", ".join(f"{x:.1f}" for x in metrics["e_pred_by_repetition_deg"])
+            out.print(f"cerebellum trained on {len(metrics['trials'])} reaches → {run_dir}", markup=False, highlight=False)
+            out.print(f"mean e_pred per training repetition (deg): {e}", markup=False, highlight=False)
 
     evaluate = typer.Typer(help="Run an evaluation experiment end to end.", no_args_is_help=True)
     app.add_typer(evaluate, name="eval")

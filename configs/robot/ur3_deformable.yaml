@@ -22,6 +22,7 @@ sensors:
   dead_time_cycles: 2
   command_delay_cycles: 1
   noise_std_m: 0.0005
+  velocity_frames: 4
   on_marker_lost: raise
 tracking: {target: flex, name: cable}
 workspace:
