@@ -8,7 +8,7 @@ cerebellum: !include ../configs/network/cerebellum_tuned.yaml
 cb:
   dcn_max_hz: 100
   v_max: 2.0
-  smoothing_cycles: 4
+  smoothing_cycles: 2
 babble:
   n_targets: 100
   joint_speed_deg_s: 30

@@ -16,7 +16,7 @@ class CBConfig(Strict):
 
     dcn_max_hz: float = Field(100.0, gt=0, description="Θ_DCN,max of the decoding")
     v_max: float = Field(2.0, gt=0, description="v_max,j of the decoding, units of s_ref")
-    smoothing_cycles: float = Field(4.0, ge=1, description="DCN rates averaged over about this many cycles")
+    smoothing_cycles: float = Field(2.0, ge=1, description="DCN rates averaged over about this many cycles")
     soa_iterations: int = Field(3000, gt=0, description="SOA iterations for the MF centres")
     gated: list[str] = Field(default_factory=lambda: ["GC_PC", "IO_DCN"],
                              description="plastic projections taught cell by cell by their climbing fibres")

@@ -146,45 +146,42 @@ def run_chunk(n_steps, t0, numerics, v, u, a, a4, b, c, d,
             stdp_step(p, t, ring, ring_n, slot, n_fired, w)
     return n_out, -1
 
+@njit_inline
+def pair_side(ring, slot, count, start, n, ptr, items, other_l, other_m, other_t, other_table, other_kind,
+              amp, tau1, own_m, own_t, own_table, own_kind, nearest, acc, t):
+    """One side of the pairing: for each spike of this side's neurons (global indices in
+    ring[slot, :count], population [start, start+n)), add the other side's trace to the
+    accumulator of each of its synapses, then bump its own trace (the NumPy engine's order)."""
+    for s in range(count):
+        g = ring[slot, s]
+        if g < start or g >= start + n:
+            continue
+        i = g - start
+        for j in range(ptr[i], ptr[i + 1]):
+            syn = items[j]
+            if other_m[0, other_l[syn]] == 0.0:
+                continue
+            acc[syn] += trace_read(other_m, other_t, other_table, other_kind, amp, tau1, other_l[syn], t)
+    for s in range(count):
+        g = ring[slot, s]
+        if g >= start and g < start + n:
+            trace_spike(own_m, own_t, own_table, own_kind, nearest, g - start, t)
+
+
 @njit
 def stdp_step(p, t, ring, ring_n, slot, n_fired, w):
+    """Pair step t's arrivals (acausal side, read post traces) then its firings (causal side, read
+    pre traces) for one plastic projection, and apply on its schedule."""
     (ip, fp, pre_ptr, pre_items, post_ptr, post_items, pre_l, post_l, acc,
      pre_m, pre_t, pre_table, post_m, post_t, post_table) = p
-    H = ring_n.size
-    pre_start, pre_n = ip[IP_PRE_START], ip[IP_PRE_N]
-    post_start, post_n = ip[IP_POST_START], ip[IP_POST_N]
     nearest = ip[IP_NEAREST] != 0
-    sent_slot = (t - ip[IP_DELAY]) % H
-    for s in range(ring_n[sent_slot]):
-        g = ring[sent_slot, s]
-        if g < pre_start or g >= pre_start + pre_n:
-            continue
-        i = g - pre_start
-        for j in range(pre_ptr[i], pre_ptr[i + 1]):
-            syn = pre_items[j]
-            if post_m[0, post_l[syn]] == 0.0:
-                continue
-            acc[syn] += trace_read(post_m, post_t, post_table, ip[IP_POST_KIND], fp[FP_POST_AMP],
-                                   fp[FP_POST_TAU1], post_l[syn], t)
-    for s in range(ring_n[sent_slot]):
-        g = ring[sent_slot, s]
-        if g >= pre_start and g < pre_start + pre_n:
-            trace_spike(pre_m, pre_t, pre_table, ip[IP_PRE_KIND], nearest, g - pre_start, t)
-    for f in range(n_fired):
-        g = ring[slot, f]
-        if g < post_start or g >= post_start + post_n:
-            continue
-        i = g - post_start
-        for j in range(post_ptr[i], post_ptr[i + 1]):
-            syn = post_items[j]
-            if pre_m[0, pre_l[syn]] == 0.0:
-                continue
-            acc[syn] += trace_read(pre_m, pre_t, pre_table, ip[IP_PRE_KIND], fp[FP_PRE_AMP],
-                                   fp[FP_PRE_TAU1], pre_l[syn], t)
-    for f in range(n_fired):
-        g = ring[slot, f]
-        if g >= post_start and g < post_start + post_n:
-            trace_spike(post_m, post_t, post_table, ip[IP_POST_KIND], nearest, g - post_start, t)
+    sent = (t - ip[IP_DELAY]) % ring_n.size
+    pair_side(ring, sent, ring_n[sent], ip[IP_PRE_START], ip[IP_PRE_N], pre_ptr, pre_items,
+              post_l, post_m, post_t, post_table, ip[IP_POST_KIND], fp[FP_POST_AMP], fp[FP_POST_TAU1],
+              pre_m, pre_t, pre_table, ip[IP_PRE_KIND], nearest, acc, t)
+    pair_side(ring, slot, n_fired, ip[IP_POST_START], ip[IP_POST_N], post_ptr, post_items,
+              pre_l, pre_m, pre_t, pre_table, ip[IP_PRE_KIND], fp[FP_PRE_AMP], fp[FP_PRE_TAU1],
+              post_m, post_t, post_table, ip[IP_POST_KIND], nearest, acc, t)
     every = ip[IP_EVERY]
     if every > 0 and (t + 1) % every == 0:
         scale = fp[FP_SIGN] * 1.0
@@ -198,7 +195,6 @@ def stdp_step(p, t, ring, ring_n, slot, n_fired, w):
                 x = hi
             w[base + s] = x
             acc[s] = 0.0
-
 
 
 def pack_plastic(projections, pops) -> "TypedList":
