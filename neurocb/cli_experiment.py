@@ -16,12 +16,21 @@ from rich.table import Table
 DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
 
 
+def _experiment_path(path: Path) -> Path:
+    """`path` as given; the default also resolves from a source checkout when run elsewhere."""
+    if path == DEFAULT_EXPERIMENT and not path.exists():
+        checkout = Path(__file__).resolve().parents[1] / DEFAULT_EXPERIMENT
+        if checkout.exists():
+            return checkout
+    return path
+
+
 def _pipeline(experiment: Path, overrides, runs_dir, force, bar):
     from .cli import _load, out
     from .config import ExperimentConfig
     from .protocols.stages import Pipeline
 
-    cfg = _load(experiment, overrides, expect=ExperimentConfig)
+    cfg = _load(_experiment_path(experiment), overrides, expect=ExperimentConfig)
 
     def progress(description: str, total: int):
         task = bar.add_task(description, total=total)

@@ -132,7 +132,7 @@ def _display(path: Path) -> str:
     if os.path.isabs(text):
         try:
             rel = os.path.relpath(text)
-        except ValueError:
+        except (ValueError, OSError):
             return text
         if not rel.startswith(os.pardir):
             return rel
