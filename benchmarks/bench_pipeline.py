@@ -23,6 +23,17 @@ ROOT = Path(__file__).resolve().parents[1]
 STAGES = {"babble": pl.babble_stage, "dm": pl.dm_stage, "cb": pl.cb_stage, "radial": radial_stage}
 
 
+def _work(stage: str, m: dict, exp) -> str:
+    """How much a stage did, from its metrics."""
+    if stage == "babble":
+        return f"{m['targets']} targets, {m['cycles']} control cycles"
+    if stage == "dm":
+        return f"{m['samples']} samples × {exp.dm.training.epochs} epoch(s)"
+    if stage == "cb":
+        return f"{len(m['trials'])} training reaches"
+    return f"{2 * exp.radial.directions * exp.radial.test_repetitions} test reaches"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("experiment", nargs="?", default=str(ROOT / "experiments" / "radial.yaml"))
@@ -39,12 +50,7 @@ def main() -> None:
             run_dir = STAGES[name](p)
             wall = time.perf_counter() - t0
             total += wall
-            m = json.loads((run_dir / "metrics.json").read_text())
-            work = {"babble": lambda: f"{m['targets']} targets, {m['cycles']} control cycles",
-                    "dm": lambda: f"{m['samples']} samples × {exp.dm.training.epochs} epoch(s)",
-                    "cb": lambda: f"{len(m['trials'])} training reaches",
-                    "radial": lambda: f"{2 * exp.radial.directions * exp.radial.test_repetitions} test reaches"}[name]()
-            print(f"{name:8} {wall:8.1f}  {work}")
+            print(f"{name:8} {wall:8.1f}  {_work(name, json.loads((run_dir / 'metrics.json').read_text()), exp)}")
         print(f"{'total':8} {total:8.1f}")
 
 

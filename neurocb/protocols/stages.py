@@ -19,7 +19,7 @@ from pydantic import BaseModel
 
 from .. import __version__
 from ..config import ExperimentConfig, dump_yaml
-from ..runs import Run, default_runs_root, find_completed, start_run
+from ..runs import Run, find_completed, start_run
 
 Progress = Callable[[str, int], Callable[[int], None]]
 """`progress(description, total)` → `advance(n)`: how a stage reports progress to the CLI."""
@@ -56,10 +56,6 @@ class Pipeline:
     reused: list[str] = field(default_factory=list)
     ran: list[str] = field(default_factory=list)
     _known: dict[tuple[str, str], Path] = field(default_factory=dict, repr=False)
-
-    @property
-    def runs_root(self) -> Path:
-        return self.root if self.root is not None else default_runs_root()
 
     def stage(self, name: str, key: str, compute: Callable[[Run], dict], *, mcap: bool = True) -> Path:
         """The run directory of stage `name` with key `key`: reused if completed, else computed.
