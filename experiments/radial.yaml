@@ -7,7 +7,8 @@ dm: !include ../configs/network/dm.yaml
 cerebellum: !include ../configs/network/cerebellum_tuned.yaml
 cb:
   dcn_max_hz: 100
-  v_max: 2.0
+  v_max: 1.2
+  learn_in_test: true
   smoothing_cycles: 2
 babble:
   n_targets: 100

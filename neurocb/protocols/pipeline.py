@@ -105,7 +105,8 @@ CB_TRAINING_FILE = "cb_training.npz"
 
 def cb_key(p: Pipeline) -> str:
     exp = p.experiment
-    return stage_key("cb", dm_key(p), exp.seed, exp.cerebellum, exp.cb, exp.radial.train_repetitions,
+    return stage_key("cb", dm_key(p), exp.seed, exp.cerebellum, exp.cb.model_dump(mode="json", exclude={"learn_in_test"}),
+                     exp.radial.train_repetitions,
                      exp.radial.radius_m, exp.radial.directions, exp.reach)
 
 
