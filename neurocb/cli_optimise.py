@@ -17,11 +17,19 @@ PAPER = {"MF_max_hz": ("MF max (Hz)", "62"), "MF_active_mean_hz": ("MF mean of a
          "GC_active_mean": ("GC active per input", "6 ± 3"), "GC_active_sd": ("GC active per input, sd", "3"),
          "GC_max_hz": ("GC max (Hz)", "86"), "GgC_max_hz": ("GgC max (Hz)", "–"),
          "PC_SS_hz": ("PC simple spikes (Hz)", "70"), "PC_CS_hz": ("PC complex spikes (Hz)", "160"),
-         "IO_mean_hz": ("IO mean (Hz)", "< 3"), "DCN_max_hz": ("DCN max (Hz)", "40")}
+         "IO_mean_hz": ("IO mean (Hz)", "< 3"), "DCN_max_hz": ("DCN max (Hz)", "40"),
+         "DCN_mean_hz": ("DCN mean (Hz)", "–"), "PC_mean_hz": ("PC mean during reaches (Hz)", "–"),
+         "e_pred_mean_deg": ("e_pred, mean (°)", "–"),
+         "e_pred_first_repeat_deg": ("e_pred, 1st repeat (°)", "–"),
+         "e_pred_last_repeat_deg": ("e_pred, last repeat (°)", "falls"),
+         "execution_time_mean_s": ("execution time Δ (s)", "–"), "reached_fraction": ("reaches on target", "–")}
 TERMS = {"O1_1": "mean |MF max − desired|", "O1_2": "mean |G_mean − MF_nearest|",
          "O2_1": "mean |GC max − desired|", "O2_2": "mean |GgC max − desired|", "O2_3": "mean |Λ_n − 1| (active GC)",
          "O2_4": "0.3 μ_max + 0.7 μ_mean (repetitions)", "O3_1": "mean |SS − fr_SS|", "O3_2": "mean |CS − fr_CS|",
-         "O3_3": "mean XNOR(A(PC+j), A(PC−j))"}
+         "O3_3": "mean XNOR(A(PC+j), A(PC−j))", "O4_1": "mean e_pred (rad)",
+         "O4_2": "1 − 0.33 per fall of mean e_pred", "O4_3": "1 − 0.33 per fall of Δ",
+         "O4_4": "mean |DCN max − desired|", "O4_5": "mean XNOR(A(DCN+j), A(DCN−j))",
+         "O4_6": "mean XNOR(A(DCN±j), A(PC±j))"}
 
 
 def _progress(console) -> Progress:
@@ -81,8 +89,7 @@ def register(app: typer.Typer) -> None:
         """Tune one cerebellar layer (or all, in order) with hyperopt ATPE; resumable; writes best.yaml."""
         from .config import ConfigError
         from .config.optimise import LAYERS
-        from .optimise import NeedsReachLoop, StudyError, optimise_layer
-        from .optimise.layers import REACH_LOOP_MESSAGE
+        from .optimise import StudyError, optimise_layer
 
         if all_layers == (layer is not None):
             _fail("give exactly one of --layer mf|gc|pc|dcn and --all")
@@ -103,7 +110,8 @@ def register(app: typer.Typer) -> None:
             todo = [name for name in LAYERS if getattr(cfg.optimise, name) is not None]
         for name in todo:
             if name == "dcn":
-                _fail(REACH_LOOP_MESSAGE, 1)
+                err.print("optimise dcn: simulated reaches with the trained DM (babbling and DM training run first "
+                          "unless cached in the runs directory)", markup=False, highlight=False)
             with _progress(err) as bar:
                 task = bar.add_task(f"optimise {name}", total=trials, best="–")
 
@@ -116,8 +124,6 @@ def register(app: typer.Typer) -> None:
                                             progress=advance)
                 except ConfigError as exc:
                     _fail(str(exc))
-                except NeedsReachLoop as exc:
-                    _fail(str(exc), 1)
                 except StudyError as exc:
                     _fail(f"optimise {name}: {exc}", 1)
                 except KeyboardInterrupt:

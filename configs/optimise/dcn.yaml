@@ -1,14 +1,31 @@
-# Stage 4 (SPEC §8): f4, DCN output during 4 simulated repetitions of one reach. Needs the
-# cerebellum reach loop (issue 5): `neurocb optimise --layer dcn` says so and stops.
+# Stage 4 (SPEC §8): f4, the DCN output during `repeats` simulated reaches of one direction of
+# the radial star, learning on (neurocb/optimise/reach_layer.py). MF, GC and PC are frozen at the
+# winners of stages 1–3. Each trial: a fresh cerebellum, the cached trained DM, `n_test`
+# directions × `repeats` reaches (camera in `ideal` mode for speed), the terms averaged over
+# the directions.
+# H4 = what shapes the nuclear output: the mossy-fibre drive (DCN need I ≈ 15 to fire), the
+# Purkinje inhibition, the olivo-nuclear synapses and their STDP constants, and the DCN
+# decoding (Θ_DCN,max and the smoothing of the rates, SPEC §7). Ranges bracket the tuned
+# starting points (cerebellum_tuned.yaml: MF→DCN 25, PC→DCN −13, IO→DCN 0.47, S_a 0.004,
+# S_b 0.02; experiments/radial.yaml: dcn_max_hz 100, smoothing_cycles 2).
 kind: optimise-dcn
 space:
-  cerebellum.projections.MF_DCN.w_init: [uniform, 1, 15]
-  cerebellum.projections.PC_DCN.w_init: [uniform, -30, -1]
-  cerebellum.projections.IO_DCN.w_init: [loguniform, 0.05, 5]
+  cerebellum.projections.MF_DCN.w_init:         [uniform, 8, 40]
+  cerebellum.projections.PC_DCN.w_init:         [uniform, -30, -1]
+  cerebellum.projections.IO_DCN.w_init:         [loguniform, 0.05, 5]
+  cerebellum.plasticity.olive_nuclear.S_a:      [loguniform, 0.0005, 0.05]
+  cerebellum.plasticity.olive_nuclear.S_b:      [loguniform, 0.002, 0.2]
+  cb.dcn_max_hz:                                [uniform, 40, 200]
+  cb.smoothing_cycles:                          [uniform, 1, 6]
 desired_max_hz: 40         # SPEC §10: DCN maximum ≈ 40 Hz
-repeats: 4
+relative_rate: true        # O4⁴ in units of desired_max_hz: in Hz (as SPEC §8 writes it) it is ~90 % of f4
+repeats: 4                 # SPEC §8: the simulated robot repeats one reach 4 times
 decrement: 0.33
 weights: [0.3, 0.1, 0.1, 0.1, 0.2, 0.2]
+# Budget: ≈ 3 s per trial (2 directions × 4 reaches of ≈ 2 s simulated, ideal camera) plus
+# ≈ 1 s per ATPE suggestion on a 2-core machine: a few minutes for the stage.
 n_trials: 40
-n_test: 4
+n_test: 4                  # directions of the star per trial (distinct; 4 of the 8)
+settle_ms: 0               # every cycle of a reach is scored (the start matters most, SPEC §6)
+window_ms: 100             # DCN/PC rates are read over ≈ 3 control cycles (3 DCN per assembly)
 algorithm: atpe

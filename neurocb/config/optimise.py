@@ -127,6 +127,8 @@ class DCNStage(Stage):
     kind: Literal["optimise-dcn"] = "optimise-dcn"
 
     desired_max_hz: float = Field(40.0, gt=0)
+    relative_rate: bool = Field(False, description="O4⁴ in units of desired_max_hz instead of Hz: dimensionless "
+                                "like O4¹–O4⁶; in Hz it is ~90 % of f4 and the search trades prediction for DCN rate")
     repeats: int = Field(4, ge=2)
     decrement: float = Field(0.33, gt=0)
     weights: tuple[float, float, float, float, float, float] = (0.3, 0.1, 0.1, 0.1, 0.2, 0.2)

@@ -1,5 +1,8 @@
 """Per-layer evaluation harness: build the cerebellum of a candidate, drive it, score one layer.
 
+MF, GC and PC (f1–f3) are scored here on the bare network; DCN (f4) on simulated reaches of the
+robot, by `reach_layer`.
+
 A stage's N_test test inputs are drawn once from the stage's seed, so that between trials only
 the hyperparameters change; the network is built with the cerebellum's own seed (same
 connectivity and noise for every candidate). For each test input the mossy fibres carry the
@@ -21,23 +24,19 @@ from ..snn import Network
 from . import objectives
 from .objectives import Objective
 
-__all__ = ["LAYER_INDEX", "NeedsReachLoop", "TestInputs", "draw_tests", "evaluate_layer"]
+__all__ = ["LAYER_INDEX", "TestInputs", "draw_tests", "evaluate_layer"]
 
 LAYER_INDEX = {"mf": 0, "gc": 1, "pc": 2, "dcn": 3}
-REACH_LOOP_MESSAGE = ("--layer dcn needs the cerebellum reach loop (issue 5); not yet available. "
-                      "The f4 terms exist as functions (neurocb.optimise.objectives.f4_dcn).")
-
-
-class NeedsReachLoop(RuntimeError):
-    """f4 (DCN) is scored on simulated reaches, which the project cannot run yet."""
 
 
 @dataclass(frozen=True)
 class TestInputs:
-    """The N_test inputs of a stage: MF variable values and, for PC, per-DOF errors."""
+    """The N_test inputs of a stage: MF variable values and, for PC, per-DOF errors; for DCN
+    the radial-star direction (index) of each test reach, and no MF values (shape (N_test, 0))."""
 
     mossy: np.ndarray
     errors: np.ndarray | None = None
+    directions: np.ndarray | None = None
 
 
 def _input(net: NetworkConfig, kind: type, target: str) -> str:
@@ -52,12 +51,17 @@ def draw_tests(experiment: ExperimentConfig, layer: str, seed: int | None = None
 
     Each MF variable is uniform in its range, except the `velocity` pair, which is a unit
     vector at a uniform angle (v* is a unit desired velocity, SPEC §1). For PC each DOF gets an
-    error of random sign and magnitude uniform in `error_magnitude`.
+    error of random sign and magnitude uniform in `error_magnitude`. For DCN each test is one
+    direction of the radial star, distinct ones while there are enough (`reach_layer`).
     """
     stage = getattr(experiment.optimise, layer)
     net = experiment.cerebellum
     rng = np.random.default_rng(np.random.SeedSequence([experiment.seed if seed is None else seed,
                                                         LAYER_INDEX[layer]]))
+    if layer == "dcn":
+        from .reach_layer import draw_directions
+
+        return TestInputs(np.zeros((stage.n_test, 0)), directions=draw_directions(experiment, stage.n_test, rng))
     mossy = net.inputs[_input(net, GaussianInput, "MF")]
     names = list(mossy.variables)
     values = np.stack([rng.uniform(*mossy.variables[v].range, size=stage.n_test) for v in names], axis=1)
@@ -114,18 +118,22 @@ def _groups(net_cfg: NetworkConfig, pop: str, olive: ErrorInput) -> list[tuple[s
     return [(sl[d.positive], sl[d.negative]) for d in olive.dofs]
 
 
-def evaluate_layer(experiment: ExperimentConfig, layer: str, tests: TestInputs, backend: str = "auto") -> Objective:
-    """Score one candidate experiment on `layer` (f1, f2 or f3 of SPEC §8).
+def evaluate_layer(experiment: ExperimentConfig, layer: str, tests: TestInputs, backend: str = "auto",
+                   runs_dir=None) -> Objective:
+    """Score one candidate experiment on `layer` (f1, f2, f3 or f4 of SPEC §8).
+
+    `runs_dir` (DCN only) is the runs root holding the cached babbling and DM stages; DCN runs
+    the cerebellum on its own (the reach loop's) backend, `backend` is not used.
 
     Raises
     ------
-    NeedsReachLoop
-        For ``dcn``: f4 needs simulated reaches of the robot.
     neurocb.snn.SimulationError
         When the candidate network's state becomes non-finite.
     """
     if layer == "dcn":
-        raise NeedsReachLoop(REACH_LOOP_MESSAGE)
+        from .reach_layer import evaluate_dcn
+
+        return evaluate_dcn(experiment, tests.directions, runs_dir=runs_dir)
     stage = getattr(experiment.optimise, layer)
     net_cfg = experiment.cerebellum
     net = _build(net_cfg, backend)

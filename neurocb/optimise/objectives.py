@@ -236,13 +236,14 @@ def f4_dcn(e_pred_per_repeat: Sequence[np.ndarray], execution_time_s: Sequence[f
            dcn_counts: np.ndarray, pc_counts: np.ndarray, dcn_groups: Sequence[tuple[slice, slice]],
            pc_groups: Sequence[tuple[slice, slice]], window_ms: float, desired_max_hz: float,
            pc_threshold_hz: float, decrement: float = 0.33,
-           weights: Sequence[float] = (0.3, 0.1, 0.1, 0.1, 0.2, 0.2)) -> Objective:
+           weights: Sequence[float] = (0.3, 0.1, 0.1, 0.1, 0.2, 0.2), rate_unit_hz: float = 1.0) -> Objective:
     """f4, the DCN output during repeated simulated reaches (SPEC §8).
 
     - O4¹: mean e_pred over all samples of all repeats (radians). The paper folds "an inverted
       firing pattern" into O4¹ as well; that requirement is scored by O4⁵ and O4⁶ only.
     - O4², O4³: :func:`improvement_score` of the per-repeat mean e_pred and execution time Δ.
-    - O4⁴ = mean over windows n of |max DCN rate − fr^DCN_desired|.
+    - O4⁴ = mean over windows n of |max DCN rate − fr^DCN_desired|, in units of `rate_unit_hz`
+      (1 Hz as SPEC §8 writes it; fr^DCN_desired makes it dimensionless like the other terms).
     - O4⁵ = mean over n and DOF j of XNOR(A(DCN+j), A(DCN−j)), A = assembly mean rate above the
       mean DCN rate of that window.
     - O4⁶ = mean over n, j and sign of XNOR(A(DCN±j), A(PC±j)), A(PC) = rate > `pc_threshold_hz`
@@ -275,4 +276,4 @@ def f4_dcn(e_pred_per_repeat: Sequence[np.ndarray], execution_time_s: Sequence[f
              "execution_time_mean_s": float(np.mean(execution_time_s))}
     return _weighted("O4", [np.nanmean(all_e), improvement_score(means, decrement),
                             improvement_score(execution_time_s, decrement),
-                            np.abs(dcn.max(axis=1) - desired_max_hz).mean(), o5, o6], weights, stats)
+                            np.abs(dcn.max(axis=1) - desired_max_hz).mean() / rate_unit_hz, o5, o6], weights, stats)

@@ -16,6 +16,10 @@
 4. writes ``best.yaml`` (an overlay, see `overlay`) and ``metrics.json`` (before/after terms and
    statistics, timings).
 
+The DCN stage scores simulated reaches (`reach_layer`): before the baseline it finds or runs the
+babbling and DM stages of the frozen experiment in the same runs root (cached by key, shared with
+`neurocb eval`; the time is ``prepare_wall_s`` in ``run.json``), and every trial reuses them.
+
 With `spark` set, trials are evaluated by hyperopt's `SparkTrials` (``pip install
 'neurocb[spark]'``); its suggestions are made while other trials run, so it is not
 reproducible trial for trial, and hyperopt cannot hand a `SparkTrials` an earlier history:
@@ -64,10 +68,17 @@ def stage_name(layer: str) -> str:
 
 def stage_hash(experiment: ExperimentConfig, layer: str) -> str:
     """Hash of everything a stage's trials depend on: the frozen experiment less `optimise`, the
-    layer, and the stage settings less `n_trials` (so a finished study can be extended)."""
+    layer, and the stage settings less `n_trials` (so a finished study can be extended); for DCN
+    also the trials' camera mode and the PC threshold its O4⁶ borrows (`reach_layer`)."""
     stage = getattr(experiment.optimise, layer)
     key = {"experiment": experiment.model_dump(mode="json", exclude={"optimise"}), "layer": layer,
            "stage": stage.model_dump(mode="json", exclude={"n_trials"})}
+    if layer == "dcn":
+        from .reach_layer import TRIAL_CAMERA_MODE
+
+        key["trial_camera"] = TRIAL_CAMERA_MODE
+        if experiment.optimise.pc is not None:          # A(PC) of O4⁶ uses the PC stage's threshold
+            key["pc_threshold_hz"] = experiment.optimise.pc.threshold_hz
     canonical = json.dumps(key, sort_keys=True, separators=(",", ":"), allow_nan=True)
     return hashlib.sha256(canonical.encode("utf-8")).hexdigest()[:16]
 
@@ -94,19 +105,25 @@ def _materialise(text: str) -> str:
 class TrialObjective:
     """Evaluate one candidate: the frozen experiment with `params` set, scored on one layer.
 
-    Picklable (for Spark): holds the frozen experiment as YAML text and the test inputs. The
+    Picklable (for Spark): holds the frozen experiment as YAML text, the test inputs and (DCN)
+    the runs root of the cached babbling and DM stages. The
     candidate is built by the ordinary config loader with ``path=value`` overrides, so it is
     validated exactly as ``--set`` would be. Returns a hyperopt result dict that also carries
     every objective term, the measured statistics and the wall time.
     """
 
-    def __init__(self, experiment_yaml: str, layer: str, tests: layers.TestInputs, backend: str = "auto"):
+    def __init__(self, experiment_yaml: str, layer: str, tests: layers.TestInputs, backend: str = "auto",
+                 runs_dir: str | os.PathLike | None = None):
         self.experiment_yaml, self.layer, self.tests, self.backend = experiment_yaml, layer, tests, backend
+        self.runs_dir = None if runs_dir is None else str(runs_dir)
 
     def candidate(self, params: Mapping[str, float]) -> ExperimentConfig:
         return load_config(_materialise(self.experiment_yaml), overlay.to_overrides(params), expect=ExperimentConfig)
 
     def score(self, params: Mapping[str, float]) -> Objective:
+        if self.layer == "dcn":
+            return layers.evaluate_layer(self.candidate(params), self.layer, self.tests, self.backend,
+                                         runs_dir=self.runs_dir)
         return layers.evaluate_layer(self.candidate(params), self.layer, self.tests, self.backend)
 
     def __call__(self, params: Mapping[str, float]) -> dict[str, Any]:
@@ -277,8 +294,6 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
     ------
     ConfigError
         For a bad experiment or search space.
-    NeedsReachLoop
-        For ``dcn``.
     StudyError
         When the stage is not configured or every trial failed.
     """
@@ -288,8 +303,6 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
     base = overlay.load_experiment(experiment_path, (), overrides)
     if getattr(base.optimise, layer) is None:
         raise StudyError(f"{experiment_path}: no optimise.{layer} section; nothing to optimise")
-    if layer == "dcn":
-        raise layers.NeedsReachLoop(layers.REACH_LOOP_MESSAGE)
     found, missing = previous_overlays(experiment_path, layer, overrides, runs_dir)
     frozen_overrides = [*overlay.overlay_overrides(found), *overrides]
     frozen = overlay.load_experiment(experiment_path, found, overrides)
@@ -310,12 +323,20 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
 
     tests = layers.draw_tests(frozen, layer)
     frozen_yaml = dump_yaml(frozen)
-    objective = TrialObjective(frozen_yaml, layer, tests, backend)
+    objective = TrialObjective(frozen_yaml, layer, tests, backend, runs_dir)
     baseline_params = _current_values(frozen, stage.space)
     study_seed = int(frozen.seed) * len(LAYERS) + LAYERS.index(layer)
     meta = {"command": "optimise", "layer": layer, "n_trials": budget, "algorithm": stage.algorithm,
             "spark": spark, "overlays": [str(p) for p in found], "resumed_from": str(previous_run) if records else None,
             "resumed_trials": len(records)}
+    if layer == "dcn":
+        from . import reach_layer
+
+        # Babbling and DM training (cached stages in the same runs root) before the first trial,
+        # so that no trial pays for them and every trial loads the same trained DM.
+        meta["prepare_wall_s"] = reach_layer.prepare(frozen, runs_dir)
+        meta["trial_camera"] = reach_layer.TRIAL_CAMERA_MODE
+        meta["test_directions"] = tests.directions.tolist()
     t0 = time.perf_counter()
     with start_run(frozen.name, name, config_yaml=frozen_yaml, config_hash=digest, mcap=False, stage=name,
                    seeds={"experiment": frozen.seed, "network": frozen.cerebellum.seed, "study": study_seed},

@@ -41,6 +41,20 @@ PC = """
     window_ms: 100
 """
 
+DCN = """
+  dcn:
+    space:
+      cerebellum.projections.MF_DCN.w_init: [uniform, 8, 40]
+      cb.dcn_max_hz:                        [uniform, 40, 200]
+    n_trials: 2
+    n_test: 2
+    window_ms: 100
+    settle_ms: 0
+"""
+# The reach loop at its cheapest (the DCN stage): 6 babbling targets, a 2-direction star, reaches
+# cut at 0.5 s, the camera replaced by the simulator's point.
+TINY_REACH = ["babble.n_targets=6", "radial.directions=2", "reach.timeout_s=0.5", "robot.camera.mode=ideal"]
+
 
 def write_experiment(folder: Path, n: int = 12, algorithm: str = "atpe", stages: str = "mf", extra: str = "") -> Path:
     """An experiment file in `folder` including the shipped configs, with an `optimise` section."""
@@ -48,7 +62,7 @@ def write_experiment(folder: Path, n: int = 12, algorithm: str = "atpe", stages:
             f"robot: !include {ROOT / 'configs/robot/ur3_reach.yaml'}\n"
             f"dm: !include {ROOT / 'configs/network/dm.yaml'}\n"
             f"cerebellum: !include {ROOT / 'configs/network/cerebellum.yaml'}\n"
-            "optimise:" + "".join({"mf": MF.format(n=n, algorithm=algorithm), "gc": GC, "pc": PC}[s]
+            "optimise:" + "".join({"mf": MF.format(n=n, algorithm=algorithm), "gc": GC, "pc": PC, "dcn": DCN}[s]
                                   for s in stages.split(",")) + extra)
     path = folder / "tiny.yaml"
     path.write_text(text)

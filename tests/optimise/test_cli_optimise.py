@@ -1,12 +1,13 @@
-"""`neurocb optimise` as a user meets it: tables, the DCN message, argument errors."""
+"""`neurocb optimise` as a user meets it: tables, the DCN stage, argument errors."""
 
 from __future__ import annotations
 
+import yaml
 from typer.testing import CliRunner
 
 from neurocb.cli import app
 
-from .conftest import write_experiment
+from .conftest import TINY_REACH, write_experiment
 
 runner = CliRunner()
 
@@ -21,21 +22,25 @@ def test_layer_mf_prints_best_parameters_terms_and_paper_targets(tmp_path):
     assert again.exit_code == 0 and "already optimised" in again.output
 
 
-def test_layer_dcn_says_it_needs_the_reach_loop(tmp_path):
-    exp = write_experiment(tmp_path, extra="\n  dcn:\n    space: {cerebellum.projections.MF_DCN.w_init: [uniform, 1, 15]}\n"
-                                           "    n_trials: 2\n")
-    res = runner.invoke(app, ["optimise", str(exp), "--layer", "dcn", "--runs-dir", str(tmp_path / "runs")])
-    assert res.exit_code == 1
-    assert "needs the cerebellum reach loop (issue 5); not yet available" in res.output
+def test_layer_dcn_runs_simulated_reaches_and_prints_f4(tmp_path):
+    exp = write_experiment(tmp_path, stages="dcn")
+    res = runner.invoke(app, ["optimise", str(exp), "--layer", "dcn", "--runs-dir", str(tmp_path / "runs"),
+                              *[a for s in TINY_REACH for a in ("--set", s)]])
+    assert res.exit_code == 0, res.output
+    for text in ("dcn: best hyperparameters", "cerebellum.projections.MF_DCN.w_init", "O4¹", "O4⁶",
+                 "DCN max (Hz)", "e_pred, last repeat", "best.yaml"):
+        assert text in res.output
 
 
-def test_all_runs_the_configured_stages_then_stops_at_dcn(tmp_path):
-    exp = write_experiment(tmp_path, n=2, stages="mf,gc", extra="\n  dcn:\n    space: {cerebellum.projections.MF_DCN.w_init: "
-                                                                "[uniform, 1, 15]}\n    n_trials: 2\n")
-    res = runner.invoke(app, ["optimise", str(exp), "--all", "--trials", "2", "--runs-dir", str(tmp_path / "runs")])
-    assert res.exit_code == 1
-    assert "mf: best hyperparameters" in res.output and "gc: best hyperparameters" in res.output
-    assert "reach loop" in res.output
+def test_all_runs_every_configured_stage_in_order_through_dcn(tmp_path):
+    exp = write_experiment(tmp_path, n=2, stages="mf,gc,pc,dcn")
+    res = runner.invoke(app, ["optimise", str(exp), "--all", "--trials", "2", "--runs-dir", str(tmp_path / "runs"),
+                              *[a for s in TINY_REACH for a in ("--set", s)]])
+    assert res.exit_code == 0, res.output
+    heads = [res.output.index(f"{name}: best hyperparameters") for name in ("mf", "gc", "pc", "dcn")]
+    assert heads == sorted(heads)
+    frozen = yaml.safe_load(next((tmp_path / "runs" / "tiny").glob("*optimise-dcn/run.json")).read_text())
+    assert len(frozen["metadata"]["overlays"]) == 3                 # MF, GC and PC winners frozen
 
 
 def test_layer_and_all_are_exclusive_and_layer_names_checked(tmp_path):

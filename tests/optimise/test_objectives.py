@@ -143,3 +143,18 @@ def test_term_labels_use_the_papers_superscripts():
 def test_weights_must_match_the_terms():
     with pytest.raises(ValueError):
         f3_pc(np.zeros((1, 12)), np.zeros((1, 12)), np.zeros((1, 12), bool), GROUPS, 1000, 70, 160, 70, weights=(1, 1))
+
+
+def test_o4_rate_term_in_units_of_the_desired_rate():
+    """O4⁴ with rate_unit_hz = desired is the Hz value divided by it; nothing else changes."""
+    from neurocb.optimise.objectives import f4_dcn
+
+    dcn = np.array([[4, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]])
+    pc = np.zeros((2, 12))
+    groups = [(slice(0, 3), slice(3, 6)), (slice(6, 9), slice(9, 12))]
+    args = ([np.array([0.5]), np.array([0.4])], [2.0, 1.5], dcn, pc, groups, groups, 100.0, 40.0, 70.0)
+    hz, rel = f4_dcn(*args), f4_dcn(*args, rate_unit_hz=40.0)
+    o4 = "O4_4"
+    assert hz.terms[o4] == pytest.approx(10.0)            # maxima 40 and 20 Hz against 40 Hz
+    assert rel.terms[o4] == pytest.approx(0.25)
+    assert {k: v for k, v in rel.terms.items() if k != o4} == {k: v for k, v in hz.terms.items() if k != o4}
