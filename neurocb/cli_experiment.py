@@ -109,15 +109,47 @@ def register(app: typer.Typer) -> None:
                overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
                force: Optional[list[str]] = force_option) -> None:
         """The radial (8-target star) experiment: every stage it needs, then the reaches (SPEC §10)."""
+        from .analysis.radial_report import write_radial_figures
         from .protocols.evaluate import radial_stage
 
         with _progress() as bar:
             p = _pipeline(experiment, overrides, runs_dir, force, bar)
             run_dir = _guard(lambda: radial_stage(p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
+        figures = write_radial_figures(run_dir)
         out.print(_radial_table(metrics))
+        out.print(_improvement_table(metrics))
+        out.print(_rates_table(metrics["rates"]["cerebellum_test"]))
+        out.print("figures: " + ", ".join(str(f) for f in figures), markup=False, highlight=False)
         out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
                   markup=False, highlight=False)
+
+
+def _rates_table(measured: dict) -> Table:
+    from .analysis.plots import rate_table_vs_paper
+
+    table = Table(title="cerebellar firing rates during the test, beside the paper's (SPEC §10)")
+    for col in ("population", "ours", "paper's model", "biology cited"):
+        table.add_column(col)
+    for row in rate_table_vs_paper(measured):
+        table.add_row(*row)
+    return table
+
+
+def _improvement_table(metrics: dict) -> Table:
+    """Ours beside the paper's: "reduced by" as (DM − DMCB)/DMCB, the plain ratio, e_pred."""
+    table = Table(title="what the cerebellum buys, beside the paper (SPEC §10)")
+    for col in ("figure", "DM", "DM+CB", "reduced by", "ratio DM/DMCB", "directions better", "paper"):
+        table.add_column(col, justify="left" if col == "figure" else "right")
+    for key, unit, scale, paper in (("max_deviation", "mm", 1000.0, "max_deviation_improvement_pct"),
+                                     ("execution_time", "s", 1.0, "execution_time_improvement_pct")):
+        m = metrics["improvement"][key]
+        table.add_row(f"{key.replace('_', ' ')} ({unit})", f"{m['dm'] * scale:.2f}", f"{m['dmcb'] * scale:.2f}",
+                      f"{m['reduction_pct']:.0f} %", f"{m['ratio']:.2f}", f"{m['directions_better']} of "
+                      f"{len(metrics['targets_m'])}", f"≈ {metrics['paper'][paper]:.0f} %")
+    e = ", ".join(f"{x:.0f}°" for x in metrics["e_pred_by_training_repetition_deg"])
+    table.caption = f"mean e_pred per training repetition: {e}"
+    return table
 
 
 def _radial_table(metrics: dict) -> Table:

@@ -3,8 +3,8 @@
 Stages: babbling → DM → CB training → the test: `test_repetitions` reaches per direction with DM
 alone and with DM + CB. Trajectories are saved as an artefact (`radial.npz`), every reach is
 logged to the run's MCAP file, metrics.json holds the per-direction figures and the paper's
-improvement figures, and `figures/` the star at the start, middle and end of training, e_pred
-over training and the population rates.
+improvement figures and the population rates; `analysis.radial_report` draws the figures
+from these artefacts.
 """
 
 from __future__ import annotations
@@ -44,28 +44,6 @@ def _save(path, results: dict) -> None:
     np.savez_compressed(path, **arrays)
 
 
-def _figures(run, centre, targets, results, cb_dir, training) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from ..analysis import plots
-
-    figures = run.artefact("figures/x").parent
-    reps = max(t["repetition"] for t in training["trials"]) + 1
-    with np.load(cb_dir / pl.CB_TRAINING_FILE) as data:
-        stages = {}
-        for label, r in (("start", 0), ("middle", reps // 2), ("end", reps - 1)):
-            stages[f"{label} of training (reach {r + 1})"] = {
-                "DM": [results["DM"][k][0].x_true for k in range(len(targets))],
-                "DM+CB": [data[f"{k}/{r}/x_true"] for k in range(len(targets))]}
-    plots.radial_stars(centre, targets, stages).savefig(figures / "radial_training.png")
-    plots.radial_star(centre, targets, {c: [per_dir[0].x_true for per_dir in results[c]] for c in results},
-                      title="Radial test (first repetition)").savefig(figures / "radial_test.png")
-    e = np.array(training["e_pred_by_repetition_deg"])
-    plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (per direction)",
-                 "mean e_pred (deg)").savefig(figures / "e_pred.png")
-
-
 def radial_stage(p: Pipeline):
     """Run (or reuse) the radial test of DM alone and DM + CB."""
     import json
@@ -92,9 +70,8 @@ def radial_stage(p: Pipeline):
         world.close()
         _save(run.artefact(RADIAL_FILE), results)
         training = json.loads((cb_dir / "metrics.json").read_text())
-        _figures(run, centre, targets, results, cb_dir, training)
         return {
-            "centre_m": centre.tolist(), "targets_m": targets.tolist(), "conditions": summaries,
+            "centre_m": centre.tolist(), "targets_m": targets.tolist(), "cb_run": str(cb_dir), "conditions": summaries,
             "improvement": {"max_deviation": improvement(summaries["DM"], summaries["DM+CB"], "max_deviation_m"),
                             "execution_time": improvement(summaries["DM"], summaries["DM+CB"], "execution_time_s")},
             "paper": PAPER,

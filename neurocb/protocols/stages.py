@@ -21,6 +21,10 @@ from .. import __version__
 from ..config import ExperimentConfig, dump_yaml
 from ..runs import Run, find_completed, start_run
 
+FORMAT = 2
+"""Version of the stages' artefacts and metrics: bump it when their layout changes, so runs
+cached by an older layout are not reused."""
+
 Progress = Callable[[str, int], Callable[[int], None]]
 """`progress(description, total)` → `advance(n)`: how a stage reports progress to the CLI."""
 
@@ -30,10 +34,10 @@ def _quiet(description: str, total: int) -> Callable[[int], None]:
 
 
 def stage_key(stage: str, *parts: Any) -> str:
-    """Content hash of a stage: its name, the package version and every part it depends on."""
+    """Content hash of a stage: its name, the package and artefact versions, every part it depends on."""
     def plain(x):
         return x.model_dump(mode="json") if isinstance(x, BaseModel) else x
-    text = json.dumps([stage, __version__, *map(plain, parts)], sort_keys=True, separators=(",", ":"))
+    text = json.dumps([stage, __version__, FORMAT, *map(plain, parts)], sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from neurocb.analysis.radial_report import write_radial_figures
 from neurocb.config import load_config
 from neurocb.protocols import pipeline as pl
 from neurocb.protocols.evaluate import radial_stage
@@ -30,7 +31,9 @@ def test_stages_are_cached_and_invalidated_by_their_inputs(tmp_path):
     assert first.ran == ["babble", "dm", "cb", "radial"]
     metrics = json.loads((run_dir / "metrics.json").read_text())
     assert set(metrics["conditions"]) == {"DM", "DM+CB"}
-    assert (run_dir / "figures" / "radial_training.png").stat().st_size > 0
+    figures = write_radial_figures(run_dir)
+    assert [f.name for f in figures] == ["radial_training.png", "radial_test.png", "e_pred.png"]
+    assert all(f.stat().st_size > 10_000 for f in figures)
 
     again = _pipeline(tmp_path)
     assert radial_stage(again) == run_dir

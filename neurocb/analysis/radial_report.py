@@ -1,0 +1,47 @@
+"""Figures of a radial run (SPEC §10), read back from its run directories.
+
+The star at the start, middle and end of cerebellar training (desired paths blue, DM alone
+black, DM + CB red, like the paper's figure), the star of the test, and e_pred over training.
+Everything comes from the stages' artefacts (`radial.npz`, `cb_training.npz`, metrics.json),
+so figures can be redrawn from any finished run.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import plots
+
+
+def _paths(data, prefix: str, directions: int, repetition: int) -> list[np.ndarray]:
+    return [data[f"{prefix}{k}/{repetition}/x_true"] for k in range(directions)]
+
+
+def write_radial_figures(run_dir: str | Path) -> list[Path]:
+    """Write `figures/radial_training.png`, `radial_test.png` and `e_pred.png` of a radial run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    run_dir = Path(run_dir)
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    centre, targets = np.asarray(metrics["centre_m"]), np.asarray(metrics["targets_m"])
+    n = len(targets)
+    cb_dir = Path(metrics["cb_run"])
+    reps = len(metrics["e_pred_by_training_repetition_deg"])
+    out = run_dir / "figures"
+    out.mkdir(exist_ok=True)
+    with np.load(run_dir / "radial.npz") as test, np.load(cb_dir / "cb_training.npz") as training:
+        dm_test = _paths(test, "DM/", n, 0)
+        stages = {f"{label} of training (reach {r + 1})": {"DM": dm_test, "DM+CB": _paths(training, "", n, r)}
+                  for label, r in (("start", 0), ("middle", reps // 2), ("end", reps - 1))}
+        written = [out / "radial_training.png", out / "radial_test.png", out / "e_pred.png"]
+        plots.radial_stars(centre, targets, stages).savefig(written[0])
+        plots.radial_star(centre, targets, {"DM": dm_test, "DM+CB": _paths(test, "DM+CB/", n, 0)},
+                          title="Radial test (first repetition)").savefig(written[1])
+    e = np.asarray(metrics["e_pred_by_training_repetition_deg"])
+    plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (per direction)",
+                 "mean e_pred (deg)").savefig(written[2])
+    return written
