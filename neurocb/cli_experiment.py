@@ -25,12 +25,17 @@ def _experiment_path(path: Path) -> Path:
     return path
 
 
-def _pipeline(experiment: Path, overrides, runs_dir, force, bar):
-    from .cli import _load, out
-    from .config import ExperimentConfig
+def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=()):
+    from .cli import _fail, _load, out
+    from .config import ConfigError, ExperimentConfig
+    from .optimise.overlay import overlay_overrides
     from .protocols.stages import Pipeline
 
-    cfg = _load(_experiment_path(experiment), overrides, expect=ExperimentConfig)
+    try:
+        tuned = overlay_overrides(overlays or ())
+    except ConfigError as exc:
+        _fail(str(exc))
+    cfg = _load(_experiment_path(experiment), [*tuned, *(overrides or ())], expect=ExperimentConfig)
 
     def progress(description: str, total: int):
         task = bar.add_task(description, total=total)
@@ -59,16 +64,18 @@ def register(app: typer.Typer) -> None:
     from .cli import RunsDirOption, SetOption, _progress, out
 
     force_option = typer.Option(None, "--force", help="Redo this stage even if cached (repeatable).")
+    overlay_option = typer.Option(None, "--overlay", help="best.yaml of `neurocb optimise` to apply, "
+                                  "before --set (repeatable, in stage order)")
 
     @app.command()
     def babble(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
                overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
-               force: Optional[list[str]] = force_option) -> None:
+               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
         """Motor babbling: random joint targets, straight joint-space moves, every cycle sensed (SPEC §6)."""
         from .protocols.pipeline import babble_stage
 
         with _progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force or ["babble"], bar)
+            p = _pipeline(experiment, overrides, runs_dir, force or ["babble"], bar, overlay)
             run_dir = _guard(lambda: babble_stage(p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
         out.print(f"babbling: {metrics['targets']} targets, {metrics['cycles']} control cycles "
@@ -78,7 +85,7 @@ def register(app: typer.Typer) -> None:
     def train(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
               stage: str = typer.Option("dm", "--stage", help="dm (the differential map) or cb (the cerebellum)"),
               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
-              force: Optional[list[str]] = force_option) -> None:
+              force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
         """Train a stage; reuses a cached babbling run with the same config, otherwise babbles first."""
         from .cli import _fail
         from .protocols.pipeline import cb_stage, dm_stage
@@ -87,7 +94,7 @@ def register(app: typer.Typer) -> None:
         if stage not in stages:
             _fail(f"--stage: expected one of {', '.join(stages)}, got {stage!r}")
         with _progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force or [stage], bar)
+            p = _pipeline(experiment, overrides, runs_dir, force or [stage], bar, overlay)
             run_dir = _guard(lambda: stages[stage](p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
         if stage == "dm":
@@ -107,13 +114,13 @@ def register(app: typer.Typer) -> None:
     @evaluate.command("radial")
     def radial(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
                overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
-               force: Optional[list[str]] = force_option) -> None:
+               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
         """The radial (8-target star) experiment: every stage it needs, then the reaches (SPEC §10)."""
         from .analysis.radial_report import write_radial_figures
         from .protocols.evaluate import radial_stage
 
         with _progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force, bar)
+            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
             run_dir = _guard(lambda: radial_stage(p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
         figures = write_radial_figures(run_dir)
