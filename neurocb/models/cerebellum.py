@@ -64,6 +64,7 @@ class Cerebellum:
         self._dcn_hz: np.ndarray | None = None
         self.net = Network(cfg, seed=seed, backend=backend)
         self.counter = SpikeCounter(self.net)
+        self.monitors: tuple = ()
         self.total = np.zeros(self.net.N, dtype=np.int64)
         self.total_steps = 0
         self.mossy, self.olive = self.net.drives["mossy"], self.net.drives["olive"]
@@ -113,7 +114,7 @@ class Cerebellum:
         self.mossy.set(np.concatenate((q, v_star)))
         self.olive.set(np.zeros(2) if error is None else error)
         self.counter.reset()
-        self.net.run(self.window, (self.counter,))
+        self.net.run(self.window, (self.counter, *self.monitors))
         self.total += self.counter.counts
         self.total_steps += self.window
         if learn:

@@ -60,13 +60,17 @@ def radial_stage(p: Pipeline):
         controllers = [Controller(dm), Controller(dm, pl.smith(p, cb, learn=exp.cb.learn_in_test))]
         results, summaries, clock = {}, {}, 0.0
         cb.clear_rates()
+        recorder = pl.spike_recorder(cb, run.log)
         for controller in controllers:
             n = exp.radial.directions * exp.radial.test_repetitions
             results[controller.label], clock = run_star(
                 world, controller, centre, targets, exp.radial.test_repetitions, tolerance_m=exp.reach.tolerance_m,
                 timeout_s=exp.reach.timeout_s, logger=run.log, clock_s=clock,
-                progress=p.progress(f"radial test, {controller.label}", n))
+                progress=p.progress(f"radial test, {controller.label}", n),
+                on_reach=recorder.align if recorder is not None and controller.smith is not None else None)
             summaries[controller.label] = summarise(results[controller.label])
+        if recorder is not None:
+            recorder.close()
         world.close()
         _save(run.artefact(RADIAL_FILE), results)
         training = json.loads((cb_dir / "metrics.json").read_text())

@@ -126,6 +126,17 @@ def new_cerebellum(p: Pipeline):
     return cb
 
 
+def spike_recorder(cb, logger):
+    """Log the cerebellum's spikes and rates to `logger` as it runs (None without a logger)."""
+    if logger is None:
+        return None
+    from .recording import McapRecorder
+
+    recorder = McapRecorder(cb.net, logger)
+    cb.monitors = (recorder,)
+    return recorder
+
+
 def smith(p: Pipeline, cb, learn: bool):
     from ..models.smith import SmithPredictor
 
@@ -154,9 +165,12 @@ def cb_stage(p: Pipeline) -> Path:
         reps = exp.radial.train_repetitions
         advance = p.progress("training CB", len(targets) * reps)
         trials, arrays, clock = [], {}, 0.0
+        recorder = spike_recorder(cb, run.log)
         for k, target in enumerate(targets):
             for r in range(reps):
                 log = Shifted(run.log, clock) if run.log is not None else None
+                if recorder is not None:
+                    recorder.align(clock)
                 done = reach(world, controller, start_q, target, tolerance_m=exp.reach.tolerance_m,
                              timeout_s=exp.reach.timeout_s, logger=log)
                 clock += float(done.t_s[-1]) + 0.5
@@ -167,6 +181,8 @@ def cb_stage(p: Pipeline) -> Path:
                     arrays[f"{k}/{r}/{field}"] = getattr(done, field)
                 advance(1)
         world.close()
+        if recorder is not None:
+            recorder.close()
         cb.save(run.artefact(CB_FILE))
         np.savez_compressed(run.artefact(CB_TRAINING_FILE), **arrays)
         e = np.array([[t["e_pred_deg"] for t in trials if t["repetition"] == r] for r in range(reps)])

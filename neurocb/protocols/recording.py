@@ -18,7 +18,8 @@ class McapRecorder:
     """Spikes and windowed rates of the chosen populations, written to an MCAP logger.
 
     `logger` needs `spikes(pop, t0_s, dt_s, neuron, step, step0=...)` and `rates(pop, t_s, rates_hz)`
-    (`neurocb.runs.McapLogger`).
+    (`neurocb.runs.McapLogger`). Log time is network time shifted by a whole number of steps,
+    which a protocol moves so that spikes line up with the poses of the reach in progress (`align`).
     """
 
     def __init__(self, net: Network, logger, populations: list[str] | None = None, window_ms: int = 10):
@@ -28,6 +29,14 @@ class McapRecorder:
         self._pending_neurons: list[np.ndarray] = []
         self._window_start: int | None = None
         self._end = 0
+        self.offset = 0
+
+    def align(self, clock_s: float) -> None:
+        """From now on, the network's present step is logged at `clock_s` (e.g. a reach's start),
+        rounded to the step."""
+        self.close()
+        self._window_start = None
+        self.offset = int(round(clock_s / STEP_S)) - self.net.t
 
     def record_chunk(self, t0: int, n: int, steps: np.ndarray, neurons: np.ndarray) -> None:
         if self._window_start is None:
@@ -58,8 +67,9 @@ class McapRecorder:
                 ws, wn = done_s[s:e], done_n[s:e]
                 keep = (wn >= pop.start) & (wn < pop.start + pop.N)
                 local = wn[keep] - pop.start
-                self.logger.spikes(name, w0 * STEP_S, STEP_S, local, ws[keep] - w0, step0=int(w0))
+                self.logger.spikes(name, (w0 + self.offset) * STEP_S, STEP_S, local, ws[keep] - w0,
+                                   step0=int(w0 + self.offset))
                 length = min(self.window, until - w0)
                 rates = np.bincount(local, minlength=pop.N) * (1000.0 / length)
-                self.logger.rates(name, w0 * STEP_S, rates)
+                self.logger.rates(name, (w0 + self.offset) * STEP_S, rates)
         self._window_start = until

@@ -15,6 +15,7 @@ from neurocb.config import load_config
 from neurocb.protocols import pipeline as pl
 from neurocb.protocols.evaluate import radial_stage
 from neurocb.protocols.stages import Pipeline
+from neurocb.runs import read_topic, spike_raster, summarize
 
 RADIAL = Path(__file__).resolve().parents[2] / "experiments" / "radial.yaml"
 TINY = ["babble.n_targets=6", "radial.directions=2", "radial.test_repetitions=1", "radial.train_repetitions=1",
@@ -31,6 +32,13 @@ def test_stages_are_cached_and_invalidated_by_their_inputs(tmp_path):
     assert first.ran == ["babble", "dm", "cb", "radial"]
     metrics = json.loads((run_dir / "metrics.json").read_text())
     assert set(metrics["conditions"]) == {"DM", "DM+CB"}
+    topics = summarize(run_dir / "log.mcap")["topics"]
+    assert {"/arm/ee", "/target", "/snn/PC/spikes", "/snn/IO/rate"} <= set(topics)
+    ee, pc = topics["/arm/ee"], topics["/snn/PC/spikes"]
+    cb_start = min(t for t, m in read_topic(run_dir / "log.mcap", "/protocol/phase") if m["phase"] == "DM+CB")
+    assert cb_start - 1e-3 <= pc["first_s"] and pc["last_s"] <= ee["last_s"] + 0.05, (cb_start, ee, pc)
+    times, _ = spike_raster(run_dir / "log.mcap", "GgC")
+    assert times.size > 0 and times.min() >= cb_start - 1e-3
     figures = write_radial_figures(run_dir)
     assert [f.name for f in figures] == ["radial_training.png", "radial_test.png", "e_pred.png"]
     assert all(f.stat().st_size > 10_000 for f in figures)
