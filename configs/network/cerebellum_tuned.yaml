@@ -6,8 +6,8 @@
 #    (paper: 6 ± 3).
 #  - GC→BC 0.3 (table 3.2): with ~450 GC per BC, 3.2 drives the PC into the quadratic runaway
 #    of the Izhikevich model.
-#  - MF→DCN 17 (table 9): DCN need I ≈ 15 to fire; at 9 they stay silent, at 17 their
-#    basal rate is ≈ 40 Hz (paper: max 40 Hz), room for the PC to modulate.
+#  - MF→DCN 25 (table 9): DCN need I ≈ 12 to fire; at 9 they stay silent, at 25 their
+#    basal rate is ≈ 100 Hz, room for the PC to modulate both ways (paper: max 40 Hz).
 #  - STDP: potentiation-dominated rules (S_b·τ_b > S_a·τ_a), applied per cell only in cycles its
 #    climbing fibre fired (models/cerebellum.py), as the sign chain of docs/cerebellum.md needs.
 extends: cerebellum.yaml

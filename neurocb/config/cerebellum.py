@@ -20,4 +20,8 @@ class CBConfig(Strict):
     soa_iterations: int = Field(3000, gt=0, description="SOA iterations for the MF centres")
     gated: list[str] = Field(default_factory=lambda: ["GC_PC", "IO_DCN"],
                              description="plastic projections taught cell by cell by their climbing fibres")
+    prediction_delay_cycles: int | None = Field(
+        None, ge=0, description="cycles from a command to the sensed velocity it causes, which the Smith "
+        "predictor's predictions wait before they are compared; null: dead time + command delay + 1 "
+        "(the servo integrates over the cycle) + (velocity_frames − 1) // 2 (the camera's smoothing)")
     learn_in_test: bool = Field(True, description="keep the cerebellum learning during test reaches, as NeMo's STDP runs on")

@@ -35,6 +35,10 @@ DOFS = ("x", "y")
 class Cerebellum:
     """The cerebellar network, its codes, one prediction per control cycle, and its teaching.
 
+    The network config's standalone input schedules are removed (the protocol sets MF and IO
+    every cycle) and so are the rules' own apply schedules: every change is applied by `step`,
+    so `learn=False` freezes all weights.
+
     Parameters
     ----------
     cfg : NetworkConfig
@@ -54,10 +58,10 @@ class Cerebellum:
                  seed: int | None = None, backend: str = "auto"):
         self._check(cfg)
         cfg = cfg.model_copy(deep=True)
-        for name in gated:
-            rule = cfg.projections[name].plasticity
-            if rule is not None:
-                cfg.plasticity[rule] = cfg.plasticity[rule].model_copy(update={"apply_every_ms": None})
+        for name in ("mossy", "olive"):
+            cfg.inputs[name] = cfg.inputs[name].model_copy(update={"schedule": None})
+        for rule in cfg.plasticity:
+            cfg.plasticity[rule] = cfg.plasticity[rule].model_copy(update={"apply_every_ms": None})
         self.cfg, self.window, self.gated = cfg, int(window_ms), list(gated)
         self.dcn_max_hz, self.v_max = dcn_max_hz, v_max
         self._keep = 1.0 - 1.0 / max(smoothing_cycles, 1.0)
@@ -68,8 +72,7 @@ class Cerebellum:
         self.total = np.zeros(self.net.N, dtype=np.int64)
         self.total_steps = 0
         self.mossy, self.olive = self.net.drives["mossy"], self.net.drives["olive"]
-        self._ungated = [n for n, p in cfg.projections.items() if p.plasticity is not None and n not in gated
-                         and cfg.plasticity[p.plasticity].apply_every_ms is None]
+        self._ungated = [n for n, p in cfg.projections.items() if p.plasticity is not None and n not in gated]
         self._partner = {pop: self._partners(pop) for pop in {cfg.projections[n].post for n in gated}}
 
     @staticmethod
@@ -83,6 +86,16 @@ class Cerebellum:
             names = set(cfg.populations[pop].assemblies) if pop in cfg.populations else set()
             if names != {f"{d}{s}" for d in DOFS for s in "+-"}:
                 raise ValueError(f"population {pop} needs assemblies x+, x-, y+, y-")
+        cross = {"+": "-", "-": "+"}
+        for proj, pre, post, partner in (("IO_PC", "IO", "PC", lambda n: n), ("PC_DCN", "PC", "DCN", lambda n: n[:-1] + cross[n[-1]])):
+            p = cfg.projections.get(proj)
+            if p is None or p.kind != "o2o" or (p.pre, p.post) != (pre, post):
+                raise ValueError(f"the sign chain needs an o2o projection {proj} from {pre} to {post}")
+            order_pre, order_post = list(cfg.populations[pre].assemblies), list(cfg.populations[post].assemblies)
+            if [partner(n) for n in order_pre] != order_post:
+                raise ValueError(f"{proj} must send each {pre} assembly to {post} "
+                                 f"{', '.join(partner(n) for n in order_pre)} (docs/cerebellum.md); "
+                                 f"{post} lists {', '.join(order_post)}")
 
     def _partners(self, pop: str) -> np.ndarray:
         """For each neuron of `pop`, the global index ranges of its olivary partner assembly (same

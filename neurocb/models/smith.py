@@ -35,6 +35,7 @@ class SmithPredictor:
     def reset(self) -> None:
         """A new reach from rest: no predictions in flight, nothing moving."""
         self._in_flight = deque([np.zeros(2)] * self.tau, maxlen=self.tau + 1)
+        self._last = np.zeros(2)
         self.cb.reset_state()
         self.e_pred: list[float] = []
         self.errors: list[np.ndarray] = []
@@ -42,12 +43,13 @@ class SmithPredictor:
     def correct(self, obs, v_star: np.ndarray) -> np.ndarray:
         """v̂ for this cycle from the observation (q, sensed v) and the desired direction v*."""
         sensed = np.asarray(obs.v, float) / self.s_ref
-        due = self._in_flight[0] if self.tau else self.cb.decode()
+        due = self._in_flight[0] if self.tau else self._last
         error = sensed - due
         predicted = self.cb.step(obs.q, v_star, error, learn=self.learn)
         self._in_flight.append(predicted)
         if len(self._in_flight) > self.tau:
             self._in_flight.popleft()
+        self._last = predicted
         self.e_pred.append(e_pred_deg(due, sensed))
         self.errors.append(error)
         return 2.0 * np.asarray(v_star, float) - (predicted + error)

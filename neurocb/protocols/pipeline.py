@@ -20,6 +20,11 @@ BABBLE_FILE = "babble.npz"
 DM_FILE = "dm.npz"
 
 
+def _seed(experiment_seed: int, network_seed: int) -> int:
+    """One network seed from the experiment's and the network config's, without collisions."""
+    return int(np.random.SeedSequence([experiment_seed, network_seed]).generate_state(1)[0])
+
+
 def make_world(p: Pipeline, *names: str) -> World:
     """The experiment's robot world, its sensor noise seeded for one named use."""
     return World.from_config(p.experiment.robot, rng_for(p.experiment.seed, "world", *names))
@@ -60,7 +65,7 @@ def new_dm(p: Pipeline) -> DM:
     """An untrained DM for the experiment's robot (joint ranges, control cycle)."""
     exp = p.experiment
     ranges = np.deg2rad(np.asarray(exp.robot.joints.range_deg, float))
-    return DM(exp.dm, ranges, exp.robot.cycle_ms, seed=exp.dm.network.seed + exp.seed)
+    return DM(exp.dm, ranges, exp.robot.cycle_ms, seed=_seed(exp.seed, exp.dm.network.seed))
 
 
 def dm_stage(p: Pipeline) -> Path:
@@ -117,7 +122,7 @@ def new_cerebellum(p: Pipeline):
     exp = p.experiment
     cb = Cerebellum(exp.cerebellum, exp.robot.cycle_ms, dcn_max_hz=exp.cb.dcn_max_hz, v_max=exp.cb.v_max,
                     smoothing_cycles=exp.cb.smoothing_cycles, gated=tuple(exp.cb.gated),
-                    seed=exp.cerebellum.seed + exp.seed)
+                    seed=_seed(exp.seed, exp.cerebellum.seed))
     data = BabbleData.load(babble_stage(p) / BABBLE_FILE)
     speed = np.linalg.norm(data.v, axis=1)
     moving = speed > exp.dm.training.min_speed_m_s
@@ -137,11 +142,19 @@ def spike_recorder(cb, logger):
     return recorder
 
 
+def prediction_delay(exp) -> int:
+    """Cycles from a command to the sensed velocity it causes (see `CBConfig.prediction_delay_cycles`)."""
+    if exp.cb.prediction_delay_cycles is not None:
+        return exp.cb.prediction_delay_cycles
+    s = exp.robot.sensors
+    return s.dead_time_cycles + s.command_delay_cycles + 1 + (s.velocity_frames - 1) // 2
+
+
 def smith(p: Pipeline, cb, learn: bool):
     from ..models.smith import SmithPredictor
 
     exp = p.experiment
-    return SmithPredictor(cb, exp.robot.sensors.dead_time_cycles, exp.dm.reference_speed_m_s, learn=learn)
+    return SmithPredictor(cb, prediction_delay(exp), exp.dm.reference_speed_m_s, learn=learn)
 
 
 def cb_stage(p: Pipeline) -> Path:

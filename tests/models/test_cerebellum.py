@@ -58,3 +58,19 @@ def test_prediction_error_falls_on_a_state_dependent_mapping():
     target = 0.8 * v @ np.array([[c, -s], [s, c]]).T
     errors = [_trial(cb, q, v, target, cycles=10)[1] for _ in range(10)]
     assert np.mean(errors[-3:]) < 0.85 * np.mean(errors[:2]), errors
+
+
+def test_inputs_hold_between_cycles_and_zero_error_leaves_io_silent():
+    """The network file's standalone schedules must not drive MF or IO under the model."""
+    rng = np.random.default_rng(11)
+    cb, q, v = _cerebellum(rng)
+    for _ in range(20):
+        cb.step(q[0], v[0], np.zeros(2))
+        assert cb.rates_hz("IO").sum() == 0
+    np.testing.assert_array_equal(cb.mossy.value, np.concatenate((q[0], v[0])))
+
+
+def test_a_wiring_that_breaks_the_sign_chain_is_refused():
+    cfg = load_config(TUNED, ['populations.DCN.assemblies={"x+": 3, "x-": 3, "y-": 3, "y+": 3}'])
+    with pytest.raises(ValueError, match="PC_DCN"):
+        Cerebellum(cfg, 33, dcn_max_hz=100.0, v_max=2.0)

@@ -1,0 +1,28 @@
+"""The Smith predictor waits as long as the loop really takes: measured on the World's step response."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from neurocb.config import load_config
+from neurocb.protocols.pipeline import prediction_delay
+from neurocb.robot import World
+
+RADIAL = Path(__file__).resolve().parents[2] / "experiments" / "radial.yaml"
+
+
+def test_prediction_delay_spans_the_measured_step_response():
+    exp = load_config(RADIAL, ["robot.camera.mode=ideal", "robot.sensors.noise_std_m=0"])
+    world = World.from_config(exp.robot)
+    world.reset()
+    speeds = [np.linalg.norm(world.step(np.array([0.3, -0.3])).v) for _ in range(15)]
+    steady = speeds[-1]
+    first = next(k for k, s in enumerate(speeds) if s > 1e-9)
+    half = next(k for k, s in enumerate(speeds) if s >= 0.5 * steady)
+    full = next(k for k, s in enumerate(speeds) if s >= 0.95 * steady)
+    delay = prediction_delay(exp) - 1          # speeds[k] is the observation after k + 1 commands
+    assert first <= delay <= full, (first, half, full, delay)
+    assert abs(delay - half) <= 1, (first, half, full, delay)
+    world.close()
