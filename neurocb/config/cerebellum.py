@@ -21,7 +21,7 @@ class CBConfig(Strict):
     gated: list[str] = Field(default_factory=lambda: ["GC_PC", "IO_DCN"],
                              description="plastic projections taught cell by cell by their climbing fibres")
     prediction_delay_cycles: int | None = Field(
-        None, ge=0, description="cycles from a command to the sensed velocity it causes, which the Smith "
-        "predictor's predictions wait before they are compared; null: dead time + command delay + 1 "
-        "(the servo integrates over the cycle) + (velocity_frames − 1) // 2 (the camera's smoothing)")
+        None, ge=0, description="cycles a prediction waits before it is compared with the sensed velocity: "
+        "the τ of SPEC §1's ṽ(t+τ); null: the camera's dead time. The whole loop takes longer "
+        "(`protocols.pipeline.loop_latency_cycles`), but waiting that long worked worse (docs/cerebellum.md)")
     learn_in_test: bool = Field(True, description="keep the cerebellum learning during test reaches, as NeMo's STDP runs on")

@@ -142,12 +142,18 @@ def spike_recorder(cb, logger):
     return recorder
 
 
+def loop_latency_cycles(robot) -> int:
+    """Cycles from a command to the sensed velocity it causes, to half rise: command delay, one
+    cycle of servo integration, the camera's dead time and half its velocity smoothing."""
+    s = robot.sensors
+    return s.dead_time_cycles + s.command_delay_cycles + 1 + (s.velocity_frames - 1) // 2
+
+
 def prediction_delay(exp) -> int:
-    """Cycles from a command to the sensed velocity it causes (see `CBConfig.prediction_delay_cycles`)."""
+    """The Smith predictor's τ (`CBConfig.prediction_delay_cycles`; default the camera's dead time)."""
     if exp.cb.prediction_delay_cycles is not None:
         return exp.cb.prediction_delay_cycles
-    s = exp.robot.sensors
-    return s.dead_time_cycles + s.command_delay_cycles + 1 + (s.velocity_frames - 1) // 2
+    return exp.robot.sensors.dead_time_cycles
 
 
 def smith(p: Pipeline, cb, learn: bool):

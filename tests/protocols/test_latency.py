@@ -1,4 +1,5 @@
-"""The Smith predictor waits as long as the loop really takes: measured on the World's step response."""
+"""The loop's latency as the pipeline computes it, against the World's measured step response;
+and the Smith predictor's τ defaults to the camera's dead time (SPEC §1)."""
 
 from __future__ import annotations
 
@@ -7,13 +8,13 @@ from pathlib import Path
 import numpy as np
 
 from neurocb.config import load_config
-from neurocb.protocols.pipeline import prediction_delay
+from neurocb.protocols.pipeline import loop_latency_cycles, prediction_delay
 from neurocb.robot import World
 
 RADIAL = Path(__file__).resolve().parents[2] / "experiments" / "radial.yaml"
 
 
-def test_prediction_delay_spans_the_measured_step_response():
+def test_loop_latency_matches_the_measured_step_response():
     exp = load_config(RADIAL, ["robot.camera.mode=ideal", "robot.sensors.noise_std_m=0"])
     world = World.from_config(exp.robot)
     world.reset()
@@ -22,7 +23,13 @@ def test_prediction_delay_spans_the_measured_step_response():
     first = next(k for k, s in enumerate(speeds) if s > 1e-9)
     half = next(k for k, s in enumerate(speeds) if s >= 0.5 * steady)
     full = next(k for k, s in enumerate(speeds) if s >= 0.95 * steady)
-    delay = prediction_delay(exp) - 1          # speeds[k] is the observation after k + 1 commands
+    delay = loop_latency_cycles(exp.robot) - 1     # speeds[k] is the observation after k + 1 commands
     assert first <= delay <= full, (first, half, full, delay)
     assert abs(delay - half) <= 1, (first, half, full, delay)
     world.close()
+
+
+def test_smith_tau_defaults_to_the_dead_time():
+    exp = load_config(RADIAL)
+    assert prediction_delay(exp) == exp.robot.sensors.dead_time_cycles
+    assert prediction_delay(load_config(RADIAL, ["cb.prediction_delay_cycles=5"])) == 5
