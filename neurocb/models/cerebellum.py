@@ -166,7 +166,8 @@ class Cerebellum:
         return out
 
     def reset_state(self) -> None:
-        """Forget the smoothed DCN rates (e.g. between reaches); weights are kept."""
+        """Back to rest between reaches: network state and the smoothed DCN rates; weights are kept."""
+        self.net.reset_state()
         self._dcn_hz = None
 
     def rates_hz(self, pop: str) -> np.ndarray:

@@ -27,6 +27,8 @@ class Controller:
         return "DM" if self.smith is None else "DM+CB"
 
     def reset(self) -> None:
+        """A new reach from rest: both networks back to rest (weights kept), nothing in flight."""
+        self.dm.net.reset_state()
         if self.smith is not None:
             self.smith.reset()
 

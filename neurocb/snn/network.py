@@ -282,6 +282,18 @@ class Network:
         val = np.concatenate([d.current for d in self.drives.values()])
         return idx, val
 
+    def reset_state(self) -> None:
+        """Back to rest without forgetting what was learnt: v = v_init, u = b·v, no spikes in
+        flight, empty STDP traces and accumulators; weights, time and random streams are kept."""
+        v0 = np.concatenate([np.full(p.N, self.spec.populations[name].v_init) for name, p in self.pops.items()])
+        self.neurons.v[:] = v0
+        self.neurons.u[:] = self.neurons.b * v0
+        self._ring_n[:] = 0
+        for proj in self._plastic:
+            for trace in (proj.stdp.pre_trace, proj.stdp.post_trace):
+                trace.m[:] = 0.0
+            proj.stdp.acc[:] = 0.0
+
     # -- plasticity and weights ---------------------------------------------------------------
 
     def apply_plasticity(self, reward: float | np.ndarray = 1.0, projections: list[str] | None = None) -> None:

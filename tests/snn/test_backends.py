@@ -108,3 +108,23 @@ def test_non_finite_state_is_reported_by_both_backends():
         assert net.t < 30
         messages.append(str(info.value))
     assert messages[0] == messages[1]
+
+
+def test_reset_state_returns_to_rest_and_keeps_weights():
+    """After reset_state a network behaves as a fresh one with the same weights (noise aside)."""
+    spec = _toy("nemo", "anti")
+    for pop in spec.populations.values():
+        pop.noise_sigma = 0.0
+    trained = Network(spec, backend="numba")
+    trained.run(400)
+    trained.reset_state()
+    fresh = Network(spec, backend="numba")
+    fresh.w[:] = trained.w
+    for net in (trained, fresh):
+        net.drives["drive"].set(4.0)
+    a, b = SpikeMonitor(trained), SpikeMonitor(fresh)
+    trained.run(200, (a,))
+    fresh.run(200, (b,))
+    for pop in trained.pops:
+        np.testing.assert_array_equal(a.spikes(pop)[1], b.spikes(pop)[1])
+        np.testing.assert_array_equal(a.spikes(pop)[0] - 400, b.spikes(pop)[0])
