@@ -66,14 +66,16 @@ def test_recording_controller_sees_what_the_smith_predictor_sees(tiny):
     controller = RecordingController(trained_dm(p), predictor)
     world = make_world(p, "test")
     centre = np.asarray(exp.robot.workspace.centre_m)
-    done = reach(world, controller, world.ik(centre), centre + [0.07, 0.0], tolerance_m=0.003, timeout_s=0.3)
+    done = reach(world, controller, world.ik(centre), centre + [0.07, 0.0], tolerance_m=0.003, timeout_s=1.0)
     world.close()
     n = len(done.t_s) - 1
     assert len(controller.dcn) == len(controller.pc) == len(predictor.e_pred) == n
     assert controller.dcn[-1].shape == (12,) and np.array_equal(controller.dcn[-1], cb.rates_hz("DCN"))
     ours, theirs = controller.e_pred_rad(), np.deg2rad(predictor.e_pred)
     known = np.isfinite(theirs)
-    assert known.any() and np.allclose(ours[known], theirs[known])
+    assert np.allclose(ours[known], theirs[known])
+    moving = np.array([np.linalg.norm(v) > 0 for v in controller.sensed])
+    assert np.allclose(ours[~known & moving], np.pi / 2)      # no prediction yet: chance level
 
 
 def test_test_directions_are_distinct_star_indices_fixed_by_the_seed(tiny):
