@@ -253,6 +253,19 @@ class NetworkConfig(Strict):
     inputs: dict[str, Input] = Field(default_factory=dict)
     monitor: Monitor = Field(default_factory=Monitor)
 
+    def without_schedules(self, *, plasticity: bool = False) -> "NetworkConfig":
+        """A copy whose inputs change only when a protocol sets them (the network embedded in a
+        controller, not run standalone); with `plasticity`, also no rule applies its changes on
+        its own schedule, so only the protocol applies them."""
+        cfg = self.model_copy(deep=True)
+        for name, inp in cfg.inputs.items():
+            if getattr(inp, "schedule", None) is not None:
+                cfg.inputs[name] = inp.model_copy(update={"schedule": None})
+        if plasticity:
+            for name, rule in cfg.plasticity.items():
+                cfg.plasticity[name] = rule.model_copy(update={"apply_every_ms": None})
+        return cfg
+
     def reference_issues(self) -> Iterator[tuple[Loc, str]]:
         """Yield (location, message) for every name that refers to nothing, or a size mismatch."""
         pops = self.populations

@@ -57,18 +57,14 @@ class Cerebellum:
                  smoothing_cycles: float = 1.0, gated: tuple[str, ...] = ("GC_PC", "IO_DCN"),
                  seed: int | None = None, backend: str = "auto"):
         self._check(cfg)
-        cfg = cfg.model_copy(deep=True)
-        for name in ("mossy", "olive"):
-            cfg.inputs[name] = cfg.inputs[name].model_copy(update={"schedule": None})
-        for rule in cfg.plasticity:
-            cfg.plasticity[rule] = cfg.plasticity[rule].model_copy(update={"apply_every_ms": None})
+        cfg = cfg.without_schedules(plasticity=True)
         self.cfg, self.window, self.gated = cfg, int(window_ms), list(gated)
         self.dcn_max_hz, self.v_max = dcn_max_hz, v_max
         self._keep = 1.0 - 1.0 / max(smoothing_cycles, 1.0)
         self._dcn_hz: np.ndarray | None = None
         self.net = Network(cfg, seed=seed, backend=backend)
         self.counter = SpikeCounter(self.net)
-        self.monitors: tuple = ()
+        self._monitors: tuple = ()
         self.total = np.zeros(self.net.N, dtype=np.int64)
         self.total_steps = 0
         self.mossy, self.olive = self.net.drives["mossy"], self.net.drives["olive"]
@@ -127,7 +123,7 @@ class Cerebellum:
         self.mossy.set(np.concatenate((q, v_star)))
         self.olive.set(np.zeros(2) if error is None else error)
         self.counter.reset()
-        self.net.run(self.window, (self.counter, *self.monitors))
+        self.net.run(self.window, (self.counter, *self._monitors))
         self.total += self.counter.counts
         self.total_steps += self.window
         if learn:
@@ -169,6 +165,10 @@ class Cerebellum:
         """Back to rest between reaches: network state and the smoothed DCN rates; weights are kept."""
         self.net.reset_state()
         self._dcn_hz = None
+
+    def record_with(self, *monitors) -> None:
+        """Hand every cycle's spikes also to these monitors (e.g. an MCAP recorder)."""
+        self._monitors = monitors
 
     def rates_hz(self, pop: str) -> np.ndarray:
         """Rates of a population over the last cycle (Hz)."""

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..config.experiment import ExperimentConfig
 from ..config.schema import ErrorInput, GaussianInput, NetworkConfig
-from ..snn import Network
+from ..snn import Network, SpikeCounter
 from . import objectives
 from .objectives import Objective
 
@@ -77,23 +77,9 @@ def draw_tests(experiment: ExperimentConfig, layer: str, seed: int | None = None
     return TestInputs(values, errors)
 
 
-class _Counter:
-    """Spike counts of every neuron since the last `reset` (a `Network.run` monitor)."""
-
-    def __init__(self, n: int):
-        self.counts = np.zeros(n, dtype=np.int64)
-
-    def record_chunk(self, t0: int, n: int, steps: np.ndarray, neurons: np.ndarray) -> None:
-        if neurons.size:
-            self.counts += np.bincount(neurons, minlength=self.counts.size)
-
-    def reset(self) -> None:
-        self.counts[:] = 0
-
-
 def _run_windows(net: Network, blocks: list[dict[str, np.ndarray]], settle_ms: int, window_ms: int) -> np.ndarray:
     """Set each block's drive values, settle, count a window: (n_blocks, N) global counts."""
-    counter = _Counter(net.N)
+    counter = SpikeCounter(net)
     out = np.zeros((len(blocks), net.N), dtype=np.int64)
     for b, values in enumerate(blocks):
         for name, value in values.items():
@@ -107,10 +93,7 @@ def _run_windows(net: Network, blocks: list[dict[str, np.ndarray]], settle_ms: i
 
 
 def _build(net_cfg: NetworkConfig, backend: str) -> Network:
-    net = Network(net_cfg, backend=backend)
-    for drive in net.drives.values():
-        drive.schedule = None
-    return net
+    return Network(net_cfg.without_schedules(), backend=backend)
 
 
 def _groups(net_cfg: NetworkConfig, pop: str, olive: ErrorInput) -> list[tuple[slice, slice]]:

@@ -138,7 +138,7 @@ def spike_recorder(cb, logger):
     from .recording import McapRecorder
 
     recorder = McapRecorder(cb.net, logger)
-    cb.monitors = (recorder,)
+    cb.record_with(recorder)
     return recorder
 
 
