@@ -63,6 +63,7 @@ class DM:
         self.cfg = cfg
         self.window = int(cfg.window_ms or window_ms)
         self.net = Network(cfg.network, seed=seed, backend=backend)
+        self.net.plastic = False
         self.counter = SpikeCounter(self.net)
         self.drives = {name: self.net.drives[name] for name in ("joint_angles", "velocity", "teacher")}
         self.teacher_i_max = self.drives["teacher"].i_max
@@ -117,7 +118,16 @@ class DM:
         the teacher's bump alone and the pair of windows is a delta rule (docs/dm.md).
         """
         training = self.cfg.training
-        total, done = training.epochs * len(samples), 0
+        total = training.epochs * len(samples)
+        self.net.plastic = True
+        try:
+            self._train(samples, rng, progress, training, total)
+        finally:
+            self.net.plastic = False
+        self._teach(None)
+
+    def _train(self, samples, rng, progress, training, total) -> None:
+        done = 0
         for _ in range(training.epochs):
             order = rng.permutation(len(samples)) if training.shuffle else np.arange(len(samples))
             for i in order:
@@ -134,7 +144,6 @@ class DM:
                     self._apply(-lr)
                 if progress is not None:
                     progress(1)
-        self._teach(None)
 
     def _teach(self, qdot: np.ndarray | None) -> None:
         teacher = self.drives["teacher"]
@@ -149,6 +158,9 @@ class DM:
 
     def command(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """u = f(q, v): run one window with q and the direction v encoded; decode q̇ (rad/s).
+
+        Outside `train` the network does not pair spikes for STDP: a command changes nothing
+        that is learnt.
 
         `v` need not be a unit vector: it is normalised, and the decoded q̇ scaled by ‖v‖, so the
         command asks for ‖v‖·s_ref m/s. A silent output assembly decodes to 0.

@@ -230,6 +230,7 @@ class ChunkRunner:
             offset += csr.items.size
         self.del_items = np.concatenate(items).astype(np.int64) if items else np.zeros(0, np.int64)
         self.plastic = pack_plastic(net._plastic, net.pops)
+        self.frozen = pack_plastic([], net.pops)
         self.max_steps = max(1, min(1000, max_spikes // max(net.N, 1)))
         self.out_step = np.empty(self.max_steps * net.N, dtype=np.int64)
         self.out_idx = np.empty(self.max_steps * net.N, dtype=np.int64)
@@ -243,6 +244,6 @@ class ChunkRunner:
             n_steps, net.t, self.numerics, nrn.v, nrn.u, nrn.a, nrn._quarter_a, nrn.b, nrn.c, nrn.d,
             ext_idx, ext_val, net._noisy, net._noise_sigma, noise,
             self.delays, self.del_ptr, self.del_items, net.syn_post, net.w, net._ring, net._ring_n,
-            self.plastic, self.out_step, self.out_idx,
+            self.plastic if net.plastic else self.frozen, self.out_step, self.out_idx,
         )
         return self.out_step[:n_out], self.out_idx[:n_out], bad

@@ -97,6 +97,9 @@ class Network:
         self._ring_n = np.zeros(hist_len, dtype=np.int64)
         self._step_neurons = self.neurons.stepper(self.numerics)
         self._runner = None
+        self.plastic = True
+        """Whether STDP pairs spikes; off, a run changes no trace or accumulator (e.g. a trained
+        network used as a controller, whose changes would never be applied)."""
 
     def _build_populations(self) -> None:
         self.pops: dict[str, PopulationView] = {}
@@ -182,7 +185,7 @@ class Network:
         slot = t % len(self._ring_n)
         self._ring[slot, : fired.size] = fired
         self._ring_n[slot] = fired.size
-        if self._plastic:
+        if self._plastic and self.plastic:
             self._plasticity(t, fired)
         self.t = t + 1
         return fired

@@ -128,3 +128,20 @@ def test_reset_state_returns_to_rest_and_keeps_weights():
     for pop in trained.pops:
         np.testing.assert_array_equal(a.spikes(pop)[1], b.spikes(pop)[1])
         np.testing.assert_array_equal(a.spikes(pop)[0] - 400, b.spikes(pop)[0])
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_plasticity_off_pairs_nothing_and_spikes_the_same(backend):
+    spec = _toy("nemo", "anti")
+    on, off = Network(spec, backend=backend), Network(spec, backend=backend)
+    off.plastic = False
+    a, b = SpikeMonitor(on), SpikeMonitor(off)
+    on.run(15, (a,))
+    off.run(15, (b,))          # before the first apply (every 20 ms) weights are equal, so spikes are
+    for pop in on.pops:
+        for x, y in zip(a.spikes(pop), b.spikes(pop)):
+            np.testing.assert_array_equal(x, y)
+    assert any(p.stdp.acc.any() for p in on._plastic)
+    off.run(500)
+    assert not any(p.stdp.acc.any() for p in off._plastic)
+    np.testing.assert_array_equal(off.w, Network(spec, backend=backend).w)
