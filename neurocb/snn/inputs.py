@@ -75,10 +75,17 @@ class GaussianDrive(Drive):
             self.set(self.value)
 
     def set(self, value) -> None:
-        """Encode one value per variable, in the order of `variables`."""
+        """Encode one value per variable, in the order of `variables`.
+
+        A value beyond an assembly's outermost preferred value is encoded as that value: the
+        code saturates rather than falling silent. Otherwise both ends of a range would read as
+        the same silence — SOA centres contract inwards from the data's extremes (a
+        self-organising map's border effect), and the cerebellum's direction code then could
+        not tell v*x = +1 from −1.
+        """
         self.value = np.asarray(value, dtype=float).reshape(len(self.names))
         for psi, sl, c, s in zip(self.value, self.local, self.centres, self.sigmas):
-            self.current[sl] = coding.encode(psi, c, s, self.i_max)
+            self.current[sl] = coding.encode(np.clip(psi, c.min(), c.max()), c, s, self.i_max)
 
 
 class TonicDrive(Drive):

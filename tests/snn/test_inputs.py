@@ -55,6 +55,22 @@ def test_gaussian_list_schedule_currents_and_spikes(rng):
         np.testing.assert_array_equal(got[got < horizon], ref[ref < horizon], err_msg=f"MF {i}")
 
 
+def test_a_value_beyond_the_outermost_centre_saturates_the_code():
+    """Past either end the end neuron gets i_max and the code is that of the end value, so the two
+    ends stay distinguishable (they would otherwise both be near silence)."""
+    net = _gauss_net([[-170.0, 0.0]], 10)
+    drive = net.drives["mossy"]
+    drive.set_coding("v", np.array([-0.6, -0.3, 0.0, 0.2, 0.4, 0.6, 0.7]), np.full(7, 0.05))
+    currents = {}
+    for v in (-1.0, -0.6, 0.7, 1.0):
+        drive.set([-200.0, v])
+        currents[v] = drive.current.copy()
+    np.testing.assert_array_equal(currents[-1.0], currents[-0.6])
+    np.testing.assert_array_equal(currents[1.0], currents[0.7])
+    assert currents[1.0][11] == 12.0 and currents[-1.0][5] == 12.0 and currents[1.0][0] == 12.0
+    assert not np.allclose(currents[1.0][5:], currents[-1.0][5:])
+
+
 def _expected_gauss_seq(values, hold, T):
     return np.array([_expected_gauss(values[(t // hold) % len(values)]) for t in range(T)])
 
