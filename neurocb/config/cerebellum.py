@@ -24,4 +24,8 @@ class CBConfig(Strict):
         None, ge=0, description="cycles a prediction waits before it is compared with the sensed velocity: "
         "the τ of SPEC §1's ṽ(t+τ); null: the camera's dead time. The whole loop takes longer "
         "(`protocols.pipeline.loop_latency_cycles`), but waiting that long worked worse (docs/cerebellum.md)")
+    error_filter_cycles: float = Field(
+        1.0, ge=1, description="time constant (control cycles) of the first-order filter on the error's "
+        "way into v̌ (the filtered Smith predictor, models/smith.py); 1: none, SPEC §1 literally. The olive "
+        "is taught with the raw error either way")
     learn_in_test: bool = Field(True, description="keep the cerebellum learning during test reaches, as NeMo's STDP runs on")

@@ -160,7 +160,8 @@ def smith(p: Pipeline, cb, learn: bool):
     from ..models.smith import SmithPredictor
 
     exp = p.experiment
-    return SmithPredictor(cb, prediction_delay(exp), exp.dm.reference_speed_m_s, learn=learn)
+    return SmithPredictor(cb, prediction_delay(exp), exp.dm.reference_speed_m_s, learn=learn,
+                          error_filter_cycles=exp.cb.error_filter_cycles)
 
 
 def cb_stage(p: Pipeline) -> Path:

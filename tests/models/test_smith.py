@@ -6,8 +6,10 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
-from neurocb.models.smith import SmithPredictor, e_pred_deg
+from neurocb.models.cerebellum import LesionedCerebellum
+from neurocb.models.smith import SmithPredictor, e_pred_deg, error_loop_pole_radius
 
 
 class FixedCerebellum:
@@ -41,6 +43,39 @@ def test_smith_predictor_matches_hand_computation():
         np.testing.assert_allclose(v_hat, 2 * v_star - (np.full(2, 0.1 * (t + 1)) + e))
 
 
+def test_the_error_filter_is_a_first_order_lag_on_the_feedback_path_only():
+    """With F over N cycles: F_t = F_(t−1) + (e_t − F_(t−1))/N enters v̌; the olive still gets e_t."""
+    tau, s_ref, n = 2, 0.05, 4.0
+    sp = SmithPredictor(FixedCerebellum(), tau, s_ref, error_filter_cycles=n)
+    v_star = np.array([0.0, 1.0])
+    rng = np.random.default_rng(3)
+    filtered = np.zeros(2)
+    for t in range(12):
+        v = 0.05 * rng.normal(size=2)
+        v_hat = sp.correct(SimpleNamespace(q=np.zeros(2), v=v), v_star)
+        due = np.zeros(2) if t < tau else np.full(2, 0.1 * (t - tau + 1))
+        e = v / s_ref - due
+        filtered = filtered + (e - filtered) / n
+        np.testing.assert_allclose(sp.cb.taught[-1], e)
+        np.testing.assert_allclose(v_hat, 2 * v_star - (np.full(2, 0.1 * (t + 1)) + filtered))
+
+
+def test_a_constant_error_passes_the_filter_after_its_time_constant():
+    """A step of error reaches 1 − (1 − 1/N)^t of its size after t cycles; a reset starts from 0."""
+    class Silent(FixedCerebellum):
+        def step(self, q, v_star, error, learn=True):
+            return np.zeros(2)
+
+    n = 10.0
+    sp = SmithPredictor(Silent(), 0, 0.05, error_filter_cycles=n)
+    v_star = np.array([1.0, 0.0])
+    for t in range(1, 31):
+        v_hat = sp.correct(SimpleNamespace(q=np.zeros(2), v=np.array([0.05, 0.0])), v_star)
+        np.testing.assert_allclose(v_hat[0], 2.0 - (1.0 - (1.0 - 1.0 / n) ** t))
+    sp.reset()
+    np.testing.assert_allclose(sp.correct(SimpleNamespace(q=np.zeros(2), v=np.zeros(2)), v_star), 2 * v_star)
+
+
 def test_a_perfect_prediction_feeds_dm_the_desired_direction():
     class Perfect(FixedCerebellum):
         def step(self, q, v_star, error, learn=True):
@@ -57,3 +92,40 @@ def test_a_perfect_prediction_feeds_dm_the_desired_direction():
 def test_e_pred_is_the_angle():
     assert e_pred_deg(np.array([1.0, 0.0]), np.array([0.0, 2.0])) == 90.0
     assert np.isnan(e_pred_deg(np.zeros(2), np.ones(2)))
+
+
+def test_a_lesioned_cerebellum_leaves_the_filtered_velocity_feedback():
+    """ṽ ≡ 0: e = v/s_ref, and DM is fed 2v* − F(v/s_ref)."""
+    sp = SmithPredictor(LesionedCerebellum(), 2, 0.05, error_filter_cycles=2.0)
+    v_star, filtered = np.array([0.6, -0.8]), np.zeros(2)
+    for v in (np.array([0.01, 0.0]), np.array([0.02, -0.03]), np.array([0.0, 0.04])):
+        filtered += (v / 0.05 - filtered) / 2.0
+        np.testing.assert_allclose(sp.correct(SimpleNamespace(q=np.zeros(2), v=v), v_star), 2 * v_star - filtered)
+
+
+@pytest.mark.parametrize("gain, latency", [(0.85, 5), (1.0, 4), (0.5, 3)])
+def test_without_the_filter_the_loop_poles_lie_at_the_latency_root_of_the_gain(gain, latency):
+    """N = 1: z^L + A = 0, so |z| = A^(1/L) for every root."""
+    assert error_loop_pole_radius(gain, latency) == pytest.approx(gain ** (1.0 / latency), rel=1e-9)
+
+
+@pytest.mark.parametrize("n", [1.0, 4.0, 10.0])
+def test_the_pole_radius_is_the_decay_rate_of_the_iterated_loop(n):
+    """Iterate F(t) = (1 − 1/N)F(t−1) − (A/N)F(t−L) from a kick: |F| shrinks by the pole radius per cycle."""
+    gain, latency = 0.85, 5
+    f = [1.0] + [0.0] * (latency - 1)
+    for _ in range(1000):
+        f.append((1.0 - 1.0 / n) * f[-1] - gain / n * f[-latency])
+    window = np.asarray(f[-400:])
+    rate = (np.linalg.norm(window[200:]) / np.linalg.norm(window[:200])) ** (1.0 / 200)
+    assert rate == pytest.approx(error_loop_pole_radius(gain, latency, n), abs=2e-3)
+
+
+def test_the_shipped_filter_damps_the_loop_over_dms_range_of_gains():
+    """Loop latency 5 cycles (protocols.pipeline.loop_latency_cycles), DM gains 0.5–1.2: unfiltered
+    the loop is at best marginal (|z| ≥ 0.96 from A = 0.85, unstable above 1); over 10 cycles every
+    pole lies inside 0.83."""
+    gains = np.linspace(0.5, 1.2, 15)
+    assert min(error_loop_pole_radius(a, 5) for a in gains if a >= 0.85) > 0.96
+    assert error_loop_pole_radius(1.2, 5) > 1.0
+    assert max(error_loop_pole_radius(a, 5, 10.0) for a in gains) < 0.83
