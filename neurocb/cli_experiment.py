@@ -156,6 +156,12 @@ def _improvement_table(metrics: dict) -> Table:
                       f"{len(metrics['targets_m'])}", f"≈ {metrics['paper'][paper]:.0f} %")
     e = ", ".join(f"{x:.0f}°" for x in metrics["e_pred_by_training_repetition_deg"])
     table.caption = f"mean e_pred per training repetition: {e}"
+    share = metrics.get("cerebellum_share")
+    if share:
+        dev, time = share["max_deviation"], share["execution_time"]
+        table.caption += (f"\nwith the cerebellum lesioned (ṽ ≡ 0): {dev['dm'] * 1000:.2f} mm, {time['dm']:.2f} s; "
+                          f"the intact cerebellum is better in {dev['directions_better']} and "
+                          f"{time['directions_better']} of {len(metrics['targets_m'])} directions")
     return table
 
 

@@ -37,7 +37,8 @@ POP_COLOURS: dict[str, str] = {
 _EXTRA_COLOURS = ("tab:gray", "tab:cyan", "tab:pink", "black")
 
 #: The paper's colours for the reaching figures: desired path blue, DM alone black, DM + CB red.
-REACH_COLOURS: dict[str, str] = {"desired": "tab:blue", "DM": "black", "DM+CB": "tab:red"}
+_LAYER = {"desired": 2, "CB lesioned": 2.5}
+REACH_COLOURS: dict[str, str] = {"desired": "tab:blue", "DM": "black", "DM+CB": "tab:red", "CB lesioned": "0.6"}
 
 _PAPER_STYLE = {"color": "0.25", "linestyle": "--", "linewidth": 1.0}
 _BIOLOGY_COLOUR = "tab:green"
@@ -395,7 +396,7 @@ def _draw_star(ax, centre, targets, trajectories, colours, adjustable="datalim")
         for k, path in enumerate(paths):
             cm = (_xy(path, f"trajectory {label}[{k}]") - centre) * 100.0
             (line,) = ax.plot(cm[:, 0], cm[:, 1], color=colour, lw=1.0,
-                              alpha=0.85, gid=f"{label}:{k}", zorder=3 if label != "desired" else 2)
+                              alpha=0.85, gid=f"{label}:{k}", zorder=_LAYER.get(label, 3))
             handles.setdefault(label, line)
     ax.plot(rel[:, 0], rel[:, 1], "o", mfc="none", mec="0.3", ms=8, zorder=4, gid="targets")
     ax.plot([0.0], [0.0], "+", color="0.1", ms=9, mew=1.5, zorder=4, gid="centre")
@@ -403,7 +404,7 @@ def _draw_star(ax, centre, targets, trajectories, colours, adjustable="datalim")
     ax.set_xlabel("x − x₀ (cm)")
     ax.set_ylabel("y − y₀ (cm)")
     ax.grid(color="0.92", lw=0.6)
-    legend = {"desired": "desired path", "DM": "DM alone", "DM+CB": "DM + CB"}
+    legend = {"desired": "desired path", "DM": "DM alone", "DM+CB": "DM + CB", "CB lesioned": "DM + CB, CB lesioned"}
     return [Line2D([], [], color=h.get_color(), lw=1.4, label=legend.get(k, k))
             for k, h in handles.items()]
 

@@ -1,7 +1,8 @@
 """Figures of a radial run (SPEC §10), read back from its run directories.
 
 The star at the start, middle and end of cerebellar training (desired paths blue, DM alone
-black, DM + CB red, like the paper's figure), the star of the test, and e_pred over training.
+black, DM + CB red, like the paper's figure), the star of the test (with the lesioned
+cerebellum in grey where it was tested), and e_pred over training.
 Everything comes from the stages' artefacts (`radial.npz`, `cb_training.npz`, metrics.json),
 so figures can be redrawn from any finished run.
 """
@@ -39,8 +40,8 @@ def write_radial_figures(run_dir: str | Path) -> list[Path]:
                   for label, r in (("start", 0), ("middle", reps // 2), ("end", reps - 1))}
         written = [out / "radial_training.png", out / "radial_test.png", out / "e_pred.png"]
         plots.radial_stars(centre, targets, stages).savefig(written[0])
-        plots.radial_star(centre, targets, {"DM": dm_test, "DM+CB": _paths(test, "DM+CB/", n, 0)},
-                          title="Radial test (first repetition)").savefig(written[1])
+        tested = {label: _paths(test, f"{label}/", n, 0) for label in metrics["conditions"]}
+        plots.radial_star(centre, targets, tested, title="Radial test (first repetition)").savefig(written[1])
     e = np.asarray(metrics["e_pred_by_training_repetition_deg"])
     plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (per direction)",
                  "mean e_pred (deg)").savefig(written[2])

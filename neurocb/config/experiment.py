@@ -41,6 +41,8 @@ class RadialProtocol(Strict):
     directions: int = Field(8, gt=0)
     test_repetitions: int = Field(10, gt=0, description="reaches per direction in each test")
     train_repetitions: int = Field(6, gt=0, description="CB training reaches per direction, direction by direction")
+    lesion_control: bool = Field(True, description="also test DM + CB with the cerebellum lesioned (ṽ ≡ 0, "
+                                 "models.cerebellum.LesionedCerebellum): the Smith predictor's error path alone")
 
 
 class ExperimentConfig(Strict):

@@ -199,3 +199,15 @@ class Cerebellum:
             self.net.w[:] = data["w"]
             for name in MOSSY_VARIABLES:
                 self.mossy.set_coding(name, data[f"mossy/{name}/centres"], data[f"mossy/{name}/sigma"])
+
+
+class LesionedCerebellum:
+    """The cerebellum with its output cut, as after a lesion of the deep nuclei: ṽ ≡ 0 and
+    nothing is learnt. In a Smith predictor it leaves the error path alone, v̂ = 2v* − F(e) with
+    e = v: the control that shows what the cerebellum's own prediction adds."""
+
+    def step(self, q: np.ndarray, v_star: np.ndarray, error: np.ndarray | None = None, *, learn: bool = True) -> np.ndarray:
+        return np.zeros(2)
+
+    def reset_state(self) -> None:
+        pass

@@ -19,12 +19,14 @@ def desired_direction(x: np.ndarray, x_target: np.ndarray) -> np.ndarray:
 class Controller:
     """u = f(q, v*) (DM alone), or u = f(q, v̂) with v̂ from a Smith predictor."""
 
-    def __init__(self, dm, smith=None):
+    def __init__(self, dm, smith=None, label: str | None = None):
         self.dm, self.smith = dm, smith
+        self._label = label
 
     @property
     def label(self) -> str:
-        return "DM" if self.smith is None else "DM+CB"
+        """The condition's name in metrics and logs: "DM", "DM+CB", or the one given."""
+        return self._label or ("DM" if self.smith is None else "DM+CB")
 
     def reset(self) -> None:
         """A new reach from rest: both networks back to rest (weights kept), nothing in flight."""

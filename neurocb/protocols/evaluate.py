@@ -1,7 +1,9 @@
 """`neurocb eval radial`: the whole radial experiment from one command (SPEC §10).
 
 Stages: babbling → DM → CB training → the test: `test_repetitions` reaches per direction with DM
-alone and with DM + CB. Trajectories are saved as an artefact (`radial.npz`), every reach is
+alone, with DM + CB, and (`radial.lesion_control`) with the cerebellum lesioned inside the same
+Smith predictor (ṽ ≡ 0), which separates what the cerebellum's prediction buys from what the
+predictor's error path alone does. Trajectories are saved as an artefact (`radial.npz`), every reach is
 logged to the run's MCAP file, metrics.json holds the per-direction figures and the paper's
 improvement figures and the population rates; `analysis.radial_report` draws the figures
 from these artefacts.
@@ -11,12 +13,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..models.cerebellum import LesionedCerebellum
 from ..models.controller import Controller
 from . import pipeline as pl
 from .radial import run_star, star, summarise
 from .stages import Pipeline, stage_key
 
 RADIAL_FILE = "radial.npz"
+LESIONED = "CB lesioned"
 PAPER = {"max_deviation_improvement_pct": 310.0, "execution_time_improvement_pct": 235.0}
 
 
@@ -32,6 +36,12 @@ def improvement(dm: dict, dmcb: dict, key: str) -> dict:
     return {"dm": a, "dmcb": b, "reduction_pct": (a - b) / b * 100.0 if b else float("nan"),
             "ratio": a / b if b else float("nan"),
             "directions_better": int(sum(x[key] > y[key] for x, y in zip(dm["per_direction"], dmcb["per_direction"])))}
+
+
+def _compare(before: dict, after: dict) -> dict:
+    """`improvement` of both of SPEC §10's figures."""
+    return {"max_deviation": improvement(before, after, "max_deviation_m"),
+            "execution_time": improvement(before, after, "execution_time_s")}
 
 
 def _save(path, results: dict) -> None:
@@ -58,6 +68,8 @@ def radial_stage(p: Pipeline):
         centre = np.asarray(exp.robot.workspace.centre_m, float)
         targets = star(centre, exp.radial.radius_m, exp.radial.directions)
         controllers = [Controller(dm), Controller(dm, pl.smith(p, cb, learn=exp.cb.learn_in_test))]
+        if exp.radial.lesion_control:
+            controllers.append(Controller(dm, pl.smith(p, LesionedCerebellum(), learn=False), label=LESIONED))
         results, summaries, clock = {}, {}, 0.0
         cb.clear_rates()
         recorder = pl.spike_recorder(cb, run.log)
@@ -67,7 +79,7 @@ def radial_stage(p: Pipeline):
                 world, controller, centre, targets, exp.radial.test_repetitions, tolerance_m=exp.reach.tolerance_m,
                 timeout_s=exp.reach.timeout_s, logger=run.log, clock_s=clock,
                 progress=p.progress(f"radial test, {controller.label}", n),
-                on_reach=recorder.align if recorder is not None and controller.smith is not None else None)
+                on_reach=recorder.align if recorder is not None and controller.label == "DM+CB" else None)
             summaries[controller.label] = summarise(results[controller.label])
         if recorder is not None:
             recorder.close()
@@ -76,8 +88,8 @@ def radial_stage(p: Pipeline):
         training = json.loads((cb_dir / "metrics.json").read_text())
         return {
             "centre_m": centre.tolist(), "targets_m": targets.tolist(), "cb_run": str(cb_dir), "conditions": summaries,
-            "improvement": {"max_deviation": improvement(summaries["DM"], summaries["DM+CB"], "max_deviation_m"),
-                            "execution_time": improvement(summaries["DM"], summaries["DM+CB"], "execution_time_s")},
+            "improvement": _compare(summaries["DM"], summaries["DM+CB"]),
+            **({"cerebellum_share": _compare(summaries[LESIONED], summaries["DM+CB"])} if LESIONED in summaries else {}),
             "paper": PAPER,
             "e_pred_by_training_repetition_deg": training["e_pred_by_repetition_deg"],
             "rates": {"cerebellum_test": cb.mean_rates(), "cerebellum_training": training["rates"]},

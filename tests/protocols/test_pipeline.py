@@ -31,12 +31,15 @@ def test_stages_are_cached_and_invalidated_by_their_inputs(tmp_path):
     run_dir = radial_stage(first)
     assert first.ran == ["babble", "dm", "cb", "radial"]
     metrics = json.loads((run_dir / "metrics.json").read_text())
-    assert set(metrics["conditions"]) == {"DM", "DM+CB"}
+    assert list(metrics["conditions"]) == ["DM", "DM+CB", "CB lesioned"]
+    assert set(metrics["cerebellum_share"]) == {"max_deviation", "execution_time"}
     topics = summarize(run_dir / "log.mcap")["topics"]
     assert {"/arm/ee", "/target", "/snn/PC/spikes", "/snn/IO/rate"} <= set(topics)
     ee, pc = topics["/arm/ee"], topics["/snn/PC/spikes"]
     cb_start = min(t for t, m in read_topic(run_dir / "log.mcap", "/protocol/phase") if m["phase"] == "DM+CB")
     assert cb_start - 1e-3 <= pc["first_s"] and pc["last_s"] <= ee["last_s"] + 0.05, (cb_start, ee, pc)
+    lesioned = min(t for t, m in read_topic(run_dir / "log.mcap", "/protocol/phase") if m["phase"] == "CB lesioned")
+    assert lesioned > cb_start
     times, _ = spike_raster(run_dir / "log.mcap", "GgC")
     assert times.size > 0 and times.min() >= cb_start - 1e-3
     figures = write_radial_figures(run_dir)
