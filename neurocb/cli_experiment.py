@@ -166,23 +166,20 @@ def _improvement_table(metrics: dict) -> Table:
 
 
 def _radial_table(metrics: dict) -> Table:
+    """One row per direction; each cell holds every condition's figure, in the caption's order."""
     conditions = list(metrics["conditions"])
-    table = Table(title="radial reaching, per direction")
-    table.add_column("direction", justify="right")
-    for c in conditions:
-        for col in ("success", "max dev (mm)", "time (s)"):
-            table.add_column(f"{c} {col}", justify="right")
+    table = Table(title="radial reaching, per direction", caption="each cell: " + " / ".join(conditions))
+    for col in ("direction", "success (%)", "max deviation (mm)", "execution time (s)"):
+        table.add_column(col, justify="right")
     n = len(metrics["conditions"][conditions[0]]["per_direction"])
     fmt = lambda x, scale=1.0, p=1: "-" if x is None or x != x else f"{x * scale:.{p}f}"  # noqa: E731
+
+    def cells(rows: list[dict]) -> list[str]:
+        return [" / ".join(f"{100 * r['success']:.0f}" for r in rows),
+                " / ".join(fmt(r["max_deviation_m"], 1000) for r in rows),
+                " / ".join(fmt(r["execution_time_s"], p=2) for r in rows)]
+
     for k in range(n):
-        row = [f"{360 * k // n}°"]
-        for c in conditions:
-            d = metrics["conditions"][c]["per_direction"][k]
-            row += [f"{100 * d['success']:.0f} %", fmt(d["max_deviation_m"], 1000), fmt(d["execution_time_s"], p=2)]
-        table.add_row(*row)
-    row = ["mean"]
-    for c in conditions:
-        m = metrics["conditions"][c]["mean"]
-        row += [f"{100 * m['success']:.0f} %", fmt(m["max_deviation_m"], 1000), fmt(m["execution_time_s"], p=2)]
-    table.add_row(*row, style="bold")
+        table.add_row(f"{360 * k // n}°", *cells([metrics["conditions"][c]["per_direction"][k] for c in conditions]))
+    table.add_row("mean", *cells([metrics["conditions"][c]["mean"] for c in conditions]), style="bold")
     return table
