@@ -371,6 +371,55 @@ def rate_table_vs_paper(measured: Mapping[str, Mapping[str, Any]]) -> list[RateR
     return rows
 
 
+def rates_vs_paper(measured: Mapping[str, Mapping[str, Any]], *, title: str | None = None) -> Figure:
+    """Each population's mean and busiest-neuron rate beside the paper's values (SPEC §10).
+
+    Parameters
+    ----------
+    measured
+        ``{pop: {"mean_hz": ..., "max_hz": ...}}``, e.g. a radial run's ``rates`` in metrics.json.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes, populations top to bottom on a log rate axis: a bar for the mean (``gid``
+        ``"<pop>:mean"``), a dot for the busiest neuron (``"<pop>:max"``), the paper's model values
+        as dashed ticks and the biology it cites as a green band or tick.
+    """
+    pops = list(measured)
+    fig = _new_figure(6.4, 0.45 * len(pops) + 1.3)
+    ax = fig.subplots()
+    floor = 0.05
+    for k, pop in enumerate(pops):
+        y = len(pops) - 1 - k
+        mean = max(float(measured[pop].get("mean_hz", 0.0)), floor)
+        peak = max(float(measured[pop].get("max_hz", 0.0)), floor)
+        colour = pop_colour(pop)
+        ax.barh(y, mean - floor, left=floor, height=0.5, color=colour, alpha=0.6, gid=f"{pop}:mean")
+        ax.plot([peak], [y], "o", color=colour, ms=6, gid=f"{pop}:max")
+        ref = reference_for(pop)
+        for value in ref.values if ref else ():
+            ax.plot([value.paper_hz] * 2, [y - 0.35, y + 0.35], **_PAPER_STYLE)
+            lo, hi = value.biology_hz
+            if hi > lo:
+                ax.fill_betweenx([y - 0.3, y + 0.3], max(lo, floor), hi, color=_BIOLOGY_COLOUR, alpha=0.15, lw=0)
+            else:
+                ax.plot([lo] * 2, [y - 0.3, y + 0.3], color=_BIOLOGY_COLOUR, lw=1.5, ls=":")
+    ax.set_xscale("log")
+    ax.set_xlim(floor, 1000.0)
+    ax.set_yticks(range(len(pops)), list(reversed(pops)))
+    ax.set_xlabel("firing rate (Hz)")
+    ax.grid(axis="x", color="0.92", lw=0.6)
+    ax.legend(handles=[Patch(color="0.5", alpha=0.6, label="ours, population mean"),
+                       Line2D([], [], marker="o", ls="", color="0.3", label="ours, busiest neuron"),
+                       Line2D([], [], **_PAPER_STYLE, label="paper's model"),
+                       Patch(color=_BIOLOGY_COLOUR, alpha=0.3, label="biology cited")],
+              fontsize=7, loc="lower right")
+    if title:
+        ax.set_title(title)
+    return fig
+
+
 # ------------------------------------------------------------------------------ reaching
 def _xy(a: Any, what: str) -> np.ndarray:
     arr = np.asarray(a, dtype=np.float64)

@@ -2,7 +2,8 @@
 
 The star at the start, middle and end of cerebellar training (desired paths blue, DM alone
 black, DM + CB red, like the paper's figure), the star of the test (with the lesioned
-cerebellum in grey where it was tested), and e_pred over training.
+cerebellum in grey where it was tested), e_pred over training, and the cerebellum's firing
+rates during the test beside the paper's.
 Everything comes from the stages' artefacts (`radial.npz`, `cb_training.npz`, metrics.json),
 so figures can be redrawn from any finished run.
 """
@@ -22,7 +23,7 @@ def _paths(data, prefix: str, directions: int, repetition: int) -> list[np.ndarr
 
 
 def write_radial_figures(run_dir: str | Path) -> list[Path]:
-    """Write `figures/radial_training.png`, `radial_test.png` and `e_pred.png` of a radial run."""
+    """Write `figures/radial_training.png`, `radial_test.png`, `e_pred.png` and `rates.png` of a radial run."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -38,11 +39,13 @@ def write_radial_figures(run_dir: str | Path) -> list[Path]:
         dm_test = _paths(test, "DM/", n, 0)
         stages = {f"{label} of training (reach {r + 1})": {"DM": dm_test, "DM+CB": _paths(training, "", n, r)}
                   for label, r in (("start", 0), ("middle", reps // 2), ("end", reps - 1))}
-        written = [out / "radial_training.png", out / "radial_test.png", out / "e_pred.png"]
+        written = [out / name for name in ("radial_training.png", "radial_test.png", "e_pred.png", "rates.png")]
         plots.radial_stars(centre, targets, stages).savefig(written[0])
         tested = {label: _paths(test, f"{label}/", n, 0) for label in metrics["conditions"]}
         plots.radial_star(centre, targets, tested, title="Radial test (first repetition)").savefig(written[1])
     e = np.asarray(metrics["e_pred_by_training_repetition_deg"])
     plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (per direction)",
                  "mean e_pred (deg)").savefig(written[2])
+    plots.rates_vs_paper(metrics["rates"]["cerebellum_test"],
+                         title="Cerebellar firing rates during the DM + CB test").savefig(written[3])
     return written

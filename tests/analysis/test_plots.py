@@ -156,6 +156,22 @@ def test_rate_table_vs_paper():
     assert dcn.paper == "max 40 Hz" and dcn.biology == "30–50 Hz"
 
 
+def test_rates_vs_paper_bars_dots_and_reference_ticks():
+    measured = {"MF": {"mean_hz": 12.0, "max_hz": 23.0}, "GgC": {"mean_hz": 227.0, "max_hz": 229.0},
+                "DCN": {"mean_hz": 0.0, "max_hz": 115.0}}
+    ax = plots.rates_vs_paper(measured).axes[0]
+    bars = {p.get_gid(): p for p in ax.patches if p.get_gid()}
+    dots = {line.get_gid(): line for line in ax.lines if line.get_gid()}
+    for pop, m in measured.items():
+        bar = bars[f"{pop}:mean"]
+        assert bar.get_x() + bar.get_width() == pytest.approx(max(m["mean_hz"], 0.05))
+        assert dots[f"{pop}:max"].get_xdata()[0] == m["max_hz"]
+    assert bars["MF:mean"].get_y() > bars["DCN:mean"].get_y()  # first population on top
+    ticks = {float(line.get_xdata()[0]) for line in ax.lines if line.get_linestyle() == "--"}
+    assert ticks == {62.0, 40.0}  # MF max and mean of active; DCN max is 40 too; GgC has none
+    assert ax.get_xscale() == "log"
+
+
 def test_reference_table_is_spec_10():
     values = {p: {v.stat: v.paper_hz for v in ref.values} for p, ref in PAPER_RATES.items()}
     assert values == {"MF": {"max": 62, "mean_active": 40}, "GC": {"max": 86},
