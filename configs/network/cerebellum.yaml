@@ -44,11 +44,14 @@ plasticity:
 
 inputs:
   # Mossy fibres: q1, q2 (joint angles, degrees, the reaching task's ranges) and the desired
-  # Cartesian velocity (unit vector components), each held for 200 ms then redrawn.
+  # Cartesian velocity (unit vector components), each held for 200 ms then redrawn. The codes
+  # saturate at their ends: the SOA's centres stop short of the data's extremes, and v*x = ±1
+  # would otherwise both drive no mossy fibre.
   mossy:
     kind: gaussian
     target: MF
     i_max: 12.0
+    saturate: true
     variables:
       q1: {range: [-170, -135]}
       q2: {range: [-60, 0]}

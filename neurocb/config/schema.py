@@ -198,6 +198,8 @@ class GaussianInput(Strict):
     target: str
     i_max: float = Field(ge=0)
     variables: dict[str, EncodedVariable] = Field(min_length=1)
+    saturate: bool = Field(False, description="encode a value beyond an assembly's outermost centre as that "
+                           "centre, so the two ends of a range stay distinguishable instead of both falling silent")
     schedule: Schedule | None = Field(None, description="standalone value changes; null: set by a protocol")
 
 

@@ -63,7 +63,7 @@ class GaussianDrive(Drive):
             c = np.asarray(var.centres, dtype=float) if var.centres is not None else coding.even_centres(*var.range, n)
             self.centres.append(c)
             self.sigmas.append(np.full(n, var.sigma) if var.sigma is not None else coding.spacing_sigma(c))
-        self.i_max = spec.i_max
+        self.i_max, self.saturate = spec.i_max, spec.saturate
         schedule = Schedule(spec.schedule, lo, hi, rng) if spec.schedule is not None else None
         super().__init__(slice(offset, offset + pop.N), schedule)
 
@@ -77,15 +77,18 @@ class GaussianDrive(Drive):
     def set(self, value) -> None:
         """Encode one value per variable, in the order of `variables`.
 
-        A value beyond an assembly's outermost preferred value is encoded as that value: the
-        code saturates rather than falling silent. Otherwise both ends of a range would read as
-        the same silence — SOA centres contract inwards from the data's extremes (a
-        self-organising map's border effect), and the cerebellum's direction code then could
-        not tell v*x = +1 from −1.
+        With `saturate`, a value beyond an assembly's outermost preferred value is encoded as
+        that value, so the code saturates rather than falling silent: SOA centres contract
+        inwards from the data's extremes (a self-organising map's border effect), and without it
+        both ends of a range read as the same near-silence — the cerebellum's direction code
+        could not tell v*x = +1 from −1. Off by default: a teacher, say, should fade past its
+        code's range rather than teach the end value at full strength.
         """
         self.value = np.asarray(value, dtype=float).reshape(len(self.names))
         for psi, sl, c, s in zip(self.value, self.local, self.centres, self.sigmas):
-            self.current[sl] = coding.encode(np.clip(psi, c.min(), c.max()), c, s, self.i_max)
+            if self.saturate:
+                psi = np.clip(psi, c.min(), c.max())
+            self.current[sl] = coding.encode(psi, c, s, self.i_max)
 
 
 class TonicDrive(Drive):

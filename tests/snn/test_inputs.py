@@ -18,9 +18,9 @@ from snnref import CEREBELLUM, RS, gaussian_currents, nemo_scalar, pop, shadow_h
 MF = CEREBELLUM["MF"]
 
 
-def _gauss_net(values, hold, backend="numpy"):
+def _gauss_net(values, hold, backend="numpy", saturate=False):
     pops = {"MF": pop(MF, N=12, assemblies={"q": 5, "v": 7}), "other": pop(RS, N=2)}
-    inputs = {"mossy": {"kind": "gaussian", "target": "MF", "i_max": 12.0, "variables": {
+    inputs = {"mossy": {"kind": "gaussian", "target": "MF", "i_max": 12.0, "saturate": saturate, "variables": {
         "q": {"range": [-170.0, -135.0]},
         "v": {"range": [-1.0, 1.0], "centres": [-1.0, -0.6, -0.3, 0.0, 0.2, 0.5, 1.0], "sigma": 0.25}},
         "schedule": {"kind": "list", "hold_ms": hold, "values": values}}}
@@ -58,7 +58,7 @@ def test_gaussian_list_schedule_currents_and_spikes(rng):
 def test_a_value_beyond_the_outermost_centre_saturates_the_code():
     """Past either end the end neuron gets i_max and the code is that of the end value, so the two
     ends stay distinguishable (they would otherwise both be near silence)."""
-    net = _gauss_net([[-170.0, 0.0]], 10)
+    net = _gauss_net([[-170.0, 0.0]], 10, saturate=True)
     drive = net.drives["mossy"]
     drive.set_coding("v", np.array([-0.6, -0.3, 0.0, 0.2, 0.4, 0.6, 0.7]), np.full(7, 0.05))
     currents = {}
@@ -69,6 +69,14 @@ def test_a_value_beyond_the_outermost_centre_saturates_the_code():
     np.testing.assert_array_equal(currents[1.0], currents[0.7])
     assert currents[1.0][11] == 12.0 and currents[-1.0][5] == 12.0 and currents[1.0][0] == 12.0
     assert not np.allclose(currents[1.0][5:], currents[-1.0][5:])
+
+
+def test_without_saturation_the_code_follows_the_formula_past_its_ends():
+    net = _gauss_net([[-170.0, 0.0]], 10)
+    drive = net.drives["mossy"]
+    drive.set([-200.0, 1.5])
+    np.testing.assert_allclose(drive.current, _expected_gauss([-200.0, 1.5]), rtol=1e-13, atol=0)
+    assert drive.current[11] < 12.0
 
 
 def _expected_gauss_seq(values, hold, T):
