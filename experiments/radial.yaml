@@ -11,8 +11,8 @@ cb:
   learn_in_test: true
   smoothing_cycles: 2
   # The filtered Smith predictor (models/smith.py): the error enters v̌ through a first-order
-  # filter over 10 cycles, where the linearised loop (latency 5 cycles) settles fastest over DM's
-  # range of gains; unfiltered it is marginally stable and DM + CB zig-zags (docs/cerebellum.md).
+  # filter over 10 cycles, near where the linearised loop (latency 5 cycles) settles fastest over
+  # DM's range of gains; unfiltered it is marginally stable and DM + CB zig-zags (docs/cerebellum.md).
   error_filter_cycles: 10
 babble:
   n_targets: 100

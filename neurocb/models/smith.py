@@ -17,10 +17,19 @@ docs/cerebellum.md for the measurements.
 from __future__ import annotations
 
 from collections import deque
+from typing import Protocol
 
 import numpy as np
 
-from .cerebellum import Cerebellum
+
+class ForwardModel(Protocol):
+    """What the predictor needs of a cerebellum (`models.cerebellum.Cerebellum`, or the
+    `LesionedCerebellum` control): one prediction per cycle, taught by the error, and a reset."""
+
+    def step(self, q: np.ndarray, v_star: np.ndarray, error: np.ndarray | None = None, *,
+             learn: bool = True) -> np.ndarray: ...
+
+    def reset_state(self) -> None: ...
 
 
 def e_pred_deg(predicted: np.ndarray, sensed: np.ndarray) -> float:
@@ -39,7 +48,11 @@ def error_loop_pole_radius(gain: float, latency_cycles: int, error_filter_cycles
     F(t) = (1 − 1/N)·F(t−1) − (A/N)·F(t−L), whose characteristic polynomial is
     z^L − (1 − 1/N)·z^(L−1) + A/N. Modulus ≥ 1: the loop oscillates without decaying; without the
     filter (N = 1) the poles lie at |z| = A^(1/L), next to the unit circle (docs/cerebellum.md).
+    The loop's real latency is smeared (servo, a 4-frame camera velocity), so L as a pure delay
+    is an approximation: read the result to about two decimals.
     """
+    if int(latency_cycles) < 1:
+        raise ValueError(f"the loop latency must be at least 1 cycle, got {latency_cycles}")
     g = 1.0 / max(float(error_filter_cycles), 1.0)
     coeffs = np.zeros(int(latency_cycles) + 1)
     coeffs[0], coeffs[1] = 1.0, -(1.0 - g)
@@ -54,10 +67,10 @@ class SmithPredictor:
     F(e) moves 1/error_filter_cycles of the way towards e.
     """
 
-    def __init__(self, cerebellum: Cerebellum, dead_time_cycles: int, reference_speed_m_s: float,
+    def __init__(self, cerebellum: ForwardModel, dead_time_cycles: int, reference_speed_m_s: float,
                  learn: bool = True, error_filter_cycles: float = 1.0):
         self.cb, self.tau, self.s_ref, self.learn = cerebellum, int(dead_time_cycles), reference_speed_m_s, learn
-        self._gain = 1.0 / max(float(error_filter_cycles), 1.0)
+        self._alpha = 1.0 / max(float(error_filter_cycles), 1.0)
         self.reset()
 
     def reset(self) -> None:
@@ -74,7 +87,7 @@ class SmithPredictor:
         sensed = np.asarray(obs.v, float) / self.s_ref
         due = self._in_flight[0] if self.tau else self._last
         error = sensed - due
-        self._filtered = self._filtered + self._gain * (error - self._filtered)
+        self._filtered = self._filtered + self._alpha * (error - self._filtered)
         predicted = self.cb.step(obs.q, v_star, error, learn=self.learn)
         self._in_flight.append(predicted)
         if len(self._in_flight) > self.tau:

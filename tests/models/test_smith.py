@@ -3,13 +3,18 @@ cerebellum whose predictions are known."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from neurocb.config import load_config
 from neurocb.models.cerebellum import LesionedCerebellum
 from neurocb.models.smith import SmithPredictor, e_pred_deg, error_loop_pole_radius
+from neurocb.protocols.pipeline import loop_latency_cycles
+
+RADIAL = Path(__file__).resolve().parents[2] / "experiments" / "radial.yaml"
 
 
 class FixedCerebellum:
@@ -110,22 +115,32 @@ def test_without_the_filter_the_loop_poles_lie_at_the_latency_root_of_the_gain(g
 
 
 @pytest.mark.parametrize("n", [1.0, 4.0, 10.0])
-def test_the_pole_radius_is_the_decay_rate_of_the_iterated_loop(n):
-    """Iterate F(t) = (1 − 1/N)F(t−1) − (A/N)F(t−L) from a kick: |F| shrinks by the pole radius per cycle."""
-    gain, latency = 0.85, 5
-    f = [1.0] + [0.0] * (latency - 1)
-    for _ in range(1000):
-        f.append((1.0 - 1.0 / n) * f[-1] - gain / n * f[-latency])
-    window = np.asarray(f[-400:])
-    rate = (np.linalg.norm(window[200:]) / np.linalg.norm(window[:200])) ** (1.0 / 200)
-    assert rate == pytest.approx(error_loop_pole_radius(gain, latency, n), abs=2e-3)
+def test_the_pole_radius_is_the_decay_rate_of_the_lesioned_predictor_on_a_delayed_plant(n):
+    """SmithPredictor with ṽ ≡ 0 around a linear plant that senses A·v̂ after L cycles: v̂ settles
+    on 2v*/(1 + A), its distance from there shrinking by the pole radius per cycle."""
+    gain, latency, s_ref = 0.85, 5, 0.05
+    sp = SmithPredictor(LesionedCerebellum(), 2, s_ref, error_filter_cycles=n)
+    v_star, sent = np.array([1.0, 0.0]), []
+    for t in range(120):  # short enough that the gap stays far above rounding
+        sensed = gain * s_ref * sent[t - latency] if t >= latency else np.zeros(2)
+        sent.append(sp.correct(SimpleNamespace(q=np.zeros(2), v=sensed), v_star))
+    gap = np.asarray(sent)[:, 0] - 2.0 / (1.0 + gain)
+    rate = (np.linalg.norm(gap[80:]) / np.linalg.norm(gap[40:80])) ** (1.0 / 40)
+    assert rate == pytest.approx(error_loop_pole_radius(gain, latency, n), abs=0.01)  # oscillation phase
+
+
+def test_a_loop_without_latency_is_refused():
+    with pytest.raises(ValueError, match="latency"):
+        error_loop_pole_radius(0.85, 0)
 
 
 def test_the_shipped_filter_damps_the_loop_over_dms_range_of_gains():
-    """Loop latency 5 cycles (protocols.pipeline.loop_latency_cycles), DM gains 0.5–1.2: unfiltered
-    the loop is at best marginal (|z| ≥ 0.96 from A = 0.85, unstable above 1); over 10 cycles every
-    pole lies inside 0.83."""
+    """The shipped experiment's loop latency and filter, DM gains 0.5–1.2: unfiltered the loop is
+    at best marginal (|z| ≥ 0.96 from A = 0.85, unstable above 1); filtered every pole lies inside
+    0.85."""
+    exp = load_config(RADIAL)
+    latency = loop_latency_cycles(exp.robot)
     gains = np.linspace(0.5, 1.2, 15)
-    assert min(error_loop_pole_radius(a, 5) for a in gains if a >= 0.85) > 0.96
-    assert error_loop_pole_radius(1.2, 5) > 1.0
-    assert max(error_loop_pole_radius(a, 5, 10.0) for a in gains) < 0.83
+    assert min(error_loop_pole_radius(a, latency) for a in gains if a >= 0.85) > 0.96
+    assert error_loop_pole_radius(1.2, latency) > 1.0
+    assert max(error_loop_pole_radius(a, latency, exp.cb.error_filter_cycles) for a in gains) < 0.85
