@@ -159,7 +159,7 @@ def _improvement_table(metrics: dict) -> Table:
     share = metrics.get("cerebellum_share")
     if share:
         dev, time = share["max_deviation"], share["execution_time"]
-        table.caption += (f"\nwith the cerebellum lesioned (ṽ ≡ 0): {dev['dm'] * 1000:.2f} mm, {time['dm']:.2f} s; "
+        table.caption += (f"\nwith the cerebellum lesioned (ṽ ≡ 0): {dev['lesioned'] * 1000:.2f} mm, {time['lesioned']:.2f} s; "
                           f"the intact cerebellum is better in {dev['directions_better']} and "
                           f"{time['directions_better']} of {len(metrics['targets_m'])} directions")
     return table

@@ -29,19 +29,19 @@ def radial_key(p: Pipeline) -> str:
     return stage_key("radial", pl.cb_key(p), exp.seed, exp.radial, exp.reach, exp.cb.learn_in_test)
 
 
-def improvement(dm: dict, dmcb: dict, key: str) -> dict:
+def improvement(before: dict, after: dict, key: str, names: tuple[str, str] = ("dm", "dmcb")) -> dict:
     """SPEC §10's "reduced by X %" read as (DM − DMCB)/DMCB × 100, and the plain ratio DM/DMCB, of the
-    mean over directions of `key`."""
-    a, b = dm["mean"][key], dmcb["mean"][key]
-    return {"dm": a, "dmcb": b, "reduction_pct": (a - b) / b * 100.0 if b else float("nan"),
-            "ratio": a / b if b else float("nan"),
-            "directions_better": int(sum(x[key] > y[key] for x, y in zip(dm["per_direction"], dmcb["per_direction"])))}
+    mean over directions of `key`; `before` and `after` are stored under `names`."""
+    a, b = before["mean"][key], after["mean"][key]
+    better = sum(x[key] > y[key] for x, y in zip(before["per_direction"], after["per_direction"]))
+    return {names[0]: a, names[1]: b, "reduction_pct": (a - b) / b * 100.0 if b else float("nan"),
+            "ratio": a / b if b else float("nan"), "directions_better": int(better)}
 
 
-def _compare(before: dict, after: dict) -> dict:
+def _compare(before: dict, after: dict, names: tuple[str, str] = ("dm", "dmcb")) -> dict:
     """`improvement` of both of SPEC §10's figures."""
-    return {"max_deviation": improvement(before, after, "max_deviation_m"),
-            "execution_time": improvement(before, after, "execution_time_s")}
+    return {"max_deviation": improvement(before, after, "max_deviation_m", names),
+            "execution_time": improvement(before, after, "execution_time_s", names)}
 
 
 def _save(path, results: dict) -> None:
@@ -54,8 +54,15 @@ def _save(path, results: dict) -> None:
     np.savez_compressed(path, **arrays)
 
 
+def _runs(controller: Controller, cb) -> bool:
+    """Whether `controller` runs the network `cb` (whose spikes the recorder logs)."""
+    return controller.smith is not None and controller.smith.cb is cb
+
+
 def radial_stage(p: Pipeline):
-    """Run (or reuse) the radial test of DM alone and DM + CB."""
+    """Run (or reuse) the radial test: DM alone, DM + CB and, with `radial.lesion_control`, the
+    cerebellum lesioned; conditions run in that order on one world, so adding the lesion leaves
+    the first two unchanged."""
     import json
 
     exp = p.experiment
@@ -79,7 +86,7 @@ def radial_stage(p: Pipeline):
                 world, controller, centre, targets, exp.radial.test_repetitions, tolerance_m=exp.reach.tolerance_m,
                 timeout_s=exp.reach.timeout_s, logger=run.log, clock_s=clock,
                 progress=p.progress(f"radial test, {controller.label}", n),
-                on_reach=recorder.align if recorder is not None and controller.label == "DM+CB" else None)
+                on_reach=recorder.align if recorder is not None and _runs(controller, cb) else None)
             summaries[controller.label] = summarise(results[controller.label])
         if recorder is not None:
             recorder.close()
@@ -89,7 +96,8 @@ def radial_stage(p: Pipeline):
         return {
             "centre_m": centre.tolist(), "targets_m": targets.tolist(), "cb_run": str(cb_dir), "conditions": summaries,
             "improvement": _compare(summaries["DM"], summaries["DM+CB"]),
-            **({"cerebellum_share": _compare(summaries[LESIONED], summaries["DM+CB"])} if LESIONED in summaries else {}),
+            **({"cerebellum_share": _compare(summaries[LESIONED], summaries["DM+CB"], ("lesioned", "intact"))}
+               if LESIONED in summaries else {}),
             "paper": PAPER,
             "e_pred_by_training_repetition_deg": training["e_pred_by_repetition_deg"],
             "rates": {"cerebellum_test": cb.mean_rates(), "cerebellum_training": training["rates"]},

@@ -36,10 +36,10 @@ def test_stages_are_cached_and_invalidated_by_their_inputs(tmp_path):
     topics = summarize(run_dir / "log.mcap")["topics"]
     assert {"/arm/ee", "/target", "/snn/PC/spikes", "/snn/IO/rate"} <= set(topics)
     ee, pc = topics["/arm/ee"], topics["/snn/PC/spikes"]
-    cb_start = min(t for t, m in read_topic(run_dir / "log.mcap", "/protocol/phase") if m["phase"] == "DM+CB")
-    assert cb_start - 1e-3 <= pc["first_s"] and pc["last_s"] <= ee["last_s"] + 0.05, (cb_start, ee, pc)
-    lesioned = min(t for t, m in read_topic(run_dir / "log.mcap", "/protocol/phase") if m["phase"] == "CB lesioned")
-    assert lesioned > cb_start
+    phases = list(read_topic(run_dir / "log.mcap", "/protocol/phase"))
+    cb_start = min(t for t, m in phases if m["phase"] == "DM+CB")
+    lesioned = min(t for t, m in phases if m["phase"] == "CB lesioned")
+    assert cb_start - 1e-3 <= pc["first_s"] and pc["last_s"] <= lesioned, (cb_start, lesioned, pc)
     times, _ = spike_raster(run_dir / "log.mcap", "GgC")
     assert times.size > 0 and times.min() >= cb_start - 1e-3
     figures = write_radial_figures(run_dir)
@@ -49,6 +49,11 @@ def test_stages_are_cached_and_invalidated_by_their_inputs(tmp_path):
     again = _pipeline(tmp_path)
     assert radial_stage(again) == run_dir
     assert again.ran == [] and set(again.reused) == {"babble", "dm", "cb", "radial"}
+
+    without = _pipeline(tmp_path, ["radial.lesion_control=false"])
+    plain = json.loads((radial_stage(without) / "metrics.json").read_text())
+    assert without.ran == ["radial"] and list(plain["conditions"]) == ["DM", "DM+CB"]
+    assert {k: plain["conditions"][k] for k in ("DM", "DM+CB")} == {k: metrics["conditions"][k] for k in ("DM", "DM+CB")}
 
     changed = _pipeline(tmp_path, ["dm.training.epochs=2"])
     radial_stage(changed)
