@@ -31,7 +31,8 @@ def _work(stage: str, m: dict, exp) -> str:
         return f"{m['samples']} samples × {exp.dm.training.epochs} epoch(s)"
     if stage == "cb":
         return f"{len(m['trials'])} training reaches"
-    return f"{2 * exp.radial.directions * exp.radial.test_repetitions} test reaches"
+    conditions = 3 if exp.radial.lesion_control else 2
+    return f"{conditions * exp.radial.directions * exp.radial.test_repetitions} test reaches"
 
 
 def main() -> None:
