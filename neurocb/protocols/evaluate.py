@@ -31,11 +31,20 @@ def radial_key(p: Pipeline) -> str:
 
 def improvement(before: dict, after: dict, key: str, names: tuple[str, str] = ("dm", "dmcb")) -> dict:
     """SPEC §10's "reduced by X %" read as (DM − DMCB)/DMCB × 100, and the plain ratio DM/DMCB, of the
-    mean over directions of `key`; `before` and `after` are stored under `names`."""
+    mean over directions of `key`; `before` and `after` are stored under `names`.
+
+    `directions_better` counts the directions where `after` is smaller; a direction never reached
+    (execution time NaN) counts as worse than any that was, so reaching a target DM alone never
+    reaches is counted for the cerebellum, not dropped.
+    """
     a, b = before["mean"][key], after["mean"][key]
-    better = sum(x[key] > y[key] for x, y in zip(before["per_direction"], after["per_direction"]))
+    better = sum(_or_inf(y[key]) < _or_inf(x[key]) for x, y in zip(before["per_direction"], after["per_direction"]))
     return {names[0]: a, names[1]: b, "reduction_pct": (a - b) / b * 100.0 if b else float("nan"),
             "ratio": a / b if b else float("nan"), "directions_better": int(better)}
+
+
+def _or_inf(x) -> float:
+    return float(x) if x is not None and np.isfinite(x) else float("inf")
 
 
 def _compare(before: dict, after: dict, names: tuple[str, str] = ("dm", "dmcb")) -> dict:
