@@ -17,9 +17,9 @@ from neurocb.protocols.evaluate import radial_stage
 from neurocb.protocols.stages import Pipeline
 from neurocb.runs import read_topic, spike_raster, summarize
 
+from budget import TINY
+
 RADIAL = Path(__file__).resolve().parents[2] / "experiments" / "radial.yaml"
-TINY = ["babble.n_targets=6", "radial.directions=2", "radial.test_repetitions=1", "radial.train_repetitions=1",
-        "reach.timeout_s=0.5", "robot.camera.mode=ideal", "cb.soa_iterations=200"]
 
 
 def _pipeline(root, extra=()):

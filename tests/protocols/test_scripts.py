@@ -12,9 +12,9 @@ import numpy as np
 
 from neurocb.models.smith import SmithPredictor
 
-ROOT = Path(__file__).resolve().parents[1]
-TINY = ["babble.n_targets=6", "radial.directions=2", "radial.test_repetitions=1", "radial.train_repetitions=1",
-        "reach.timeout_s=0.5", "robot.camera.mode=ideal", "cb.soa_iterations=200"]
+from budget import TINY
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _load(name: str):
@@ -52,8 +52,8 @@ def test_the_ideal_forward_model_recalls_the_velocity_sensed_tau_cycles_after_a_
 
 def test_the_analysis_scripts_run(tmp_path):
     sets = [arg for kv in TINY for arg in ("--set", kv)]
-    for script in ("ideal_forward_model.py", "probe_cerebellum.py"):
+    for script, expected in (("ideal_forward_model.py", "ideal forward model"), ("probe_cerebellum.py", "correlation")):
         done = subprocess.run([sys.executable, str(ROOT / "scripts" / script), "--runs-dir", str(tmp_path), *sets],
                               capture_output=True, text=True, timeout=600)
         assert done.returncode == 0, done.stderr[-2000:]
-        assert "mean" in done.stdout or "correlation" in done.stdout
+        assert expected in done.stdout and "mean" in done.stdout, done.stdout
