@@ -36,8 +36,10 @@ POP_COLOURS: dict[str, str] = {
 }
 _EXTRA_COLOURS = ("tab:gray", "tab:cyan", "tab:pink", "black")
 
-#: The paper's colours for the reaching figures: desired path blue, DM alone black, DM + CB red.
+#: Drawing order of the reaching figures' paths: desired and lesioned paths under the others.
 _LAYER = {"desired": 2, "CB lesioned": 2.5}
+
+#: The paper's colours for the reaching figures: desired path blue, DM alone black, DM + CB red.
 REACH_COLOURS: dict[str, str] = {"desired": "tab:blue", "DM": "black", "DM+CB": "tab:red", "CB lesioned": "0.6"}
 
 _PAPER_STYLE = {"color": "0.25", "linestyle": "--", "linewidth": 1.0}
