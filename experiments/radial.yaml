@@ -1,19 +1,24 @@
-# Radial (8-target star) reaching with the UR3 (SPEC §10): DM alone vs DM + cerebellum.
+# Radial (8-target star) reaching with the UR3 (SPEC §10): DM alone vs DM + cerebellum, with the
+# controls that say what the cerebellum itself adds (lesioned, ideal model, lesions by cell type).
+# The cerebellum is a forward model of the command in flight (mossy fibres: q and v̂) inside a
+# classical Smith predictor; experiments/radial_paper.yaml is the paper's layout and law.
 kind: experiment
 name: radial
 seed: 0
 robot: !include ../configs/robot/ur3_reach.yaml
 dm: !include ../configs/network/dm.yaml
-cerebellum: !include ../configs/network/cerebellum_tuned.yaml
+cerebellum: !include ../configs/network/cerebellum_efference.yaml
 cb:
   dcn_max_hz: 100
   v_max: 1.2
   learn_in_test: true
   smoothing_cycles: 2
-  # The filtered Smith predictor (models/smith.py): the error enters v̌ through a first-order
-  # filter over 10 cycles, near where the linearised loop (latency 5 cycles) settles fastest over
-  # DM's range of gains; unfiltered it is marginally stable and DM + CB zig-zags (docs/cerebellum.md).
-  error_filter_cycles: 10
+  # Classical Smith predictor (models/smith.py): v̂ = v* + I, I += k·(v* − v̌). The integral gain k
+  # and the error filter are chosen from the linearised loop at the experiment's latency (the
+  # fastest design with a perfect model whose lesioned loop still settles: docs/cerebellum.md).
+  control_law: smith
+  integral_gain: null
+  error_filter_cycles: null
 babble:
   n_targets: 100
   joint_speed_deg_s: 30

@@ -114,11 +114,18 @@ def register(app: typer.Typer) -> None:
     @evaluate.command("radial")
     def radial(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
                overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
-               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
+               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option,
+               sweep: Optional[str] = typer.Option(
+                   None, "--sweep", help="FIELD=V1,V2,...: the whole experiment at each value (stages cached "
+                   "per point), then a table and a figure of every condition against the value, e.g. "
+                   "robot.sensors.dead_time_cycles=1,2,4,6,8")) -> None:
         """The radial (8-target star) experiment: every stage it needs, then the reaches (SPEC §10)."""
         from .analysis.radial_report import write_radial_figures
         from .protocols.evaluate import radial_stage
 
+        if sweep is not None:
+            _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep)
+            return
         with _progress() as bar:
             p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
             run_dir = _guard(lambda: radial_stage(p))
@@ -143,25 +150,40 @@ def _rates_table(measured: dict) -> Table:
     return table
 
 
+def _num(x, scale: float = 1.0, fmt: str = ".2f", unit: str = "") -> str:
+    """A figure for a table, or "–" where it does not exist (nothing reached, nothing to compare)."""
+    if x is None or x != x:
+        return "–"
+    return f"{x * scale:{fmt}}{unit}"
+
+
 def _improvement_table(metrics: dict) -> Table:
-    """Ours beside the paper's: "reduced by" as (DM − DMCB)/DMCB, the plain ratio, e_pred."""
+    """Ours beside the paper's: "reduced by" as (DM − DMCB)/DMCB, the plain ratio, e_pred; then the
+    controls: the lesioned cerebellum, the ideal model and the cerebellum's share of its gain."""
+    n = len(metrics["targets_m"])
     table = Table(title="what the cerebellum buys, beside the paper (SPEC §10)")
     for col in ("figure", "DM", "DM+CB", "reduced by", "ratio DM/DMCB", "directions better", "paper"):
         table.add_column(col, justify="left" if col == "figure" else "right")
     for key, unit, scale, paper in (("max_deviation", "mm", 1000.0, "max_deviation_improvement_pct"),
                                      ("execution_time", "s", 1.0, "execution_time_improvement_pct")):
         m = metrics["improvement"][key]
-        table.add_row(f"{key.replace('_', ' ')} ({unit})", f"{m['dm'] * scale:.2f}", f"{m['dmcb'] * scale:.2f}",
-                      f"{m['reduction_pct']:.0f} %", f"{m['ratio']:.2f}", f"{m['directions_better']} of "
-                      f"{len(metrics['targets_m'])}", f"≈ {metrics['paper'][paper]:.0f} %")
-    e = ", ".join(f"{x:.0f}°" for x in metrics["e_pred_by_training_repetition_deg"])
-    table.caption = f"mean e_pred per training repetition: {e}"
-    share = metrics.get("cerebellum_share")
-    if share:
-        dev, time = share["max_deviation"], share["execution_time"]
-        table.caption += (f"\nwith the cerebellum lesioned (ṽ ≡ 0): {dev['lesioned'] * 1000:.2f} mm, {time['lesioned']:.2f} s; "
-                          f"the intact cerebellum is better in {dev['directions_better']} and "
-                          f"{time['directions_better']} of {len(metrics['targets_m'])} directions")
+        table.add_row(f"{key.replace('_', ' ')} ({unit})", _num(m["dm"], scale), _num(m["dmcb"], scale),
+                      _num(m["reduction_pct"], fmt=".0f", unit=" %"), _num(m["ratio"]),
+                      f"{m['directions_better']} of {n}", f"≈ {metrics['paper'][paper]:.0f} %")
+    e = ", ".join(_num(x, fmt=".0f", unit="°") for x in metrics["e_pred_by_training_repetition_deg"])
+    lines = [f"mean e_pred per training repetition: {e}"]
+    for name, label in (("cerebellum_share", "lesioned"), ("ideal_vs_intact", "ideal")):
+        share = metrics.get(name)
+        if share:
+            dev, time = share["max_deviation"], share["execution_time"]
+            lines.append(f"{'cerebellum lesioned (ṽ ≡ 0)' if label == 'lesioned' else 'ideal forward model'}: "
+                         f"{_num(dev[label], 1000)} mm, {_num(time[label])} s; the intact cerebellum is better in "
+                         f"{dev['directions_better']} and {time['directions_better']} of {n} directions")
+    soi = metrics.get("share_of_ideal")
+    if soi:
+        lines.append(f"share of the ideal model's gain over the lesion: deviation {_num(soi['max_deviation'])}, "
+                     f"time {_num(soi['execution_time'])} (– where the ideal model gains nothing)")
+    table.caption = "\n".join(lines)
     return table
 
 
@@ -183,3 +205,43 @@ def _radial_table(metrics: dict) -> Table:
         table.add_row(f"{360 * k // n}°", *cells([metrics["conditions"][c]["per_direction"][k] for c in conditions]))
     table.add_row("mean", *cells([metrics["conditions"][c]["mean"] for c in conditions]), style="bold")
     return table
+
+
+def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str) -> None:
+    """`eval radial --sweep`: every point through the cached pipeline, then one sweep run directory
+    with `sweep.json`, `sweep.md` and `figures/sweep.png`."""
+    import yaml
+
+    from .analysis import plots
+    from .cli import _fail, _progress, out
+    from .protocols.evaluate import radial_stage
+    from .protocols.sweep import parse_sweep, run_sweep, sweep_markdown
+    from .runs import start_run
+
+    try:
+        field, values = parse_sweep(sweep)
+    except ValueError as exc:
+        _fail(str(exc))
+    p0 = None
+
+    def radial_for(point: str) -> Path:
+        nonlocal p0
+        with _progress() as bar:
+            p = _pipeline(experiment, [*(overrides or ()), point], runs_dir, force, bar, overlay)
+            p0 = p0 or p
+            out.print(f"sweep point {point}", markup=False, highlight=False)
+            return _guard(lambda: radial_stage(p))
+
+    rows = run_sweep(field, values, radial_for)
+    exp = p0.experiment
+    table = sweep_markdown(field, rows)
+    spec = {"field": field, "values": [yaml.safe_load(v) for v in values], "overrides": list(overrides or ())}
+    with start_run(exp.name, "sweep", config_yaml=yaml.safe_dump(spec, sort_keys=False), config_hash="sweep",
+                   seeds={"experiment": exp.seed}, root=runs_dir, mcap=False, metadata=spec) as run:
+        (run.path / "sweep.md").write_text(table)
+        figures = run.path / "figures"
+        figures.mkdir(exist_ok=True)
+        plots.sweep(field, rows).savefig(figures / "sweep.png")
+        run.write_metrics({"field": field, "rows": rows})
+    out.print(table, markup=False, highlight=False)
+    out.print(f"sweep → {run.path}", markup=False, highlight=False)

@@ -3,8 +3,8 @@ Purkinje and deep-nuclear spike counts per assembly, and the decoded ṽ; and ho
 spikes follow its Purkinje partner's (the correlation of their per-cycle counts).
 
 States: at rest at the star's centre and half-way along each spoke, v* towards the spoke's target;
-`--cycles` control cycles each from rest, learning off, no error (`Cerebellum.step(q, v*, None,
-learn=False)`). `--mf-dcn` / `--pc-dcn` set those weights on the trained network first, to see
+`--cycles` control cycles each from rest, learning off, no error (`Cerebellum.step(signals, None,
+learn=False)`; a model of the command is fed v̂ = v*, u = 0). `--mf-dcn` / `--pc-dcn` set those weights on the trained network first, to see
 whether a different balance would let the PC steer the DCN. docs/cerebellum.md quotes its figures.
 
     python scripts/probe_cerebellum.py [EXPERIMENT] [--mf-dcn W] [--pc-dcn W] [--set k=v ...]
@@ -58,7 +58,7 @@ def main() -> None:
             cb.reset_state()
             rows = []
             for _ in range(args.cycles):
-                v = cb.step(q, v_star, None, learn=False)
+                v = cb.step({"q": q, "v_star": v_star, "v_hat": v_star, "u": np.zeros(2)}, None, learn=False)
                 counts = cb.counter.counts
                 rows.append(((counts[net.pops["GC"].slice] > 0).sum(),
                              [counts[sl].sum() for sl in net.pops["PC"].assemblies.values()],

@@ -21,7 +21,9 @@ camera:
     - {low: [170, 120, 70], high: [180, 255, 255]}
   min_area_px: 20
 sensors:
-  dead_time_cycles: 2
+  # 3 frames ≈ 100 ms from capture to the controller: a 30 Hz camera's exposure, transfer and
+  # processing, as on a real UR3 servoed through a camera (docs/robot.md).
+  dead_time_cycles: 3
   command_delay_cycles: 1
   noise_std_m: 0.0005
   velocity_frames: 4

@@ -40,7 +40,8 @@ _EXTRA_COLOURS = ("tab:gray", "tab:cyan", "tab:pink", "black")
 _LAYER = {"desired": 2, "CB lesioned": 2.5}
 
 #: The paper's colours for the reaching figures: desired path blue, DM alone black, DM + CB red.
-REACH_COLOURS: dict[str, str] = {"desired": "tab:blue", "DM": "black", "DM+CB": "tab:red", "CB lesioned": "0.6"}
+REACH_COLOURS: dict[str, str] = {"desired": "tab:blue", "DM": "black", "DM+CB": "tab:red", "CB lesioned": "0.6",
+                                 "ideal model": "tab:green"}
 
 _PAPER_STYLE = {"color": "0.25", "linestyle": "--", "linewidth": 1.0}
 _BIOLOGY_COLOUR = "tab:green"
@@ -743,3 +744,29 @@ __all__ = [
     "series",
     "trajectory",
 ]
+
+
+def sweep(field: str, rows: Sequence[Mapping[str, Any]]) -> Figure:
+    """Mean max deviation and mean execution time of every condition against a swept config
+    value (one marker per point; a point a condition never reached is left out of its time panel
+    and marked with a cross on its deviation panel)."""
+    fig = _new_figure(9.0, 3.6)
+    axes = fig.subplots(1, 2)
+    labels = list(rows[0]["conditions"])
+    x = np.array([float(r["value"]) for r in rows])
+    for k, label in enumerate(labels):
+        colour = REACH_COLOURS.get(label, _EXTRA_COLOURS[k % len(_EXTRA_COLOURS)])
+        cells = [r["conditions"].get(label) for r in rows]
+        dev = np.array([np.nan if c is None or c["max_deviation_m"] is None else 1e3 * c["max_deviation_m"] for c in cells])
+        time = np.array([np.nan if c is None or c["execution_time_s"] is None else c["execution_time_s"] for c in cells])
+        axes[0].plot(x, dev, "o-", color=colour, label=label)
+        axes[1].plot(x, time, "o-", color=colour, label=label)
+        missed = [c is not None and c["success"] is not None and c["success"] < 1 for c in cells]
+        if any(missed):
+            axes[0].plot(x[missed], dev[missed], "x", color=colour, markersize=9)
+    axes[0].set(xlabel=field, ylabel="mean max deviation (mm)", title="straightness")
+    axes[1].set(xlabel=field, ylabel="mean execution time (s)", title="speed (reached reaches)")
+    axes[0].legend(fontsize=7, frameon=False)
+    fig.suptitle("× : some reaches of that condition never reached the target", fontsize=8, y=0.02)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return fig

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field
 
 from .schema import Strict
@@ -20,12 +22,19 @@ class CBConfig(Strict):
     soa_iterations: int = Field(3000, gt=0, description="SOA iterations for the MF centres")
     gated: list[str] = Field(default_factory=lambda: ["GC_PC", "IO_DCN"],
                              description="plastic projections taught cell by cell by their climbing fibres")
+    control_law: Literal["smith", "paper"] = Field(
+        "smith", description="how the prediction corrects what DM is fed (models/smith.py): 'smith', a "
+        "classical Smith predictor with feed-forward and integral action whose forward model sees the "
+        "command in flight; 'paper', the paper's v̂ = 2·v* − v̌ with ṽ = CB(q, v*)")
+    integral_gain: float | None = Field(
+        None, gt=0, description="k of the 'smith' law's integral action; null: chosen from the linearised "
+        "loop at the experiment's latency (models.smith.choose_classical_gains)")
     prediction_delay_cycles: int | None = Field(
-        None, ge=0, description="cycles a prediction waits before it is compared with the sensed velocity: "
-        "the τ of SPEC §1's ṽ(t+τ); null: the camera's dead time. The whole loop takes longer "
-        "(`protocols.pipeline.loop_latency_cycles`), but waiting that long worked worse (docs/cerebellum.md)")
-    error_filter_cycles: float = Field(
-        1.0, ge=1, description="time constant (control cycles) of the first-order filter on the error's "
-        "way into v̌ (the filtered Smith predictor, models/smith.py); 1: none, SPEC §1 literally. The olive "
-        "is taught with the raw error either way")
+        None, ge=0, description="cycles a prediction waits before it is compared with the sensed velocity; "
+        "null: the whole loop latency for 'smith' (`protocols.pipeline.loop_latency_cycles`: the velocity "
+        "the command causes), the camera's dead time for 'paper' (its ṽ(t+τ))")
+    error_filter_cycles: float | None = Field(
+        None, ge=1, description="time constant (control cycles) of the first-order filter on the error's "
+        "way into v̌ (the filtered Smith predictor, models/smith.py); 1: none. The olive is taught with the "
+        "raw error either way. null: chosen from the law's linearised loop at the experiment's latency")
     learn_in_test: bool = Field(True, description="keep the cerebellum learning during test reaches, as NeMo's STDP runs on")

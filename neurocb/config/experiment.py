@@ -43,6 +43,12 @@ class RadialProtocol(Strict):
     train_repetitions: int = Field(6, gt=0, description="CB training reaches per direction, direction by direction")
     lesion_control: bool = Field(True, description="also test DM + CB with the cerebellum lesioned (ṽ ≡ 0, "
                                  "models.cerebellum.LesionedCerebellum): the Smith predictor's error path alone")
+    ideal_control: bool = Field(True, description="also test the same Smith predictor with an ideal forward "
+                                "model (models.ideal: least squares on the same inputs and training data), "
+                                "the upper bound for share_of_ideal")
+    cell_lesions: list[Literal["golgi", "basket", "pf_plasticity", "io_dcn_plasticity", "mf_dcn_plasticity"]] = Field(
+        default_factory=list, description="lesions by cell type (models.lesions), each trained and tested "
+                                          "like the intact cerebellum")
 
 
 class ExperimentConfig(Strict):

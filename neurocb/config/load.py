@@ -13,6 +13,8 @@ YAML in brief, as read here::
     network: !include network/cerebellum.yaml   # path relative to this file
     projections:
       GC_PC: {w_init: 0.5}
+    populations:
+      MF: {assemblies: !replace {a: 10, b: 10}}   # replaces the base's mapping instead of merging
 
 Overrides are ``dotted.path=value`` strings, the value parsed as YAML (``3.5``, ``true``,
 ``[1, 2]``, ``{a: 1}``); list items are addressed by index (``protocols.0.kind=reach``).
@@ -60,6 +62,7 @@ the document root.  Lines are 1-based; ``None`` when unknown (``--set`` values).
 
 _YAML_TAG = "tag:yaml.org,2002:"
 _INCLUDE_TAG = "!include"
+_REPLACE_TAG = "!replace"
 _EXTENDS_KEY = "extends"
 
 
@@ -120,6 +123,8 @@ class _Node:
     value: Any
     file: str
     line: int | None
+    replace: bool = False
+    """Written with ``!replace``: replaces the base's value in an ``extends`` merge, not merged into it."""
 
 
 def _dotted(path: DataPath) -> str:
@@ -244,9 +249,16 @@ class _Reader:
         line = line if line is not None else ynode.start_mark.line + 1
         if ynode.tag == _INCLUDE_TAG:
             return self._include(ynode, file, base, path, line)
+        if ynode.tag == _REPLACE_TAG:
+            if not isinstance(ynode, yaml.MappingNode):
+                self.issue(file, line, path, f"{_REPLACE_TAG} applies to a mapping")
+                return _Node(None, file, line)
+            ynode = yaml.MappingNode(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, ynode.value,
+                                     ynode.start_mark, ynode.end_mark, ynode.flow_style)
+            return dataclasses.replace(self.node(ynode, file, base, path, line), replace=True)
         if ynode.tag.startswith("!"):
             self.issue(file, line, path,
-                       f"unknown tag {ynode.tag!r} (only {_INCLUDE_TAG} is known)")
+                       f"unknown tag {ynode.tag!r} (only {_INCLUDE_TAG} and {_REPLACE_TAG} are known)")
             return _Node(None, file, line)
         if isinstance(ynode, yaml.ScalarNode):
             return _Node(self._scalar(ynode, file, path), file, line)
@@ -394,8 +406,9 @@ def _forget_lines(node: _Node) -> None:
 
 
 def _merge(base: _Node, over: _Node) -> _Node:
-    """Deep merge: mappings merge key by key, anything else in `over` replaces `base`."""
-    if not (isinstance(base.value, dict) and isinstance(over.value, dict)):
+    """Deep merge: mappings merge key by key, anything else (or a ``!replace`` mapping) in `over`
+    replaces `base`."""
+    if over.replace or not (isinstance(base.value, dict) and isinstance(over.value, dict)):
         return over
     merged = dict(base.value)
     for key, node in over.value.items():

@@ -1,7 +1,10 @@
-"""The forward cerebellar model (CB): ṽ = g̃(q, v*), learnt from the inferior olive (SPEC §7).
+"""The forward cerebellar model (CB): ṽ = g̃(q, v*, v̂, u), learnt from the inferior olive (SPEC §7).
 
-Mossy fibres encode the joint angles q and the desired direction v* (Gaussian codes, centres
-from the SOA on babbling data); the inferior olive fires on the signed per-DOF error
+Mossy fibres encode, assembly by assembly, the signals their config names (`MOSSY_SIGNALS`): the
+joint angles q and the desired direction v* (the paper's layout, centres from the SOA on babbling
+data), and the efference copy of the command, v̂ (what DM is fed) and/or u (DM's joint-velocity
+output), centred evenly over the range the config gives (they exist only in closed loop, so
+babbling cannot place them). The inferior olive fires on the signed per-DOF error
 e_j = v_j − ṽ_j beyond the threshold Υ; the deep nuclei are decoded as
 ṽ_j = (Σ Θ_DCN+,j − Σ Θ_DCN−,j) / (Θ_DCN,max · n_DCN) · v_max,j.
 
@@ -28,8 +31,28 @@ from ..config.schema import ErrorInput, GaussianInput, NetworkConfig
 from ..snn import Network, SpikeCounter
 from ..snn import coding
 
-MOSSY_VARIABLES = ("q1", "q2", "vx", "vy")
+MOSSY_SIGNALS = {"q1": ("q", 0), "q2": ("q", 1), "vx": ("v_star", 0), "vy": ("v_star", 1),
+                 "v_hat_x": ("v_hat", 0), "v_hat_y": ("v_hat", 1), "u1": ("u", 0), "u2": ("u", 1)}
+"""Mossy-fibre variable name → (signal, component) it carries (signals: `models.smith.SIGNALS`)."""
 DOFS = ("x", "y")
+
+
+class MossyReader:
+    """Reads the value of each mossy variable, in order, from a mapping signal name → vector."""
+
+    def __init__(self, variables):
+        unknown = [v for v in variables if v not in MOSSY_SIGNALS]
+        if unknown:
+            raise ValueError(f"mossy variables {', '.join(unknown)}: each must name a signal, one of "
+                             f"{', '.join(MOSSY_SIGNALS)}")
+        self.reads = [MOSSY_SIGNALS[v] for v in variables]
+        self.signals = frozenset(sig for sig, _ in self.reads)
+
+    def __call__(self, signals) -> np.ndarray:
+        missing = sorted(self.signals - set(signals))
+        if missing:
+            raise ValueError(f"the mossy fibres read {', '.join(missing)}, which this control law does not provide")
+        return np.array([float(np.asarray(signals[sig])[j]) for sig, j in self.reads])
 
 
 class Cerebellum:
@@ -68,14 +91,18 @@ class Cerebellum:
         self.total = np.zeros(self.net.N, dtype=np.int64)
         self.total_steps = 0
         self.mossy, self.olive = self.net.drives["mossy"], self.net.drives["olive"]
+        self.encode = MossyReader(self.mossy.names)
+        self.signals = self.encode.signals
+        self._pc_dcn: list[np.ndarray] = []
         self._ungated = [n for n, p in cfg.projections.items() if p.plasticity is not None and n not in gated]
         self._partner = {pop: self._partners(pop) for pop in {cfg.projections[n].post for n in gated}}
 
     @staticmethod
     def _check(cfg: NetworkConfig) -> None:
         mossy, olive = cfg.inputs.get("mossy"), cfg.inputs.get("olive")
-        if not isinstance(mossy, GaussianInput) or tuple(mossy.variables) != MOSSY_VARIABLES:
-            raise ValueError(f"the cerebellum needs a gaussian input 'mossy' with variables {', '.join(MOSSY_VARIABLES)}")
+        if not isinstance(mossy, GaussianInput):
+            raise ValueError("the cerebellum needs a gaussian input 'mossy' into MF")
+        MossyReader(mossy.variables)
         if not isinstance(olive, ErrorInput) or len(olive.dofs) != 2:
             raise ValueError("the cerebellum needs an error input 'olive' with two DOFs")
         for pop in ("PC", "IO", "DCN"):
@@ -107,25 +134,30 @@ class Cerebellum:
     # -- coding -------------------------------------------------------------------------------
 
     def fit_mossy(self, q: np.ndarray, v_dir: np.ndarray, rng: np.random.Generator, *, iterations: int = 3000) -> None:
-        """MF centres from the SOA on babbling data (SPEC §5, §7): q (rad) and directions v (unit)."""
-        data = np.column_stack((q, v_dir))
-        for k, name in enumerate(MOSSY_VARIABLES):
+        """MF centres of the q and v* assemblies from the SOA on babbling data (SPEC §5, §7): q (rad)
+        and directions v (unit). Efference-copy assemblies keep their even centres over the range."""
+        data = {"q": np.asarray(q, float), "v_star": np.asarray(v_dir, float)}
+        for k, (name, (signal, j)) in enumerate(zip(self.mossy.names, self.encode.reads)):
+            if signal not in data:
+                continue
+            column = data[signal][:, j]
             n = len(self.mossy.centres[k])
-            lo, hi = (-1.0, 1.0) if name.startswith("v") else (float(q[:, k].min()), float(q[:, k].max()))
-            theta = coding.soa(data[:, k], n, rng, iterations=iterations, lo=lo, hi=hi)
+            lo, hi = (-1.0, 1.0) if signal == "v_star" else (float(column.min()), float(column.max()))
+            theta = coding.soa(column, n, rng, iterations=iterations, lo=lo, hi=hi)
             self.mossy.set_coding(name, theta, coding.spacing_sigma(theta))
 
     # -- one control cycle --------------------------------------------------------------------
 
-    def step(self, q: np.ndarray, v_star: np.ndarray, error: np.ndarray | None = None, *, learn: bool = True) -> np.ndarray:
-        """Run one control cycle with MF encoding (q, v*) and IO driven by `error` (per DOF, units
-        of s_ref; None: no teaching signal); apply plasticity; return the decoded ṽ."""
-        self.mossy.set(np.concatenate((q, v_star)))
+    def step(self, signals, error: np.ndarray | None = None, *, learn: bool = True) -> np.ndarray:
+        """Run one control cycle with MF encoding `signals` (`MOSSY_SIGNALS`) and IO driven by
+        `error` (per DOF, units of s_ref; None: no teaching signal); apply plasticity; return ṽ."""
+        self.mossy.set(self.encode(signals))
         self.olive.set(np.zeros(2) if error is None else error)
         self.counter.reset()
         self.net.run(self.window, (self.counter, *self._monitors))
         self.total += self.counter.counts
         self.total_steps += self.window
+        self._pc_dcn.append(self._partner_counts())
         if learn:
             self._learn()
         else:
@@ -182,12 +214,37 @@ class Cerebellum:
     def clear_rates(self) -> None:
         self.total[:] = 0
         self.total_steps = 0
+        self._pc_dcn = []
+
+    def _partner_counts(self) -> np.ndarray:
+        """This cycle's spike counts of each PC assembly and of the DCN assembly it inhibits
+        (PC→DCN is one-to-one in crossed order: PC x+ → DCN x−), as a (2, 4) array."""
+        counts = self.counter.counts
+        pc, dcn = self.net.pops["PC"], self.net.pops["DCN"]
+        cross = {"+": "-", "-": "+"}
+        names = [f"{d}{s}" for d in DOFS for s in "+-"]
+        return np.array([[counts[pc.assemblies[n]].sum() for n in names],
+                         [counts[dcn.assemblies[n[:-1] + cross[n[-1]]]].sum() for n in names]])
+
+    def pc_dcn_correlation(self) -> dict:
+        """Per-cycle spike-count correlation of each PC assembly with the DCN assembly it inhibits,
+        over every cycle since `clear_rates` (negative: the PC steer their nuclei; ≈ 0: the DCN
+        follow something else). The mean over the four pairs, and each pair's."""
+        if len(self._pc_dcn) < 3:
+            return {"mean": None, "pairs": {}}
+        c = np.asarray(self._pc_dcn, float)
+        pairs = {}
+        for k, n in enumerate(f"{d}{s}" for d in DOFS for s in "+-"):
+            a, b = c[:, 0, k], c[:, 1, k]
+            pairs[n] = float(np.corrcoef(a, b)[0, 1]) if a.std() > 0 and b.std() > 0 else None
+        known = [v for v in pairs.values() if v is not None]
+        return {"mean": float(np.mean(known)) if known else None, "pairs": pairs}
 
     # -- state --------------------------------------------------------------------------------
 
     def save(self, path: str | Path) -> None:
         arrays = {"w": self.net.w}
-        for k, name in enumerate(MOSSY_VARIABLES):
+        for k, name in enumerate(self.mossy.names):
             arrays[f"mossy/{name}/centres"] = self.mossy.centres[k]
             arrays[f"mossy/{name}/sigma"] = self.mossy.sigmas[k]
         np.savez(path, **arrays)
@@ -197,7 +254,7 @@ class Cerebellum:
             if data["w"].shape != self.net.w.shape:
                 raise ValueError(f"{path}: {data['w'].size} weights, this cerebellum has {self.net.w.size}")
             self.net.w[:] = data["w"]
-            for name in MOSSY_VARIABLES:
+            for name in self.mossy.names:
                 self.mossy.set_coding(name, data[f"mossy/{name}/centres"], data[f"mossy/{name}/sigma"])
 
 
@@ -206,7 +263,9 @@ class LesionedCerebellum:
     nothing is learnt. In a Smith predictor it leaves the error path alone, v̂ = 2v* − F(e) with
     e = v: the control that shows what the cerebellum's own prediction adds."""
 
-    def step(self, q: np.ndarray, v_star: np.ndarray, error: np.ndarray | None = None, *, learn: bool = True) -> np.ndarray:
+    signals = frozenset()
+
+    def step(self, signals, error: np.ndarray | None = None, *, learn: bool = True) -> np.ndarray:
         return np.zeros(2)
 
     def reset_state(self) -> None:

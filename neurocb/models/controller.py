@@ -35,7 +35,19 @@ class Controller:
             self.smith.reset()
 
     def command(self, obs, x_target: np.ndarray) -> np.ndarray:
-        """Joint-velocity command (rad/s) from an observation and the target point (m)."""
+        """Joint-velocity command (rad/s) from an observation and the target point (m); the
+        predictor is then told the command made (its efference copy)."""
         v_star = desired_direction(obs.x, x_target)
         v_in = v_star if self.smith is None else self.smith.correct(obs, v_star)
-        return self.dm.command(obs.q, v_in)
+        u = self.dm.command(obs.q, v_in)
+        if self.smith is not None:
+            self.smith.efference(obs.q, v_star, v_in, u)
+        return u
+
+    def trace(self) -> dict[str, np.ndarray]:
+        """This reach's per-cycle prediction ṽ and sensed velocity v (units of s_ref), the pair
+        whose cross-correlation shows how far the prediction leads; empty without a predictor."""
+        if self.smith is None:
+            return {}
+        return {"v_pred": np.asarray(self.smith.predictions, float).reshape(-1, 2),
+                "v_sensed": np.asarray(self.smith.sensed, float).reshape(-1, 2)}

@@ -1,32 +1,49 @@
-"""The Smith predictor around DM (SPEC §1): the cerebellum's forward prediction corrects what
-DM is fed, making up for the loop's dead time.
+"""The Smith predictor around DM: the cerebellum's forward prediction corrects what DM is fed,
+making up for the loop's dead time (docs/cerebellum.md, "Control laws").
 
-Per control cycle, with velocities in units of DM's reference speed s_ref:
-  e(t)  = v(t) − ṽ(t)          sensed velocity minus the prediction made τ cycles ago for now
-  ṽ(t+τ) = CB(q, v*)           the prediction for the present command, IO taught by e(t)
-  v̌ = ṽ(t+τ) + F(e)(t),   v̂ = 2·v* − v̌    what DM is fed
+Velocities are in units of DM's reference speed s_ref. Per control cycle t, both laws compare the
+prediction that has just matured with what the camera senses, e(t) = v(t) − ṽ(t − τ), teach the
+olive with the raw e, and let e into v̌ through an optional first-order filter F (the robustness
+filter of the "filtered Smith predictor", Normey-Rico & Camacho). They differ in what the forward
+model predicts and what DM is fed:
 
-F is an optional first-order low-pass filter on the error's way into v̌ (not on its way to the
-olive, which is taught with the raw e): the robustness filter of the "filtered Smith predictor"
-(Normey-Rico & Camacho). Without it (F = 1, SPEC §1 literally) e closes a unit-gain feedback loop
-around DM with the loop's whole latency in it and the camera's velocity noise on it: DM + CB then
-zig-zags across the path wherever the prediction lags, worst near the workspace edge. See
-docs/cerebellum.md for the measurements.
+- `PaperLaw` (`control_law: paper`, the paper's equations literally): ṽ(t+τ) = CB(q, v*) is made
+  before the command, v̌ = ṽ(t+τ) + F(e), v̂ = 2·v* − v̌. With ṽ a function of (q, v*) this has the
+  lesion's fixed point, and what is left of the loop is a delayed feedback of the sensed velocity.
+- `ClassicalLaw` (`control_law: smith`): a classical Smith predictor around a primary controller
+  with feed-forward and integral action. The forward model sees the efference copy of the command
+  (v̂, and/or DM's output u): ṽ(t) = CB(q, v*, v̂(t), u(t)) predicts the velocity the camera will
+  sense τ cycles after the command. Then v̌(t) = ṽ(t−1) + F(e)(t) is the predicted present
+  response with the model's mismatch added back, and
+      I(t) = I(t−1) + k·(v* − v̌(t)),   v̂(t) = v* + I(t).
+  A perfect model takes the dead time out of the loop (the integral sees the undelayed response);
+  with the model cut the integral acts on the delayed sensed velocity and slows down or rings as
+  the dead time grows (`classical_loop_pole_radius`).
 """
 
 from __future__ import annotations
 
 from collections import deque
-from typing import Protocol
+from typing import Mapping, Protocol
 
 import numpy as np
 
+SIGNALS = ("q", "v_star", "v_hat", "u")
+"""What a forward model may be fed each cycle: joint angles q (rad), the desired direction v*, the
+command fed to DM v̂ (both units of s_ref) and DM's joint-velocity output u (rad/s)."""
+
+BEFORE_COMMAND = frozenset({"q", "v_star"})
+"""The signals that exist before the cycle's command is made (all the paper's law can use)."""
+
 
 class ForwardModel(Protocol):
-    """What the predictor needs of a cerebellum (`models.cerebellum.Cerebellum`, or the
-    `LesionedCerebellum` control): one prediction per cycle, taught by the error, and a reset."""
+    """What the predictor needs of a cerebellum (`models.cerebellum.Cerebellum`, the
+    `LesionedCerebellum` control, or `models.ideal.LeastSquaresModel`): one prediction per
+    cycle from the signals it reads, taught by the error, and a reset."""
 
-    def step(self, q: np.ndarray, v_star: np.ndarray, error: np.ndarray | None = None, *,
+    signals: frozenset[str]
+
+    def step(self, signals: Mapping[str, np.ndarray], error: np.ndarray | None = None, *,
              learn: bool = True) -> np.ndarray: ...
 
     def reset_state(self) -> None: ...
@@ -41,7 +58,7 @@ def e_pred_deg(predicted: np.ndarray, sensed: np.ndarray) -> float:
 
 
 def error_loop_pole_radius(gain: float, latency_cycles: int, error_filter_cycles: float = 1.0) -> float:
-    """Largest pole modulus of the error path's loop, linearised: how fast its transients die.
+    """Largest pole modulus of the paper's law's error path, linearised: how fast its transients die.
 
     With the prediction steady (or the cerebellum lesioned), the sensed velocity is DM's gain A
     times v̂ a latency L earlier, F moves 1/N of the way towards e each cycle, and v̂ = 2v* − F:
@@ -60,17 +77,73 @@ def error_loop_pole_radius(gain: float, latency_cycles: int, error_filter_cycles
     return float(np.abs(np.roots(coeffs)).max())
 
 
-class SmithPredictor:
-    """Feeds DM v̂ instead of v*; keeps the predictions in flight and the per-cycle e_pred.
+def classical_loop_pole_radius(gain: complex, latency_cycles: int, integral_gain: float, *,
+                               model_gain: complex, error_filter_cycles: float = 1.0) -> float:
+    """Largest pole modulus of `ClassicalLaw`'s loop, linearised around a plant v(t) = A·v̂(t − L)
+    and a model ṽ(t) = Â·v̂(t) that matures after L cycles (Â = A: a perfect model, Â = 0: the lesion).
 
-    `error_filter_cycles` is the time constant of F in control cycles (1: no filter): each cycle
-    F(e) moves 1/error_filter_cycles of the way towards e.
+    A 2-D map that scales by a and rotates by φ has eigenvalues a·e^(±iφ), so a complex `gain`
+    covers DM's direction errors. With I the integral, α = 1/N the filter's step and k the gain:
+        e(t) = (A − Â)·v̂(t−L),   f(t) = (1−α)·f(t−1) + α·e(t),   v̌(t) = Â·v̂(t−1) + f(t),
+        v̂(t) = v* + I(t),        I(t) = I(t−1) + k·(v* − v̌(t)),
+    whose characteristic polynomial is (z − (1 − kÂ))·(z − (1 − α))·z^(L−2) + kα(A − Â). A perfect
+    model leaves the delay-free roots 1 − kA and 1 − α; with the lesion the integral acts on the
+    L-cycle-old velocity, and its roots move out towards the unit circle as L grows.
+    """
+    L = int(latency_cycles)
+    if L < 2:
+        raise ValueError(f"the loop latency must be at least 2 cycles, got {latency_cycles}")
+    a = 1.0 / max(float(error_filter_cycles), 1.0)
+    head = np.polymul([1.0, -(1.0 - integral_gain * model_gain)], [1.0, -(1.0 - a)])
+    coeffs = np.concatenate((head, np.zeros(L - 2))).astype(complex)
+    coeffs[-1] += integral_gain * a * (gain - model_gain)
+    return float(np.abs(np.roots(coeffs)).max())
+
+
+def choose_classical_gains(latency_cycles: int, *, lesion_radius: float = 0.95,
+                           gains=(0.5, 0.7, 0.85, 1.0, 1.2), rotation_deg: float = 20.0,
+                           integral_gains=np.arange(0.01, 1.001, 0.01),
+                           filter_cycles=(1.0, 2.0, 4.0, 8.0)) -> dict:
+    """The integral gain k and error filter N of `ClassicalLaw` from its linearised loop: the
+    fastest design with a perfect model (smallest worst pole modulus over DM's gains, each also
+    rotated by ±`rotation_deg`) among those whose loop *with the model cut* still settles, its
+    worst pole modulus ≤ `lesion_radius` (0.95: a transient falls to 1/e within 20 cycles, a third
+    of a reach). The lesion bounds the gain; nothing here looks at the radial figures."""
+    plants = [g * np.exp(1j * np.deg2rad(r)) for g in gains for r in (-rotation_deg, 0.0, rotation_deg)]
+    best = None
+    for n in filter_cycles:
+        for k in integral_gains:
+            lesioned = max(classical_loop_pole_radius(A, latency_cycles, k, model_gain=0.0, error_filter_cycles=n)
+                           for A in plants)
+            if lesioned > lesion_radius:
+                continue
+            perfect = max(classical_loop_pole_radius(A, latency_cycles, k, model_gain=A, error_filter_cycles=n)
+                          for A in plants)
+            if best is None or perfect < best["perfect"] - 1e-9:
+                best = {"integral_gain": float(round(k, 4)), "error_filter_cycles": float(n),
+                        "perfect": perfect, "lesioned": lesioned}
+    if best is None:
+        raise ValueError(f"no integral gain keeps the lesioned loop's poles within {lesion_radius} "
+                         f"at a latency of {latency_cycles} cycles")
+    return best
+
+
+class SmithPredictor:
+    """What both laws share: the predictions in flight, the error and its filter, and records of
+    each cycle (e_pred, the error, the prediction made and the velocity sensed).
+
+    `tau` is how many cycles a prediction waits before it is compared with the sensed velocity;
+    `error_filter_cycles` is F's time constant in cycles (1: no filter).
     """
 
-    def __init__(self, cerebellum: ForwardModel, dead_time_cycles: int, reference_speed_m_s: float,
+    law = ""
+
+    def __init__(self, cerebellum: ForwardModel, tau: int, reference_speed_m_s: float,
                  learn: bool = True, error_filter_cycles: float = 1.0):
-        self.cb, self.tau, self.s_ref, self.learn = cerebellum, int(dead_time_cycles), reference_speed_m_s, learn
-        self._alpha = 1.0 / max(float(error_filter_cycles), 1.0)
+        if int(tau) < 0:
+            raise ValueError(f"the prediction delay must be ≥ 0 cycles, got {tau}")
+        self.cb, self.tau, self.s_ref, self.learn = cerebellum, int(tau), reference_speed_m_s, learn
+        self.alpha = 1.0 / max(float(error_filter_cycles), 1.0)
         self.reset()
 
     def reset(self) -> None:
@@ -78,21 +151,87 @@ class SmithPredictor:
         self._in_flight = deque([np.zeros(2)] * self.tau, maxlen=self.tau + 1)
         self._last = np.zeros(2)
         self._filtered = np.zeros(2)
+        self._error = np.zeros(2)
         self.cb.reset_state()
         self.e_pred: list[float] = []
         self.errors: list[np.ndarray] = []
+        self.predictions: list[np.ndarray] = []
+        self.sensed: list[np.ndarray] = []
+        self.inputs: list[dict[str, np.ndarray]] = []
 
-    def correct(self, obs, v_star: np.ndarray) -> np.ndarray:
-        """v̂ for this cycle from the observation (q, sensed v) and the desired direction v*."""
+    def _compare(self, obs) -> np.ndarray:
+        """e(t) = v(t) − ṽ(t − τ): update the filter and the records; return the raw error."""
         sensed = np.asarray(obs.v, float) / self.s_ref
         due = self._in_flight[0] if self.tau else self._last
         error = sensed - due
-        self._filtered = self._filtered + self._alpha * (error - self._filtered)
-        predicted = self.cb.step(obs.q, v_star, error, learn=self.learn)
+        self._filtered = self._filtered + self.alpha * (error - self._filtered)
+        self.e_pred.append(e_pred_deg(due, sensed))
+        self.errors.append(error)
+        self.sensed.append(sensed)
+        self._error = error
+        return error
+
+    def _predict(self, signals: Mapping[str, np.ndarray]) -> np.ndarray:
+        self.inputs.append(signals)
+        predicted = np.asarray(self.cb.step(signals, self._error, learn=self.learn), float)
         self._in_flight.append(predicted)
         if len(self._in_flight) > self.tau:
             self._in_flight.popleft()
         self._last = predicted
-        self.e_pred.append(e_pred_deg(due, sensed))
-        self.errors.append(error)
-        return 2.0 * np.asarray(v_star, float) - (predicted + self._filtered)
+        self.predictions.append(predicted)
+        return predicted
+
+    def correct(self, obs, v_star: np.ndarray) -> np.ndarray:
+        """v̂ for this cycle from the observation (q, sensed v) and the desired direction v*."""
+        raise NotImplementedError
+
+    def efference(self, q: np.ndarray, v_star: np.ndarray, v_hat: np.ndarray, u: np.ndarray) -> None:
+        """The cycle's command, once DM has made it (what a law that models the command reads)."""
+
+
+class PaperLaw(SmithPredictor):
+    """v̂ = 2·v* − (ṽ(t+τ) + F(e)), ṽ(t+τ) = CB(q, v*) made before the command."""
+
+    law = "paper"
+
+    def __init__(self, cerebellum: ForwardModel, *args, **kw):
+        extra = set(getattr(cerebellum, "signals", BEFORE_COMMAND)) - BEFORE_COMMAND
+        if extra:
+            raise ValueError(f"control_law 'paper' predicts before the command exists, so its forward model "
+                             f"can read only q and v_star, not {', '.join(sorted(extra))}: use control_law 'smith'")
+        super().__init__(cerebellum, *args, **kw)
+
+    def correct(self, obs, v_star: np.ndarray) -> np.ndarray:
+        self._compare(obs)
+        v_star = np.asarray(v_star, float)
+        predicted = self._predict({"q": np.asarray(obs.q, float), "v_star": v_star})
+        return 2.0 * v_star - (predicted + self._filtered)
+
+
+class ClassicalLaw(SmithPredictor):
+    """v̂ = v* + I, I += k·(v* − v̌), v̌ = ṽ(t−1) + F(e): the forward model predicts the response
+    to the command in flight (module docstring; gains from `choose_classical_gains`)."""
+
+    law = "smith"
+
+    def __init__(self, cerebellum: ForwardModel, tau: int, reference_speed_m_s: float, *,
+                 integral_gain: float, **kw):
+        if integral_gain <= 0:
+            raise ValueError(f"the integral gain must be > 0, got {integral_gain}")
+        self.k = float(integral_gain)
+        super().__init__(cerebellum, tau, reference_speed_m_s, **kw)
+
+    def reset(self) -> None:
+        super().reset()
+        self._integral = np.zeros(2)
+
+    def correct(self, obs, v_star: np.ndarray) -> np.ndarray:
+        self._compare(obs)
+        v_star = np.asarray(v_star, float)
+        v_check = self._last + self._filtered
+        self._integral = self._integral + self.k * (v_star - v_check)
+        return v_star + self._integral
+
+    def efference(self, q, v_star, v_hat, u) -> None:
+        self._predict({"q": np.asarray(q, float), "v_star": np.asarray(v_star, float),
+                       "v_hat": np.asarray(v_hat, float), "u": np.asarray(u, float)})

@@ -1,12 +1,16 @@
 """`neurocb eval radial`: the whole radial experiment from one command (SPEC §10).
 
 Stages: babbling → DM → CB training → the test: `test_repetitions` reaches per direction with DM
-alone, with DM + CB, and (`radial.lesion_control`) with the cerebellum lesioned inside the same
-Smith predictor (ṽ ≡ 0), which separates what the cerebellum's prediction buys from what the
-predictor's error path alone does. Trajectories are saved as an artefact (`radial.npz`), every reach is
-logged to the run's MCAP file, metrics.json holds the per-direction figures and the paper's
-improvement figures and the population rates; `analysis.radial_report` draws the figures
-from these artefacts.
+alone, with DM + CB, and the controls that say what the cerebellum itself adds, each inside the
+same Smith predictor: the cerebellum lesioned (ṽ ≡ 0: the predictor's error path alone), an ideal
+forward model (the upper bound, `models.ideal`), and lesions by cell type (`models.lesions`).
+Every condition meets the same camera noise reach by reach (a noise stream per reach, seeded from
+its direction and repetition), so differences between conditions are the controllers'.
+Trajectories are saved as an artefact (`radial.npz`), every reach is logged to the run's MCAP
+file, metrics.json holds the per-direction figures, the paper's improvement figures, the
+cerebellum's share of the ideal model's gain, how far the prediction leads the sensed velocity,
+the PC–DCN partner correlation and the population rates; `analysis.radial_report` draws the
+figures from these artefacts.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ from ..models.cerebellum import LesionedCerebellum
 from ..models.controller import Controller
 from . import pipeline as pl
 from .radial import run_star, star, summarise
-from .stages import Pipeline, stage_key
+from .stages import Pipeline, rng_for, stage_key
 
 RADIAL_FILE = "radial.npz"
 LESIONED = "CB lesioned"
@@ -63,53 +67,113 @@ def _save(path, results: dict) -> None:
     np.savez_compressed(path, **arrays)
 
 
+IDEAL = "ideal model"
+
+
 def _runs(controller: Controller, cb) -> bool:
     """Whether `controller` runs the network `cb` (whose spikes the recorder logs)."""
     return controller.smith is not None and controller.smith.cb is cb
 
 
+def share_of_ideal(lesioned: dict, intact: dict, ideal: dict) -> dict:
+    """(lesioned − intact) / (lesioned − ideal) of each of SPEC §10's figures (means over
+    directions): 1 when the cerebellum gets all an ideal forward model gets over the lesion, 0 when
+    it gets nothing; None where the ideal model is no better than the lesion (nothing to share)."""
+    out = {}
+    for key, name in (("max_deviation_m", "max_deviation"), ("execution_time_s", "execution_time")):
+        a, b, c = (_finite(s["mean"][key]) for s in (lesioned, intact, ideal))
+        gap = None if a is None or c is None else a - c
+        out[name] = None if gap is None or b is None or gap <= 0 else float((a - b) / gap)
+    return out
+
+
+def _finite(x):
+    return float(x) if x is not None and np.isfinite(x) else None
+
+
+def prediction_lead(reaches: list[list]) -> dict | None:
+    """How many cycles the prediction ṽ made at t leads the velocity v sensed later: the lag
+    (0–20 cycles) at which the correlation of their cycle-to-cycle changes peaks, pooled over both
+    DOFs and every reach (changes, not values: within a reach the direction hardly changes, so the
+    values' correlation is flat over lags; the start of each reach is what has a timing)."""
+    pairs = [r.trace for per_dir in reaches for r in per_dir if r.trace and len(r.trace["v_pred"]) > 25]
+    if not pairs:
+        return None
+    lags = np.arange(0, 21)
+    corr = []
+    for lag in lags:
+        a = np.concatenate([np.diff(t["v_pred"], axis=0)[: len(t["v_pred"]) - 1 - lag].ravel() for t in pairs])
+        b = np.concatenate([np.diff(t["v_sensed"], axis=0)[lag:].ravel() for t in pairs])
+        corr.append(float(np.corrcoef(a, b)[0, 1]) if a.std() > 0 and b.std() > 0 else 0.0)
+    k = int(np.argmax(corr))
+    return {"peak_lag_cycles": int(lags[k]), "peak_correlation": corr[k], "correlation_by_lag": corr}
+
+
 def radial_stage(p: Pipeline):
-    """Run (or reuse) the radial test: DM alone, DM + CB and, with `radial.lesion_control`, the
-    cerebellum lesioned; conditions run in that order on one world, so adding the lesion leaves
-    the first two unchanged."""
+    """Run (or reuse) the radial test of every condition on one world, each reach with its own
+    noise stream (paired conditions)."""
     import json
+
+    from ..models.lesions import LABELS
 
     exp = p.experiment
     dm = pl.trained_dm(p)
     cb_dir = pl.cb_stage(p)
     cb = pl.trained_cerebellum(p)
+    lesioned = {name: pl.trained_cerebellum(p, name) for name in exp.radial.cell_lesions}
 
     def compute(run) -> dict:
         world = pl.make_world(p, "radial")
         centre = np.asarray(exp.robot.workspace.centre_m, float)
         targets = star(centre, exp.radial.radius_m, exp.radial.directions)
-        controllers = [Controller(dm), Controller(dm, pl.smith(p, cb, learn=exp.cb.learn_in_test))]
+        learn = exp.cb.learn_in_test
+        controllers = [Controller(dm), Controller(dm, pl.smith(p, cb, learn=learn))]
         if exp.radial.lesion_control:
             controllers.append(Controller(dm, pl.smith(p, LesionedCerebellum(), learn=False), label=LESIONED))
+        if exp.radial.ideal_control:
+            controllers.append(Controller(dm, pl.smith(p, pl.ideal_model(p), learn=False), label=IDEAL))
+        for name, net in lesioned.items():
+            controllers.append(Controller(dm, pl.smith(p, net, learn=learn), label=LABELS[name]))
         results, summaries, clock = {}, {}, 0.0
         cb.clear_rates()
         recorder = pl.spike_recorder(cb, run.log)
+
+        def noise(k: int, r: int):
+            return rng_for(exp.seed, "world", "radial", "reach", str(k), str(r))
+
         for controller in controllers:
             n = exp.radial.directions * exp.radial.test_repetitions
             results[controller.label], clock = run_star(
                 world, controller, centre, targets, exp.radial.test_repetitions, tolerance_m=exp.reach.tolerance_m,
                 timeout_s=exp.reach.timeout_s, logger=run.log, clock_s=clock,
                 progress=p.progress(f"radial test, {controller.label}", n),
-                on_reach=recorder.align if recorder is not None and _runs(controller, cb) else None)
+                on_reach=recorder.align if recorder is not None and _runs(controller, cb) else None, noise=noise)
             summaries[controller.label] = summarise(results[controller.label])
         if recorder is not None:
             recorder.close()
         world.close()
         _save(run.artefact(RADIAL_FILE), results)
         training = json.loads((cb_dir / "metrics.json").read_text())
-        return {
+        intact = summaries["DM+CB"]
+        metrics = {
             "centre_m": centre.tolist(), "targets_m": targets.tolist(), "cb_run": str(cb_dir), "conditions": summaries,
-            "improvement": _compare(summaries["DM"], summaries["DM+CB"]),
-            **({"cerebellum_share": _compare(summaries[LESIONED], summaries["DM+CB"], ("lesioned", "intact"))}
-               if LESIONED in summaries else {}),
+            "control_law": pl.law_gains(exp), "prediction_delay_cycles": pl.prediction_delay(exp),
+            "improvement": _compare(summaries["DM"], intact),
             "paper": PAPER,
             "e_pred_by_training_repetition_deg": training["e_pred_by_repetition_deg"],
+            "prediction_lead": {label: prediction_lead(results[label]) for label in results if label != "DM"},
+            "pc_dcn_correlation": {"test": cb.pc_dcn_correlation(), "training": training.get("pc_dcn_correlation")},
             "rates": {"cerebellum_test": cb.mean_rates(), "cerebellum_training": training["rates"]},
         }
+        if LESIONED in summaries:
+            metrics["cerebellum_share"] = _compare(summaries[LESIONED], intact, ("lesioned", "intact"))
+        if IDEAL in summaries:
+            metrics["ideal_vs_intact"] = _compare(summaries[IDEAL], intact, ("ideal", "intact"))
+            if LESIONED in summaries:
+                metrics["share_of_ideal"] = share_of_ideal(summaries[LESIONED], intact, summaries[IDEAL])
+        if lesioned:
+            metrics["cell_lesions"] = {LABELS[name]: _compare(summaries[LABELS[name]], intact, ("lesion", "intact"))
+                                       for name in lesioned}
+        return metrics
 
     return p.stage("radial", radial_key(p), compute)

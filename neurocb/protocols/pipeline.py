@@ -108,20 +108,25 @@ CB_FILE = "cerebellum.npz"
 CB_TRAINING_FILE = "cb_training.npz"
 
 
-def cb_key(p: Pipeline) -> str:
+def cb_key(p: Pipeline, lesion: str | None = None) -> str:
     exp = p.experiment
     return stage_key("cb", dm_key(p), exp.seed, exp.cerebellum, exp.cb.model_dump(mode="json", exclude={"learn_in_test"}),
-                     exp.radial.train_repetitions,
-                     exp.radial.radius_m, exp.radial.directions, exp.reach)
+                     exp.radial.train_repetitions, exp.radial.radius_m, exp.radial.directions, exp.reach,
+                     *(() if lesion is None else (lesion,)))
 
 
-def new_cerebellum(p: Pipeline):
-    """An untrained cerebellum with MF centres from the SOA on the babbling data (SPEC §7)."""
+def new_cerebellum(p: Pipeline, lesion: str | None = None):
+    """An untrained cerebellum (with lesion `lesion` of `models.lesions`, if given) with MF centres
+    from the SOA on the babbling data (SPEC §7)."""
     from ..models.cerebellum import Cerebellum
+    from ..models.lesions import lesion as lesioned
 
     exp = p.experiment
-    cb = Cerebellum(exp.cerebellum, exp.robot.cycle_ms, dcn_max_hz=exp.cb.dcn_max_hz, v_max=exp.cb.v_max,
-                    smoothing_cycles=exp.cb.smoothing_cycles, gated=tuple(exp.cb.gated),
+    cfg, gated = exp.cerebellum, tuple(exp.cb.gated)
+    if lesion is not None:
+        cfg, gated = lesioned(cfg, gated, lesion)
+    cb = Cerebellum(cfg, exp.robot.cycle_ms, dcn_max_hz=exp.cb.dcn_max_hz, v_max=exp.cb.v_max,
+                    smoothing_cycles=exp.cb.smoothing_cycles, gated=gated,
                     seed=_seed(exp.seed, exp.cerebellum.seed))
     data = BabbleData.load(babble_stage(p) / BABBLE_FILE)
     speed = np.linalg.norm(data.v, axis=1)
@@ -150,32 +155,72 @@ def loop_latency_cycles(robot) -> int:
 
 
 def prediction_delay(exp) -> int:
-    """The Smith predictor's τ (`CBConfig.prediction_delay_cycles`; default the camera's dead time)."""
+    """The Smith predictor's τ (`CBConfig.prediction_delay_cycles`): by default the whole loop
+    latency for the 'smith' law (its model predicts the velocity the command will cause), the
+    camera's dead time for the paper's ṽ(t+τ)."""
     if exp.cb.prediction_delay_cycles is not None:
         return exp.cb.prediction_delay_cycles
+    if exp.cb.control_law == "smith":
+        return loop_latency_cycles(exp.robot)
     return exp.robot.sensors.dead_time_cycles
 
 
-def smith(p: Pipeline, cb, learn: bool):
-    from ..models.smith import SmithPredictor
+DM_GAINS = (0.5, 0.7, 0.85, 1.0, 1.2)
+"""DM's gain (sensed speed over asked speed) over which the loop analyses design: its map check
+measures ≈ 0.9 (docs/dm.md); the range allows for poses and directions it does worse in."""
+
+
+def law_gains(exp) -> dict:
+    """The control law's gains: the config's where it sets them, else from the linearised loop at
+    the experiment's latency (docs/cerebellum.md, "Control laws")."""
+    from ..models.smith import choose_classical_gains, error_loop_pole_radius
+
+    latency = loop_latency_cycles(exp.robot)
+    cb = exp.cb
+    if cb.control_law == "paper":
+        n = cb.error_filter_cycles
+        if n is None:
+            n = min(range(1, 41), key=lambda m: max(error_loop_pole_radius(a, latency, m) for a in DM_GAINS))
+        return {"law": "paper", "latency_cycles": latency, "error_filter_cycles": float(n),
+                "worst_pole": max(error_loop_pole_radius(a, latency, n) for a in DM_GAINS)}
+    filters = (cb.error_filter_cycles,) if cb.error_filter_cycles is not None else (1.0, 2.0, 4.0, 8.0)
+    chosen = choose_classical_gains(latency, gains=DM_GAINS, filter_cycles=filters)
+    if cb.integral_gain is not None:
+        chosen["integral_gain"] = cb.integral_gain
+    return {"law": "smith", "latency_cycles": latency, **chosen}
+
+
+def smith(p: Pipeline, model, learn: bool):
+    """The experiment's Smith predictor (`cb.control_law`) around forward model `model`."""
+    from ..models.smith import ClassicalLaw, PaperLaw
 
     exp = p.experiment
-    return SmithPredictor(cb, prediction_delay(exp), exp.dm.reference_speed_m_s, learn=learn,
-                          error_filter_cycles=exp.cb.error_filter_cycles)
+    gains = law_gains(exp)
+    common = dict(learn=learn, error_filter_cycles=gains["error_filter_cycles"])
+    if gains["law"] == "paper":
+        return PaperLaw(model, prediction_delay(exp), exp.dm.reference_speed_m_s, **common)
+    return ClassicalLaw(model, prediction_delay(exp), exp.dm.reference_speed_m_s,
+                        integral_gain=gains["integral_gain"], **common)
 
 
-def cb_stage(p: Pipeline) -> Path:
+IDEAL_FILE = "ideal.npz"
+
+
+def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
     """CB training (SPEC §10): `train_repetitions` reaches per direction, direction by direction,
-    with DM + CB learning; artefacts `cerebellum.npz` and the training reaches."""
+    with DM + CB learning; artefacts `cerebellum.npz`, the training reaches, and (intact network
+    only) the ideal forward model fitted to the same cycles (`models.ideal`)."""
     from ..models.controller import Controller
+    from ..models.ideal import LeastSquaresModel, matured_pairs
     from .radial import star
     from .reach import Shifted, reach
 
     exp = p.experiment
     dm = trained_dm(p)
+    name = "cb" if lesion is None else f"cb-{lesion.replace('_', '-')}"
 
     def compute(run) -> dict:
-        cb = new_cerebellum(p)
+        cb = new_cerebellum(p, lesion)
         predictor = smith(p, cb, learn=True)
         controller = Controller(dm, predictor)
         world = make_world(p, "cb-training")
@@ -183,8 +228,9 @@ def cb_stage(p: Pipeline) -> Path:
         targets = star(centre, exp.radial.radius_m, exp.radial.directions)
         start_q = world.ik(centre)
         reps = exp.radial.train_repetitions
-        advance = p.progress("training CB", len(targets) * reps)
+        advance = p.progress("training CB" if lesion is None else f"training CB, {lesion}", len(targets) * reps)
         trials, arrays, clock = [], {}, 0.0
+        inputs, matured = [], []
         recorder = spike_recorder(cb, run.log)
         for k, target in enumerate(targets):
             for r in range(reps):
@@ -194,6 +240,9 @@ def cb_stage(p: Pipeline) -> Path:
                 done = reach(world, controller, start_q, target, tolerance_m=exp.reach.tolerance_m,
                              timeout_s=exp.reach.timeout_s, logger=log)
                 clock += float(done.t_s[-1]) + 0.5
+                x, y = matured_pairs([cb.encode(s) for s in predictor.inputs], predictor.sensed, predictor.tau)
+                inputs.append(x)
+                matured.append(y)
                 trials.append({"direction": k, "repetition": r, "reached": done.reached,
                                "e_pred_deg": float(np.nanmean(predictor.e_pred)) if predictor.e_pred else float("nan"),
                                "max_deviation_m": done.max_deviation_m(), "execution_time_s": done.duration_s})
@@ -206,13 +255,30 @@ def cb_stage(p: Pipeline) -> Path:
         cb.save(run.artefact(CB_FILE))
         np.savez_compressed(run.artefact(CB_TRAINING_FILE), **arrays)
         e = np.array([[t["e_pred_deg"] for t in trials if t["repetition"] == r] for r in range(reps)])
-        return {"trials": trials, "e_pred_by_repetition_deg": np.nanmean(e, axis=1).tolist(),
-                "rates": cb.mean_rates()}
+        metrics = {"trials": trials, "e_pred_by_repetition_deg": np.nanmean(e, axis=1).tolist(),
+                   "rates": cb.mean_rates(), "pc_dcn_correlation": cb.pc_dcn_correlation(),
+                   "control_law": law_gains(exp), "prediction_delay_cycles": predictor.tau}
+        if lesion is None:
+            ideal = LeastSquaresModel(cb.encode, cb.signals)
+            metrics["ideal_fit"] = ideal.fit(np.concatenate(inputs), np.concatenate(matured))
+            ideal.save(run.artefact(IDEAL_FILE))
+        return metrics
 
-    return p.stage("cb", cb_key(p), compute)
+    return p.stage(name, cb_key(p, lesion), compute)
 
 
-def trained_cerebellum(p: Pipeline):
-    cb = new_cerebellum(p)
-    cb.load(cb_stage(p) / CB_FILE)
+def trained_cerebellum(p: Pipeline, lesion: str | None = None):
+    cb = new_cerebellum(p, lesion)
+    cb.load(cb_stage(p, lesion) / CB_FILE)
     return cb
+
+
+def ideal_model(p: Pipeline):
+    """The ideal forward model fitted to the intact cerebellum's training cycles (`models.ideal`)."""
+    from ..models.cerebellum import MossyReader
+    from ..models.ideal import LeastSquaresModel
+
+    reader = MossyReader(p.experiment.cerebellum.inputs["mossy"].variables)
+    model = LeastSquaresModel(reader, reader.signals)
+    model.load(cb_stage(p) / IDEAL_FILE)
+    return model

@@ -20,12 +20,15 @@ def star(centre: np.ndarray, radius_m: float, directions: int) -> np.ndarray:
 def run_star(world, controller, centre: np.ndarray, targets: np.ndarray, repetitions: int, *, tolerance_m: float,
              timeout_s: float, logger=None, clock_s: float = 0.0,
              progress: Callable[[int], None] | None = None,
-             on_reach: Callable[[float], None] | None = None) -> tuple[list[list[Reach]], float]:
+             on_reach: Callable[[float], None] | None = None,
+             noise: Callable[[int, int], np.random.Generator] | None = None) -> tuple[list[list[Reach]], float]:
     """`repetitions` reaches to each target in turn, each from rest at the centre.
 
     Returns the reaches, [direction][repetition], and the log clock after them: logged times run
     on from `clock_s` (see `Shifted`) so consecutive calls never overlap in the log; `on_reach`, if
     given, is told the log clock at the start of each reach (e.g. to align a spike recorder).
+    `noise(direction, repetition)`, if given, is the sensor-noise stream of that reach, so that
+    every controller meets the same camera noise reach by reach (paired conditions).
     """
     start_q = world.ik(centre)
     out = []
@@ -35,6 +38,8 @@ def run_star(world, controller, centre: np.ndarray, targets: np.ndarray, repetit
             log = None if logger is None else Shifted(logger, clock_s)
             if on_reach is not None:
                 on_reach(clock_s)
+            if noise is not None:
+                world.rng = noise(k, r)
             if log is not None:
                 log.event("/protocol/phase", 0.0, {"phase": controller.label, "direction": k, "repetition": r,
                                                    "target_m": np.asarray(target).tolist()})

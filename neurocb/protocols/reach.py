@@ -7,7 +7,7 @@ controller saw, and the metrics use the true path.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -41,6 +41,8 @@ class Reach:
     q: np.ndarray
     u: np.ndarray
     reached: bool
+    trace: dict = field(default_factory=dict)
+    """Per-cycle prediction and sensed velocity of a Smith predictor, if one ran (`Controller.trace`)."""
 
     @property
     def duration_s(self) -> float:
@@ -85,4 +87,5 @@ def reach(world, controller, start_q: np.ndarray, target: np.ndarray, *, toleran
             logger.pose("/arm/ee", obs.t_s, (*obs.x, 0.0))
     if not reached and np.linalg.norm(obs.x - target) < tolerance_m:
         reached = True
-    return Reach(start=start, target=target, reached=reached, **{k: np.asarray(v, float) for k, v in rows.items()})
+    return Reach(start=start, target=target, reached=reached, trace=controller.trace(),
+                 **{k: np.asarray(v, float) for k, v in rows.items()})

@@ -28,10 +28,10 @@ def _trial(cb, q, v, target, cycles=8):
     """One pass over the states, teaching with e = target − ṽ; mean prediction and |error|."""
     preds, errors = [], []
     for k in range(len(q)):
-        pred = cb.step(q[k], v[k], None)
+        pred = cb.step({"q": q[k], "v_star": v[k]}, None)
         for _ in range(cycles):
             error = target[k] - pred
-            pred = cb.step(q[k], v[k], error)
+            pred = cb.step({"q": q[k], "v_star": v[k]}, error)
             preds.append(pred)
             errors.append(np.abs(error).mean())
     return np.mean(preds, axis=0), float(np.mean(errors))
@@ -65,7 +65,7 @@ def test_inputs_hold_between_cycles_and_zero_error_leaves_io_silent():
     rng = np.random.default_rng(11)
     cb, q, v = _cerebellum(rng)
     for _ in range(20):
-        cb.step(q[0], v[0], np.zeros(2))
+        cb.step({"q": q[0], "v_star": v[0]}, np.zeros(2))
         assert cb.rates_hz("IO").sum() == 0
     np.testing.assert_array_equal(cb.mossy.value, np.concatenate((q[0], v[0])))
 
@@ -74,3 +74,26 @@ def test_a_wiring_that_breaks_the_sign_chain_is_refused():
     cfg = load_config(TUNED, ['populations.DCN.assemblies={"x+": 3, "x-": 3, "y-": 3, "y+": 3}'])
     with pytest.raises(ValueError, match="PC_DCN"):
         Cerebellum(cfg, 33, dcn_max_hz=100.0, v_max=2.0)
+
+
+EFFERENCE = TUNED.parent / "cerebellum_efference.yaml"
+
+
+def test_mossy_fibres_carry_the_signals_their_config_names():
+    """The efference-copy layout encodes q and v̂ (not v*), evenly over v̂'s range; a control law that
+    does not provide v̂ is told which signal is missing."""
+    cb = Cerebellum(load_config(EFFERENCE), 33, dcn_max_hz=100.0, v_max=1.2)
+    assert cb.signals == {"q", "v_hat"}
+    cb.step({"q": np.array([-2.6, -0.6]), "v_star": np.array([1.0, 0.0]), "v_hat": np.array([0.3, -0.7])}, None)
+    np.testing.assert_array_equal(cb.mossy.value, [-2.6, -0.6, 0.3, -0.7])
+    np.testing.assert_allclose(cb.mossy.centres[2], np.linspace(-1.4, 1.4, 10))
+    with pytest.raises(ValueError, match="v_hat"):
+        cb.step({"q": np.zeros(2), "v_star": np.zeros(2)}, None)
+
+
+def test_an_unknown_mossy_signal_is_refused():
+    cfg = load_config(EFFERENCE, ["populations.MF.assemblies={q1: 10, q2: 10, v_hat_x: 10, speed: 10}",
+                                  "inputs.mossy.variables={q1: {range: [-1, 1]}, q2: {range: [-1, 1]}, "
+                                  "v_hat_x: {range: [-1, 1]}, speed: {range: [0, 1]}}"])
+    with pytest.raises(ValueError, match="speed"):
+        Cerebellum(cfg, 33, dcn_max_hz=100.0, v_max=1.2)

@@ -1,5 +1,5 @@
-"""The Smith predictor's arithmetic (SPEC §1) against a hand computation, with a stand-in
-cerebellum whose predictions are known."""
+"""The paper's Smith predictor law (`PaperLaw`) against a hand computation, with a stand-in
+cerebellum whose predictions are known, and its loop analysis against a simulated linear plant."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ import pytest
 
 from neurocb.config import load_config
 from neurocb.models.cerebellum import LesionedCerebellum
-from neurocb.models.smith import SmithPredictor, e_pred_deg, error_loop_pole_radius
-from neurocb.protocols.pipeline import loop_latency_cycles
+from neurocb.models.smith import PaperLaw as SmithPredictor, e_pred_deg, error_loop_pole_radius
+from neurocb.protocols.pipeline import law_gains, loop_latency_cycles
 
-RADIAL = Path(__file__).resolve().parents[2] / "experiments" / "radial.yaml"
+RADIAL_PAPER = Path(__file__).resolve().parents[2] / "experiments" / "radial_paper.yaml"
 
 
 class FixedCerebellum:
@@ -23,7 +23,7 @@ class FixedCerebellum:
     def __init__(self):
         self.cycle, self.taught = 0, []
 
-    def step(self, q, v_star, error, learn=True):
+    def step(self, signals, error, learn=True):
         self.cycle += 1
         self.taught.append(np.array(error))
         return np.full(2, 0.1 * self.cycle)
@@ -68,7 +68,7 @@ def test_the_error_filter_is_a_first_order_lag_on_the_feedback_path_only():
 def test_a_constant_error_passes_the_filter_after_its_time_constant():
     """A step of error reaches 1 − (1 − 1/N)^t of its size after t cycles; a reset starts from 0."""
     class Silent(FixedCerebellum):
-        def step(self, q, v_star, error, learn=True):
+        def step(self, signals, error, learn=True):
             return np.zeros(2)
 
     n = 10.0
@@ -83,8 +83,8 @@ def test_a_constant_error_passes_the_filter_after_its_time_constant():
 
 def test_a_perfect_prediction_feeds_dm_the_desired_direction():
     class Perfect(FixedCerebellum):
-        def step(self, q, v_star, error, learn=True):
-            return np.array(v_star)
+        def step(self, signals, error, learn=True):
+            return np.array(signals["v_star"])
 
     sp = SmithPredictor(Perfect(), 2, 0.05)
     v_star = np.array([0.6, 0.8])
@@ -134,13 +134,22 @@ def test_a_loop_without_latency_is_refused():
         error_loop_pole_radius(0.85, 0)
 
 
-def test_the_shipped_filter_damps_the_loop_over_dms_range_of_gains():
-    """The shipped experiment's loop latency and filter, DM gains 0.5–1.2: unfiltered the loop is
-    at best marginal (|z| ≥ 0.96 from A = 0.85, unstable above 1); filtered every pole lies inside
-    0.85."""
-    exp = load_config(RADIAL)
+def test_the_paper_laws_chosen_filter_damps_the_loop_over_dms_range_of_gains():
+    """The paper-law experiment's latency and the filter chosen for it, DM gains 0.5–1.2: unfiltered
+    the loop is at best marginal (|z| ≥ 0.96 from A = 0.85, unstable above 1); filtered every pole
+    lies inside 0.87."""
+    exp = load_config(RADIAL_PAPER)
     latency = loop_latency_cycles(exp.robot)
     gains = np.linspace(0.5, 1.2, 15)
     assert min(error_loop_pole_radius(a, latency) for a in gains if a >= 0.85) > 0.96
     assert error_loop_pole_radius(1.2, latency) > 1.0
-    assert max(error_loop_pole_radius(a, latency, exp.cb.error_filter_cycles) for a in gains) < 0.85
+    n = law_gains(exp)["error_filter_cycles"]
+    assert max(error_loop_pole_radius(a, latency, n) for a in gains) < 0.87
+
+
+def test_the_paper_law_refuses_a_model_of_the_command():
+    class Efference(FixedCerebellum):
+        signals = frozenset({"q", "v_hat"})
+
+    with pytest.raises(ValueError, match="v_hat"):
+        SmithPredictor(Efference(), 2, 0.05)

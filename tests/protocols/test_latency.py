@@ -1,5 +1,5 @@
 """The loop's latency as the pipeline computes it, against the World's measured step response;
-and the Smith predictor's τ defaults to the camera's dead time (SPEC §1)."""
+and the Smith predictor's τ defaults to what each control law predicts."""
 
 from __future__ import annotations
 
@@ -29,7 +29,11 @@ def test_loop_latency_matches_the_measured_step_response():
     world.close()
 
 
-def test_smith_tau_defaults_to_the_dead_time():
+def test_prediction_delay_defaults_to_what_each_law_predicts():
+    """The classical law's model predicts the velocity its command causes: it matures after the
+    whole loop latency; the paper's ṽ(t+τ) after the camera's dead time."""
     exp = load_config(RADIAL)
-    assert prediction_delay(exp) == exp.robot.sensors.dead_time_cycles
+    assert prediction_delay(exp) == loop_latency_cycles(exp.robot)
+    paper = load_config(RADIAL, ["cb.control_law=paper"])
+    assert prediction_delay(paper) == paper.robot.sensors.dead_time_cycles
     assert prediction_delay(load_config(RADIAL, ["cb.prediction_delay_cycles=5"])) == 5

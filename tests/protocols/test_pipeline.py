@@ -31,8 +31,9 @@ def test_stages_are_cached_and_invalidated_by_their_inputs(tmp_path):
     run_dir = radial_stage(first)
     assert first.ran == ["babble", "dm", "cb", "radial"]
     metrics = json.loads((run_dir / "metrics.json").read_text())
-    assert list(metrics["conditions"]) == ["DM", "DM+CB", "CB lesioned"]
+    assert list(metrics["conditions"]) == ["DM", "DM+CB", "CB lesioned", "ideal model"]
     assert set(metrics["cerebellum_share"]) == {"max_deviation", "execution_time"}
+    assert set(metrics["share_of_ideal"]) == {"max_deviation", "execution_time"}
     topics = summarize(run_dir / "log.mcap")["topics"]
     assert {"/arm/ee", "/target", "/snn/PC/spikes", "/snn/IO/rate"} <= set(topics)
     ee, pc = topics["/arm/ee"], topics["/snn/PC/spikes"]
@@ -50,7 +51,7 @@ def test_stages_are_cached_and_invalidated_by_their_inputs(tmp_path):
     assert radial_stage(again) == run_dir
     assert again.ran == [] and set(again.reused) == {"babble", "dm", "cb", "radial"}
 
-    without = _pipeline(tmp_path, ["radial.lesion_control=false"])
+    without = _pipeline(tmp_path, ["radial.lesion_control=false", "radial.ideal_control=false"])
     plain = json.loads((radial_stage(without) / "metrics.json").read_text())
     assert without.ran == ["radial"] and list(plain["conditions"]) == ["DM", "DM+CB"]
     assert {k: plain["conditions"][k] for k in ("DM", "DM+CB")} == {k: metrics["conditions"][k] for k in ("DM", "DM+CB")}

@@ -1,0 +1,76 @@
+"""The ideal forward model: the upper bound a cerebellum is measured against (docs/cerebellum.md).
+
+A non-spiking model of the same inputs as the cerebellum's mossy fibres, fitted once by least
+squares to the same training data (every cycle of the CB training reaches: what the mossy fibres
+encoded, and the velocity the camera sensed when that cycle's prediction matured). It runs in the
+same Smith predictor as the cerebellum, so `(lesioned − intact) / (lesioned − ideal)` says how much
+of what a good forward model can buy the spiking network gets (`share_of_ideal`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable, Mapping
+
+import numpy as np
+
+
+def quadratic_features(x: np.ndarray) -> np.ndarray:
+    """[1, x_i, x_i·x_j (i ≤ j)] per row: enough for a velocity that is a pose-dependent linear
+    map of the command (v ≈ A(q)·v̂, bilinear in q and v̂) and its curvature."""
+    x = np.atleast_2d(np.asarray(x, float))
+    i, j = np.triu_indices(x.shape[1])
+    return np.hstack((np.ones((len(x), 1)), x, x[:, i] * x[:, j]))
+
+
+class LeastSquaresModel:
+    """ṽ = W·φ(inputs), W by ridge-regularised least squares; nothing learnt while it runs.
+
+    `encode` turns a mapping of signals into the input vector, exactly as the cerebellum's mossy
+    fibres read them (`Cerebellum.encode`), and `signals` names what it reads.
+    """
+
+    def __init__(self, encode: Callable[[Mapping[str, np.ndarray]], np.ndarray], signals: frozenset[str],
+                 weights: np.ndarray | None = None):
+        self.encode, self.signals, self.weights = encode, frozenset(signals), weights
+
+    def fit(self, inputs: np.ndarray, sensed: np.ndarray, ridge: float = 1e-3) -> dict:
+        """Fit W to pairs (inputs, velocity sensed when the prediction matured); returns the fit's
+        RMS residual and e_pred-style mean angle on the training data."""
+        phi = quadratic_features(inputs)
+        y = np.asarray(sensed, float)
+        if len(phi) < phi.shape[1]:
+            raise ValueError(f"{len(phi)} training samples for {phi.shape[1]} features: too few to fit")
+        gram = phi.T @ phi + ridge * len(phi) * np.eye(phi.shape[1])
+        self.weights = np.linalg.solve(gram, phi.T @ y)
+        fitted = phi @ self.weights
+        norms = np.linalg.norm(fitted, axis=1) * np.linalg.norm(y, axis=1)
+        ok = norms > 0
+        cos = np.clip(np.sum(fitted * y, axis=1)[ok] / norms[ok], -1.0, 1.0)
+        return {"samples": len(y), "rms_residual": float(np.sqrt(np.mean((fitted - y) ** 2))),
+                "mean_angle_deg": float(np.degrees(np.arccos(cos)).mean()) if ok.any() else float("nan")}
+
+    def step(self, signals, error=None, *, learn: bool = True) -> np.ndarray:
+        if self.weights is None:
+            raise RuntimeError("the ideal forward model has not been fitted")
+        return (quadratic_features(self.encode(signals)) @ self.weights)[0]
+
+    def reset_state(self) -> None:
+        pass
+
+    def save(self, path: str | Path) -> None:
+        np.savez(path, weights=self.weights)
+
+    def load(self, path: str | Path) -> None:
+        with np.load(path) as data:
+            self.weights = data["weights"]
+
+
+def matured_pairs(inputs: np.ndarray, sensed: np.ndarray, tau: int) -> tuple[np.ndarray, np.ndarray]:
+    """Within one reach: the inputs of cycle t paired with the velocity sensed at t + τ, when the
+    prediction made at t is compared (`SmithPredictor`)."""
+    inputs, sensed = np.asarray(inputs, float), np.asarray(sensed, float)
+    n = min(len(inputs), len(sensed)) - tau
+    if n <= 0:
+        return np.zeros((0, inputs.shape[1] if inputs.ndim == 2 else 0)), np.zeros((0, 2))
+    return inputs[:n], sensed[tau:tau + n]

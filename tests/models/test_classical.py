@@ -1,0 +1,115 @@
+"""The classical Smith predictor (`ClassicalLaw`): its arithmetic by hand, its loop analysis
+against a simulated delayed linear plant (with a perfect model and with the model cut), and the
+gain choice's promise."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from neurocb.models.cerebellum import LesionedCerebellum
+from neurocb.models.smith import ClassicalLaw, choose_classical_gains, classical_loop_pole_radius
+
+
+class LinearModel:
+    """ṽ = Â·v̂ (a 2 × 2 map): a perfect model of a linear plant when Â is the plant's map."""
+
+    signals = frozenset({"v_hat"})
+
+    def __init__(self, a_hat):
+        self.a_hat, self.taught = np.asarray(a_hat, float), []
+
+    def step(self, signals, error, learn=True):
+        self.taught.append(np.array(error))
+        return self.a_hat @ signals["v_hat"]
+
+    def reset_state(self):
+        pass
+
+
+def _rotation(gain, deg):
+    c, s = np.cos(np.deg2rad(deg)), np.sin(np.deg2rad(deg))
+    return gain * np.array([[c, -s], [s, c]])
+
+
+def _run(predictor, plant, latency, cycles, v_star=np.array([1.0, 0.0]), s_ref=0.05):
+    """Closed loop: the sensed velocity at t is plant·v̂(t − latency); returns v̂ per cycle."""
+    sent = []
+    for t in range(cycles):
+        sensed = s_ref * plant @ sent[t - latency] if t >= latency else np.zeros(2)
+        v_hat = predictor.correct(SimpleNamespace(q=np.zeros(2), v=sensed), v_star)
+        predictor.efference(np.zeros(2), v_star, v_hat, np.zeros(2))
+        sent.append(v_hat)
+    return np.asarray(sent)
+
+
+def test_classical_law_matches_hand_computation():
+    """I += k(v* − (ṽ(t−1) + e)), v̂ = v* + I, e = v − ṽ(t − τ), the model fed v̂."""
+    tau, k, s_ref = 2, 0.3, 0.05
+    model = LinearModel(0.5 * np.eye(2))
+    sp = ClassicalLaw(model, tau, s_ref, integral_gain=k)
+    v_star = np.array([0.6, 0.8])
+    sensed = [np.zeros(2), np.array([0.01, 0.0]), np.array([0.02, 0.03]), np.array([0.0, 0.04])]
+    integral, preds = np.zeros(2), []
+    for t, v in enumerate(sensed):
+        v_hat = sp.correct(SimpleNamespace(q=np.zeros(2), v=v), v_star)
+        due = preds[t - tau] if t >= tau else np.zeros(2)
+        e = v / s_ref - due
+        last = preds[-1] if preds else np.zeros(2)
+        integral = integral + k * (v_star - (last + e))
+        np.testing.assert_allclose(v_hat, v_star + integral)
+        sp.efference(np.zeros(2), v_star, v_hat, np.zeros(2))
+        np.testing.assert_allclose(model.taught[-1], e)
+        preds.append(0.5 * v_hat)
+
+
+@pytest.mark.parametrize("gain, deg, latency, k", [(0.85, 15.0, 6, 0.11), (0.5, 0.0, 4, 0.2), (1.2, -20.0, 6, 0.08)])
+def test_perfect_model_takes_the_delay_out_of_the_loop(gain, deg, latency, k):
+    """With ṽ = A·v̂ the loop settles at v̂ = A⁻¹v* at the rate of the delay-free root |1 − kA|."""
+    plant = _rotation(gain, deg)
+    v_hat = _run(ClassicalLaw(LinearModel(plant), latency, 0.05, integral_gain=k), plant, latency, 150)
+    target = np.linalg.solve(plant, [1.0, 0.0])
+    gap = np.linalg.norm(v_hat - target, axis=1)
+    rate = (gap[60] / gap[20]) ** (1 / 40)
+    A = gain * np.exp(1j * np.deg2rad(deg))
+    assert rate == pytest.approx(classical_loop_pole_radius(A, latency, k, model_gain=A), abs=0.01)
+    assert gap[-1] < 1e-3
+
+
+@pytest.mark.parametrize("latency, k, n", [(6, 0.11, 1.0), (4, 0.2, 2.0), (8, 0.05, 1.0)])
+def test_lesioned_loop_decays_at_the_analysed_rate(latency, k, n):
+    """ṽ ≡ 0: the integral acts on the delayed, filtered sensed velocity; its distance from the
+    fixed point A⁻¹v* shrinks by the largest pole modulus per cycle."""
+    plant = _rotation(0.85, 15.0)
+    v_hat = _run(ClassicalLaw(LesionedCerebellum(), latency, 0.05, integral_gain=k, error_filter_cycles=n),
+                 plant, latency, 400)
+    gap = np.linalg.norm(v_hat - np.linalg.solve(plant, [1.0, 0.0]), axis=1)
+    rate = (np.linalg.norm(gap[250:350]) / np.linalg.norm(gap[150:250])) ** (1 / 100)
+    A = 0.85 * np.exp(1j * np.deg2rad(15.0))
+    assert rate == pytest.approx(classical_loop_pole_radius(A, latency, k, model_gain=0.0, error_filter_cycles=n),
+                                 abs=0.01)
+
+
+def test_a_gain_that_rings_without_a_model_is_stable_with_one():
+    """The Smith predictor's signature: at a long latency, a gain that makes the lesioned loop
+    unstable still settles fast with a perfect model."""
+    assert classical_loop_pole_radius(0.85, 9, 0.35, model_gain=0.0) > 1.0
+    assert classical_loop_pole_radius(0.85, 9, 0.35, model_gain=0.85) < 0.75
+
+
+@pytest.mark.parametrize("latency", [4, 5, 6])
+def test_chosen_gains_keep_both_loops_settling(latency):
+    chosen = choose_classical_gains(latency)
+    for gain in (0.5, 0.85, 1.2):
+        for deg in (-20.0, 0.0, 20.0):
+            A = gain * np.exp(1j * np.deg2rad(deg))
+            k, n = chosen["integral_gain"], chosen["error_filter_cycles"]
+            assert classical_loop_pole_radius(A, latency, k, model_gain=0.0, error_filter_cycles=n) <= 0.95 + 1e-9
+            assert classical_loop_pole_radius(A, latency, k, model_gain=A, error_filter_cycles=n) < 1.0
+
+
+def test_a_latency_no_gain_can_stabilise_is_an_error():
+    with pytest.raises(ValueError, match="latency"):
+        choose_classical_gains(20, lesion_radius=0.9)

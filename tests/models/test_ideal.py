@@ -1,0 +1,56 @@
+"""The ideal forward model and the lesions by cell type, against what they must be by construction."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from neurocb.config import load_config
+from neurocb.models.cerebellum import MossyReader
+from neurocb.models.ideal import LeastSquaresModel, matured_pairs
+from neurocb.models.lesions import lesion
+
+TUNED = Path(__file__).resolve().parents[2] / "configs" / "network" / "cerebellum_tuned.yaml"
+
+
+def test_least_squares_recovers_a_pose_dependent_linear_map_of_the_command():
+    """v = A(q)·v̂ with A linear in q is bilinear in (q, v̂): the quadratic features hold it exactly."""
+    rng = np.random.default_rng(0)
+    reader = MossyReader(["q1", "q2", "v_hat_x", "v_hat_y"])
+    q, v_hat = rng.uniform(-1, 1, (400, 2)), rng.uniform(-1.4, 1.4, (400, 2))
+
+    def plant(qi, vi):
+        a = np.array([[0.9 + 0.1 * qi[0], -0.2], [0.25 * qi[1], 0.8]])
+        return a @ vi
+
+    x = np.array([reader({"q": a, "v_hat": b}) for a, b in zip(q, v_hat)])
+    y = np.array([plant(a, b) for a, b in zip(q, v_hat)])
+    model = LeastSquaresModel(reader, reader.signals)
+    fit = model.fit(x, y, ridge=1e-10)
+    assert fit["rms_residual"] < 1e-6
+    probe = {"q": np.array([0.3, -0.5]), "v_hat": np.array([0.7, 0.2]), "v_star": np.zeros(2)}
+    np.testing.assert_allclose(model.step(probe), plant(probe["q"], probe["v_hat"]), atol=1e-6)
+
+
+def test_matured_pairs_align_each_input_with_the_velocity_sensed_tau_later():
+    x, y = matured_pairs(np.arange(10.0)[:, None], np.column_stack((np.arange(10.0), -np.arange(10.0))), 3)
+    np.testing.assert_array_equal(x[:, 0] + 3, y[:, 0])
+    assert len(x) == 7
+
+
+def test_removing_a_cell_type_silences_its_synapses_and_keeps_the_rest():
+    cfg = load_config(TUNED)
+    out, gated = lesion(cfg, ("GC_PC", "IO_DCN"), "golgi")
+    for name, proj in out.projections.items():
+        if "GgC" in (proj.pre, proj.post):
+            assert proj.w_init == 0.0 and proj.plasticity is None
+        else:
+            assert proj == cfg.projections[name]
+    assert gated == ("GC_PC", "IO_DCN")
+    frozen, gated = lesion(cfg, ("GC_PC", "IO_DCN"), "pf_plasticity")
+    assert frozen.projections["GC_PC"].plasticity is None and gated == ("IO_DCN",)
+    assert frozen.projections["GC_PC"].w_init == cfg.projections["GC_PC"].w_init
+    with pytest.raises(ValueError, match="golgi"):
+        lesion(cfg, (), "purkinje")
