@@ -8,7 +8,7 @@ number of MuJoCo steps) both fit a cycle exactly.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -128,6 +128,14 @@ class CameraConfig(_Strict):
         Pixels inside any box are the target (red needs two: hue wraps at 0/180).
     min_area_px : int
         Fewer target pixels than this means "not seen".
+    hidden_geom_groups : tuple of int
+        MuJoCo geom groups (0-5) the camera's frames leave out.  The default hides group 0,
+        the scenery (floor, wall mount, cable post): none of it has the target's colour or lies
+        between the camera and the target, so the target's pixels are unchanged (the detected
+        centroids match the full render within 0.1 px, tests/robot/test_camera.py), while a
+        software-rendered (llvmpipe) frame costs less than half as much.  Flexes (the cable)
+        follow MuJoCo's separate flex groups and are always drawn.  ``()`` renders everything.
+        Pictures for people (``neurocb render``) always show the full scene.
     """
 
     name: str = "overhead"
@@ -137,6 +145,7 @@ class CameraConfig(_Strict):
     height_px: int = Field(240, ge=16, le=4096)
     hsv_ranges: tuple[HsvRange, ...] = Field(min_length=1)
     min_area_px: int = Field(20, ge=1)
+    hidden_geom_groups: tuple[Annotated[int, Field(ge=0, le=5)], ...] = (0,)
 
 
 class SensorsConfig(_Strict):

@@ -131,11 +131,15 @@ class Camera:
     depth_m : float
         Distance from the camera to the motion plane along the optical axis (x3 of SPEC §9),
         known from the scene's geometry as a calibrated rig would know it.
+    hidden_geom_groups : sequence of int
+        Geom groups left out of the frames the pipeline measures (see
+        :attr:`neurocb.config.robot.CameraConfig.hidden_geom_groups`: scenery that can neither
+        colour nor hide the target costs render time and changes no target pixel).
     """
 
     def __init__(self, model: mujoco.MjModel, name: str, width_px: int, height_px: int,
                  hsv_ranges: Sequence[tuple[Sequence[int], Sequence[int]]], min_area_px: int,
-                 depth_m: float) -> None:
+                 depth_m: float, hidden_geom_groups: Sequence[int] = ()) -> None:
         self.name = name
         self.cam_id = model.camera(name).id
         self.intrinsics = Intrinsics.from_mujoco(model, name, width_px, height_px)
@@ -145,10 +149,19 @@ class Camera:
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width_px)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height_px)
         self._renderer = mujoco.Renderer(model, height_px, width_px)
+        self._full_scene = mujoco.MjvOption()
+        self._measured_scene = mujoco.MjvOption()
+        for g in hidden_geom_groups:
+            self._measured_scene.geomgroup[g] = 0
 
-    def render(self, data: mujoco.MjData) -> np.ndarray:
-        """RGB image (height × width × 3, uint8, row 0 at the top) of the current state."""
-        self._renderer.update_scene(data, camera=self.cam_id)
+    def render(self, data: mujoco.MjData, scenery: bool = False) -> np.ndarray:
+        """RGB image (height × width × 3, uint8, row 0 at the top) of the current state.
+
+        By default the frame the pipeline measures (hidden geom groups left out); with
+        `scenery` every default-visible group, for pictures.
+        """
+        option = self._full_scene if scenery else self._measured_scene
+        self._renderer.update_scene(data, camera=self.cam_id, scene_option=option)
         return self._renderer.render()
 
     def locate(self, rgb: np.ndarray, data: mujoco.MjData, t_s: float | None = None) -> tuple[np.ndarray, np.ndarray]:

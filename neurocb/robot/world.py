@@ -164,7 +164,8 @@ class World:
         if self._camera is None:
             c = self.cfg.camera
             self._camera = Camera(self.model, c.name, c.width_px, c.height_px,
-                                  [(r.low, r.high) for r in c.hsv_ranges], c.min_area_px, self._depth_m)
+                                  [(r.low, r.high) for r in c.hsv_ranges], c.min_area_px, self._depth_m,
+                                  c.hidden_geom_groups)
         return self._camera
 
     def true_point(self) -> np.ndarray:
@@ -252,9 +253,10 @@ class World:
         frame = self._capture()
         return self._observe(self._frames.push(frame), applied)
 
-    def render(self) -> np.ndarray:
-        """What the camera sees now (RGB, uint8)."""
-        return self.camera.render(self.data)
+    def render(self, scenery: bool = True) -> np.ndarray:
+        """What the camera sees now (RGB, uint8): the full scene, or with `scenery` False the
+        frame the pipeline measures (``camera.hidden_geom_groups`` left out)."""
+        return self.camera.render(self.data, scenery)
 
     def close(self) -> None:
         """Release the renderer."""

@@ -5,7 +5,7 @@ import pytest
 from _robot_cfg import load_robot, with_camera
 
 from neurocb.robot import MarkerNotSeen, World
-from neurocb.robot.camera import back_project, centroid_px
+from neurocb.robot.camera import back_project, centroid_px, segment
 
 
 def test_estimate_matches_true_marker_over_workspace_grid():
@@ -80,4 +80,29 @@ def test_lost_target_surfaces_after_dead_time(policy):
         obs = world.step(np.zeros(2))
         assert not obs.seen and np.array_equal(obs.x, first.x)
         assert obs.x_age_s == pytest.approx((tau + 1) * world.cycle_s)
+    world.close()
+
+
+def _centroids_both_ways(world, poses):
+    """Centroid (px) of each pose in the measured frame and in the full-scene render."""
+    cam = world.camera
+    out = []
+    for q in poses:
+        world.reset(np.asarray(q))
+        fast, full = (centroid_px(segment(cam.render(world.data, scenery=s), cam.hsv_ranges), cam.min_area_px)
+                      for s in (False, True))
+        out.append((fast, full))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("name, n", [("ur3_reach", 6), ("ur3_deformable", 4)])
+def test_hiding_scenery_keeps_centroids_of_full_render(name, n):
+    world = World.from_config(load_robot(name, noise_std_m=0.0, dead_time_cycles=0))
+    assert world.cfg.camera.hidden_geom_groups == (0,)
+    full_frame = world.camera.render(world.data, scenery=True)
+    assert np.count_nonzero(world.camera.render(world.data) != full_frame) > full_frame.size // 4
+    (a0, a1), (b0, b1) = world.ranges_rad
+    poses = [(qa, qb) for qa in np.linspace(a0, a1, n) for qb in np.linspace(b0, b1, n)]
+    c = _centroids_both_ways(world, poses)
+    assert np.abs(c[:, 0] - c[:, 1]).max() < 0.1, np.abs(c[:, 0] - c[:, 1]).max()
     world.close()

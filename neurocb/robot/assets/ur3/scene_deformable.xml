@@ -21,6 +21,8 @@ time (see neurocb.robot.world), since the compiler would compute it from qpos0.
     <material name="cable" rgba="0.1 0.3 0.95 1" emission="0.3" specular="0" shininess="0" reflectance="0"/>
   </asset>
   <worldbody>
+    <!-- Scenery (floor, wall mount and post) stays in geom group 0, which the camera's measured frames leave out
+         (camera.hidden_geom_groups); anything that can colour or hide the target goes in 1-2. -->
     <light name="top" pos="0.6 0.1 2.0" dir="0 0 -1" directional="true" castshadow="false" diffuse="0.5 0.5 0.5"/>
     <geom name="floor" type="plane" size="2 2 0.01" material="floor" contype="0" conaffinity="0"/>
     <geom name="mount" type="box" size="0.08 0.01 0.08" pos="0 -0.01 0.4" material="wall" contype="0" conaffinity="0"/>

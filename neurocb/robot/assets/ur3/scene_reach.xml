@@ -16,6 +16,8 @@ seen by a camera straight above (the paper's "camera on top").
     <material name="wall" rgba="0.8 0.8 0.78 1" specular="0"/>
   </asset>
   <worldbody>
+    <!-- Scenery (floor and wall mount) stays in geom group 0, which the camera's measured frames leave out
+         (camera.hidden_geom_groups); anything that can colour or hide the target goes in 1-2. -->
     <light name="top" pos="0.3 0.1 2.0" dir="0 0 -1" directional="true" castshadow="false" diffuse="0.5 0.5 0.5"/>
     <geom name="floor" type="plane" size="2 2 0.01" material="floor" contype="0" conaffinity="0"/>
     <geom name="mount" type="box" size="0.08 0.01 0.08" pos="0 -0.01 0.4" material="wall" contype="0" conaffinity="0"/>
