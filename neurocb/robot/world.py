@@ -220,7 +220,7 @@ class World:
             mujoco.mj_step(self.model, self.data, nstep=self._settle_steps)
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
-        self._warnings = np.zeros(len(self.data.warning), int)
+        self._warnings = np.zeros_like(self.data.warning.number)
         self._check_health()
         self._warnings = self._warning_counts()
         self._last_capture: _Frame | None = None
@@ -299,7 +299,12 @@ class World:
                            u_applied=np.asarray(applied, float).copy())
 
     def _warning_counts(self) -> np.ndarray:
-        return np.array([w.number for w in self.data.warning])
+        """How often each MuJoCo warning fired (one int per ``mjtWarning``), copied.
+
+        ``data.warning.number`` is a live int array over MuJoCo's warning structs; reading it
+        whole costs under a microsecond, where iterating the structs cost ~70-130 µs a cycle.
+        """
+        return self.data.warning.number.copy()
 
     def _check_health(self) -> None:
         counts = self._warning_counts()

@@ -135,3 +135,16 @@ def test_velocity_is_the_finite_difference_over_velocity_frames(frames):
         expected = (truth[captured] - truth[captured - frames]) / (frames * world.cycle_s)
         np.testing.assert_allclose(obs[k].v, expected, atol=1e-9)
     world.close()
+
+
+def test_provoked_mujoco_warning_raises_simulation_error():
+    from neurocb.robot.world import SimulationError
+
+    world = World.from_config(_ideal("ur3_reach"))
+    world.step(np.zeros(2))
+    world.data.qvel[:] = np.nan  # MuJoCo warns (bad qvel) and resets the state to finite values
+    with pytest.raises(SimulationError, match="mjWARN_BADQVEL"):
+        world.step(np.zeros(2))
+    world.reset()
+    world.step(np.zeros(2))
+    world.close()
