@@ -101,7 +101,7 @@ def test_simulate_writes_a_complete_run(tmp_path):
         for _schema, channel, _message in reader.iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
         attachments = [a.name for a in reader.iter_attachments()]
-    assert counts["/snn/GgC/spikes"] == 30 and counts["/snn/PC/rate"] == 30
+    assert counts["/snn/GgC/spikes"] == 1 and counts["/snn/PC/rate"] == 1  # one batch: 300 ms < 1 s
     assert "config.yaml" in attachments
     # the GgC fire tonically (SPEC §2): the logged spikes must say so
     spikes = sum(len(json.loads(m.data)["neuron"]) for _s, c, m in make_reader(open(run_dir / "log.mcap", "rb")).iter_messages(topics=["/snn/GgC/spikes"]))

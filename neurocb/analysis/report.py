@@ -229,9 +229,14 @@ def load_run_data(
             continue
         times, means = [], []
         for t, msg in read_topic(log, f"/snn/{pop}/rate"):
-            if lo <= t < hi:
+            m = msg.get("mean_hz")
+            if "t" in msg:  # neurocb.PopulationRateSeries: a batch of windows
+                for tk, mk in zip(msg["t"], m):
+                    if lo <= tk < hi:
+                        times.append(float(tk))
+                        means.append(np.nan if mk is None else float(mk))
+            elif lo <= t < hi:
                 times.append(t)
-                m = msg.get("mean_hz")
                 means.append(np.nan if m is None else float(m))
             if pop not in sizes and msg.get("rate_hz") is not None:
                 sizes[pop] = len(msg["rate_hz"])

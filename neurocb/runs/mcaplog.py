@@ -4,8 +4,12 @@ Every channel is JSON-encoded with a ``jsonschema`` schema and written in zstd-c
 Time stamps are *simulated* time: ``log_time = publish_time = round(t_s * 1e9)`` ns, so a log
 replays identically however fast the simulation ran. Topics:
 
-``/snn/<pop>/spikes``  ``neurocb.SpikeBatch``, one message per population per window (10 ms)
-``/snn/<pop>/rate``    ``neurocb.PopulationRate``
+``/snn/<pop>/spikes``  ``neurocb.SpikeBatch``, one message per population per batch (the
+                       network recorder: 1 s, or up to the end of a reach; the
+                       :class:`SpikeBatcher`: 10 ms windows)
+``/snn/<pop>/rate``    ``neurocb.PopulationRateSeries`` (:meth:`McapLogger.rate_series`: mean
+                       rates per 10 ms window over a batch, with their times) or
+                       ``neurocb.PopulationRate`` (:meth:`McapLogger.rates`: one rate vector)
 ``/arm/joints``        ``neurocb.JointState``
 ``/arm/ee``, ``/target`` (any pose topic)  ``foxglove.PoseInFrame``
 camera topics          ``foxglove.CompressedImage``
@@ -189,6 +193,64 @@ class McapLogger:
         payload = {"rate_hz": to_jsonable(rates), "mean_hz": to_jsonable(mean)}
         topic = f"/snn/{_check_name(pop)}/rate"
         self._emit(topic, schemas.POPULATION_RATE, sim_time_ns(t_s), payload)
+
+    def rate_series(
+        self,
+        pop: str,
+        t0_s: float,
+        window_s: float,
+        t_s: np.ndarray,
+        mean_hz: np.ndarray,
+        *,
+        t_end_s: float | None = None,
+        assemblies: Mapping[str, np.ndarray] | None = None,
+        rate_hz: np.ndarray | None = None,
+    ) -> None:
+        """Log a batch of windowed rates of ``pop`` on ``/snn/<pop>/rate``, at log time ``t0_s``.
+
+        One message carries a short series instead of one message per window: the windows'
+        start times ``t`` make it a time series in Foxglove's Plot panel ("Message path" x-axis,
+        x ``.t[:]``, y ``.mean_hz[:]``) although the batch has a single log time.
+
+        Parameters
+        ----------
+        pop
+            Population name.
+        t0_s
+            Batch start in s of simulated time.
+        window_s
+            Rate window in s.
+        t_s, mean_hz
+            Start time of each window (s) and the population's mean rate in it (Hz).
+        t_end_s
+            End of the batch (s); window k spans ``[t[k], t[k+1])``, the last ends here.
+            Default: the last window's start + `window_s`.
+        assemblies
+            ``{assembly: mean rate per window}`` (Hz), listed as ``{"name", "mean_hz"}``
+            objects so Foxglove paths can filter them (``.assemblies[:]{name=="x+"}``).
+        rate_hz
+            Each neuron's rate over the whole batch (Hz).
+        """
+        t = np.asarray(t_s, dtype=np.float64).ravel()
+        mean = np.asarray(mean_hz, dtype=np.float64).ravel()
+        if t.shape != mean.shape:
+            raise ValueError(f"t_s ({t.size}) and mean_hz ({mean.size}) differ in length")
+        end = float(t[-1] + window_s) if t_end_s is None and t.size else float(t0_s if t_end_s is None else t_end_s)
+        payload: dict[str, Any] = {
+            "t0": float(t0_s),
+            "window": float(window_s),
+            "t_end": end,
+            "t": to_jsonable(t),
+            "mean_hz": to_jsonable(mean),
+            "assemblies": [
+                {"name": str(name), "mean_hz": _floats(values, t.size, f"assembly {name!r}")}
+                for name, values in (assemblies or {}).items()
+            ],
+        }
+        if rate_hz is not None:
+            payload["rate_hz"] = _floats(rate_hz, None, "rate_hz")
+        topic = f"/snn/{_check_name(pop)}/rate"
+        self._emit(topic, schemas.POPULATION_RATE_SERIES, sim_time_ns(t0_s), payload)
 
     def joints(
         self, t_s: float, names: Sequence[str], position: np.ndarray, velocity: np.ndarray

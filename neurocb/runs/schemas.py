@@ -15,6 +15,7 @@ POSE_IN_FRAME = "foxglove.PoseInFrame"
 COMPRESSED_IMAGE = "foxglove.CompressedImage"
 SPIKE_BATCH = "neurocb.SpikeBatch"
 POPULATION_RATE = "neurocb.PopulationRate"
+POPULATION_RATE_SERIES = "neurocb.PopulationRateSeries"
 JOINT_STATE = "neurocb.JointState"
 EVENT = "neurocb.Event"
 
@@ -99,7 +100,7 @@ SCHEMAS: dict[str, dict[str, Any]] = {
     ),
     SPIKE_BATCH: _object(
         SPIKE_BATCH,
-        "Spikes of one population in one window: spike k is neuron[k] at t0 + step[k] * dt",
+        "Spikes of one population in one window or batch: spike k is neuron[k] at t0 + step[k] * dt",
         {
             "t0": _number("Window start, simulated time in s"),
             "dt": _number("Simulation step in s"),
@@ -117,6 +118,35 @@ SCHEMAS: dict[str, dict[str, Any]] = {
             "mean_hz": {"type": ["number", "null"], "description": "Population mean in Hz"},
         },
         ["rate_hz", "mean_hz"],
+    ),
+    POPULATION_RATE_SERIES: _object(
+        POPULATION_RATE_SERIES,
+        "Mean firing rates of one population in consecutive windows of one batch (about 1 s, "
+        "or up to the end of a reach), logged at the batch start. Window k spans [t[k], t[k+1]) "
+        "(the last ends at t_end). In Foxglove's Plot panel use the 'Message path' x-axis: "
+        "x .t[:], y .mean_hz[:] or .assemblies[:]{name==\"x+\"}.mean_hz[:]",
+        {
+            "t0": _number("Batch start, simulated time in s"),
+            "window": _number("Rate window in s"),
+            "t_end": _number("Batch end, simulated time in s"),
+            "t": _array({"type": "number"}, "Start of each window, simulated time in s"),
+            "mean_hz": _array({"type": ["number", "null"]}, "Population mean rate in each window, Hz"),
+            "assemblies": _array(
+                {
+                    "type": "object",
+                    "properties": {
+                        "name": {"type": "string", "description": "Assembly name"},
+                        "mean_hz": _array({"type": ["number", "null"]},
+                                          "Assembly mean rate in each window, Hz"),
+                    },
+                    "required": ["name", "mean_hz"],
+                },
+                "Named assemblies of the population, in config order (empty if none)",
+            ),
+            "rate_hz": _array({"type": ["number", "null"]},
+                              "Rate of each neuron over the whole batch, Hz"),
+        },
+        ["t0", "window", "t_end", "t", "mean_hz", "assemblies"],
     ),
     JOINT_STATE: _object(
         JOINT_STATE,

@@ -245,3 +245,24 @@ def test_a_topic_keeps_its_schema(tmp_path):
             log.event("/arm/ee", 0.1, {"x": 1})
         with pytest.raises(ValueError):
             log.rates("a/b", 0.1, [1.0])
+
+
+def test_rate_series_validates_and_keeps_window_times(tmp_path, schema_errors):
+    path = tmp_path / "log.mcap"
+    with McapLogger(path) as log:
+        log.rate_series("dcn", 2.0, 0.01, [2.0, 2.01, 2.02], [5.0, np.nan, 7.0], t_end_s=2.025,
+                        assemblies={"x+": [1.0, 2.0, 3.0]}, rate_hz=[4.0, 8.0])
+        log.rate_series("gc", 0.5, 0.01, [0.5], [3.0])
+        with pytest.raises(ValueError, match="differ in length"):
+            log.rate_series("gc", 0.6, 0.01, [0.6, 0.61], [3.0])
+    records = _messages(path)
+    for schema, _, msg in records:
+        assert schema.name == "neurocb.PopulationRateSeries"
+        assert schema_errors(json.loads(msg.data), json.loads(schema.data)) == []
+    (dcn,), (gc,) = ([m for _, c, m in records if c.topic == f"/snn/{p}/rate"] for p in ("dcn", "gc"))
+    assert dcn.log_time == sim_time_ns(2.0)
+    assert json.loads(dcn.data) == {"t0": 2.0, "window": 0.01, "t_end": 2.025, "t": [2.0, 2.01, 2.02],
+                                    "mean_hz": [5.0, None, 7.0],
+                                    "assemblies": [{"name": "x+", "mean_hz": [1.0, 2.0, 3.0]}],
+                                    "rate_hz": [4.0, 8.0]}
+    assert json.loads(gc.data)["t_end"] == pytest.approx(0.51)
