@@ -137,9 +137,10 @@ def test_velocity_is_the_finite_difference_over_velocity_frames(frames):
     world.close()
 
 
-def test_provoked_mujoco_warning_raises_simulation_error():
+def test_provoked_mujoco_warning_raises_simulation_error(tmp_path, monkeypatch):
     from neurocb.robot.world import SimulationError
 
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warnings to ./MUJOCO_LOG.TXT
     world = World.from_config(_ideal("ur3_reach"))
     world.step(np.zeros(2))
     world.data.qvel[:] = np.nan  # MuJoCo warns (bad qvel) and resets the state to finite values
