@@ -164,7 +164,8 @@ class World:
         if self._camera is None:
             c = self.cfg.camera
             self._camera = Camera(self.model, c.name, c.width_px, c.height_px,
-                                  [(r.low, r.high) for r in c.hsv_ranges], c.min_area_px, self._depth_m)
+                                  [(r.low, r.high) for r in c.hsv_ranges], c.min_area_px, self._depth_m,
+                                  c.hidden_geom_groups)
         return self._camera
 
     def true_point(self) -> np.ndarray:
@@ -219,7 +220,7 @@ class World:
             mujoco.mj_step(self.model, self.data, nstep=self._settle_steps)
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
-        self._warnings = np.zeros(len(self.data.warning), int)
+        self._warnings = np.zeros_like(self.data.warning.number)
         self._check_health()
         self._warnings = self._warning_counts()
         self._last_capture: _Frame | None = None
@@ -252,9 +253,10 @@ class World:
         frame = self._capture()
         return self._observe(self._frames.push(frame), applied)
 
-    def render(self) -> np.ndarray:
-        """What the camera sees now (RGB, uint8)."""
-        return self.camera.render(self.data)
+    def render(self, scenery: bool = True) -> np.ndarray:
+        """What the camera sees now (RGB, uint8): the full scene, or with `scenery` False the
+        frame the pipeline measures (``camera.hidden_geom_groups`` left out)."""
+        return self.camera.render(self.data, scenery)
 
     def close(self) -> None:
         """Release the renderer."""
@@ -297,7 +299,12 @@ class World:
                            u_applied=np.asarray(applied, float).copy())
 
     def _warning_counts(self) -> np.ndarray:
-        return np.array([w.number for w in self.data.warning])
+        """How often each MuJoCo warning fired (one int per ``mjtWarning``), copied.
+
+        ``data.warning.number`` is a live int array over MuJoCo's warning structs; reading it
+        whole costs under a microsecond, where iterating the structs cost ~70-130 µs a cycle.
+        """
+        return self.data.warning.number.copy()
 
     def _check_health(self) -> None:
         counts = self._warning_counts()
