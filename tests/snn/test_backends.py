@@ -62,7 +62,7 @@ def _toy(numerics="nemo", rule=None):
                       "apply_every_ms": 20, "pairing": "nearest"}}
     rs = {"a": 0.02, "b": 0.2, "c": -65, "d": 8}
     return NetworkConfig.model_validate({
-        "numerics": numerics, "seed": 11,
+        "numerics": numerics, "seed": 12,
         "populations": {"A": {**rs, "N": 30, "noise_sigma": 6.0}, "B": {**rs, "N": 20, "noise_sigma": 3.0},
                         "C": {"a": 0.1, "b": 0.2, "c": -65, "d": 2, "N": 10}},
         "projections": {

@@ -7,6 +7,7 @@ arrival through a huge weight), so the tests do not depend on how synapses are s
 
 from __future__ import annotations
 
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,7 @@ import pytest
 import yaml
 
 from neurocb.config.schema import NetworkConfig
-from neurocb.snn import Network, SpikeMonitor
+from neurocb.snn import Network, SpikeMonitor, connect
 
 from snndrive import edges, gidx, probe_adjacency
 from snnref import RS, pop, spec
@@ -85,6 +86,84 @@ def test_prob_extremes(p, expected, seed):
     adj = probe_adjacency(net, "AB", "A", "B") if p else np.zeros((20, 30), bool)
     assert net.weights("AB").size == expected * 600
     assert np.all(adj == bool(expected))
+
+
+def _no_duplicates_sorted(pre, post, n_post):
+    key = pre.astype(np.int64) * n_post + post
+    return bool(np.all(np.diff(key) > 0))
+
+
+@pytest.mark.parametrize("n_pre, n_post, p", [(2000, 3000, 0.004), (300, 4000, 0.3), (50, 5000, 0.9)])
+def test_prob_fan_in_and_fan_out_binomial(n_pre, n_post, p, seed):
+    """`connect.bernoulli` against Binomial(n, p): mean and variance of every post neuron's
+    fan-in and every pre neuron's fan-out (p = 0.9 exercises the rows drawn by complement),
+    pairs distinct and sorted by (pre, post), the same seed giving the same synapses."""
+    pre, post = connect.bernoulli(n_pre, n_post, p, np.random.default_rng(seed))
+    assert _no_duplicates_sorted(pre, post, n_post)
+    assert pre.min() >= 0 and pre.max() < n_pre and post.min() >= 0 and post.max() < n_post
+    for deg, n, rows in ((np.bincount(post, minlength=n_post), n_pre, n_post),
+                         (np.bincount(pre, minlength=n_pre), n_post, n_pre)):
+        mean, var = n * p, n * p * (1 - p)
+        assert abs(deg.mean() - mean) <= 4 * np.sqrt(var / rows)
+        assert abs(deg.var(ddof=1) / var - 1) <= 4 * np.sqrt(2 / (rows - 1)) + 0.05
+    again = connect.bernoulli(n_pre, n_post, p, np.random.default_rng(seed))
+    assert np.array_equal(pre, again[0]) and np.array_equal(post, again[1])
+
+
+def test_distinct_per_row_subsets_uniform(seed):
+    """Each row's columns are a uniform subset of its size: with 3 of 8 columns, every column
+    appears with probability 3/8 and every unordered pair with probability C(6,1)/C(8,3) = 3/28
+    (χ² against those, 4σ), and rows are independent of each other."""
+    rows = 20_000
+    r, c = connect.distinct_per_row(np.full(rows, 3), 8, np.random.default_rng(seed))
+    assert np.array_equal(np.bincount(r), np.full(rows, 3))
+    sets = c.reshape(rows, 3)
+    assert np.all(np.diff(sets, axis=1) > 0)
+    col = np.bincount(c, minlength=8)
+    chi2 = ((col - rows * 3 / 8) ** 2 / (rows * 3 / 8)).sum()
+    assert chi2 < 7 + 4 * np.sqrt(14)
+    pairs = np.zeros((8, 8))
+    for a, b in ((0, 1), (0, 2), (1, 2)):
+        np.add.at(pairs, (sets[:, a], sets[:, b]), 1)
+    observed = pairs[np.triu_indices(8, 1)]
+    expected = rows * 3 / 28
+    assert np.all(np.abs(observed - expected) <= 4 * np.sqrt(expected))
+
+
+def test_distinct_per_row_full_and_empty_rows(seed):
+    r, c = connect.distinct_per_row(np.array([0, 5, 4, 0]), 5, np.random.default_rng(seed))
+    assert r.tolist() == [1] * 5 + [2] * 4
+    assert c[:5].tolist() == list(range(5)) and len(set(c[5:].tolist())) == 4
+    with pytest.raises(ValueError):
+        connect.distinct_per_row(np.array([6]), 5, np.random.default_rng(seed))
+
+
+def test_prob_memory_scales_with_synapses_not_pairs(seed):
+    """A sparse projection of 10⁵ × 5·10⁴ neurons (5·10⁹ pairs: 40 GB as one double per pair)
+    with ≈ 10⁵ synapses: peak allocation stays within a few hundred bytes per synapse."""
+    tracemalloc.start()
+    try:
+        pre, post = connect.bernoulli(100_000, 50_000, 2e-5, np.random.default_rng(seed))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert abs(pre.size - 1e5) < 4 * np.sqrt(1e5)
+    assert peak < 200 * pre.size + 16 * 50_000 + 1_000_000
+
+
+def test_rnd_large_pre_distinct_exact(seed):
+    """`rnd` from 4 groups of 1000 (built without a post × pre matrix): exact fan-in per group,
+    distinct pre, every pre used ≈ n_post·k/size times (binomial mean and variance)."""
+    groups = [slice(i * 1000, (i + 1) * 1000) for i in range(4)]
+    pre, post = connect.random_fan_in(4000, 20_000, 8, np.random.default_rng(seed), groups)
+    assert _no_duplicates_sorted(pre, post, 20_000)
+    for g in groups:
+        inside = (pre >= g.start) & (pre < g.stop)
+        assert np.array_equal(np.bincount(post[inside], minlength=20_000), np.full(20_000, 2))
+    use = np.bincount(pre, minlength=4000)
+    mean, var = 20_000 * 2 / 1000, 20_000 * (2 / 1000) * (1 - 2 / 1000)
+    assert abs(use.mean() - mean) < 1e-9
+    assert abs(use.var(ddof=1) / var - 1) <= 4 * np.sqrt(2 / 3999)
 
 
 @pytest.mark.parametrize("n_pre, n_post, k", [(10, 50, 1), (10, 50, 4), (40, 200, 7), (5, 20, 5)])
