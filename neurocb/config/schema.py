@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import Annotated, Iterator, Literal, Union
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 Loc = tuple[Union[str, int], ...]
@@ -242,12 +243,22 @@ class Monitor(Strict):
     rate_window_ms: int = Field(10, gt=0)
 
 
+def scaled_size(n: int, scale: float) -> int:
+    """A population's or assembly's size at `scale` (rounded to the nearest whole neuron)."""
+    return int(round(n * scale))
+
+
 class NetworkConfig(Strict):
-    """A complete spiking network: `neurocb simulate` runs one of these on its own."""
+    """A complete spiking network: `neurocb simulate` runs one of these on its own.
+
+    `scale` builds a bigger (or smaller) version of the same network; see `scaled`.
+    """
 
     kind: Literal["network"] = "network"
     name: str = "network"
     seed: int = Field(0, ge=0)
+    scale: float = Field(1.0, gt=0, description="multiplies every population and assembly size, keeping each "
+                         "neuron's fan-in (prob p ÷ the pre population's growth, rnd unchanged, a2a weights ÷ it)")
     numerics: Literal["nemo", "izhikevich2003"] = "nemo"
     populations: dict[str, Population] = Field(min_length=1)
     projections: dict[str, Projection] = Field(default_factory=dict)
@@ -268,10 +279,82 @@ class NetworkConfig(Strict):
                 cfg.plasticity[name] = rule.model_copy(update={"apply_every_ms": None})
         return cfg
 
+    def _growth(self) -> dict[str, float]:
+        """Per population, N at `scale` ÷ N (not exactly `scale`: sizes are whole neurons)."""
+        out = {}
+        for name, pop in self.populations.items():
+            sizes = list(pop.assemblies.values()) or [pop.N]
+            out[name] = sum(scaled_size(n, self.scale) for n in sizes) / pop.N
+        return out
+
+    def scaled(self) -> "NetworkConfig":
+        """This network with every population `scale` times as large and each neuron's input kept.
+
+        - Sizes: N and every assembly × `scale`, rounded per assembly (so N is their sum), names
+          kept; per-neuron lists (`noise_sigma`, Gaussian `centres`) are stretched to the new size
+          (`noise_sigma` by repetition, centres by linear interpolation).
+        - `prob`: p ÷ g, where g = (new N ÷ old N) of the pre population, so the mean fan-in
+          p·N_pre is unchanged; `rnd`: the fan-in is unchanged.
+        - `a2a`: still all pairs, so its fan-in grows by g; its weights (`w_init`, `w_max`) are
+          divided by g so the summed input of a synchronous pre population is kept.
+          `lateral_sigma_neurons` is × g, so inhibition keeps its shape over an assembly.
+        - `o2o`, delays and plasticity rules are as they are (an a2a plastic projection's STDP
+          steps are not scaled with its weights).
+
+        Returns a config with `scale` 1 (so it is not scaled twice); `self` if `scale` is 1.
+        """
+        if self.scale == 1:
+            return self
+        data = self.model_dump()
+        growth = self._growth()
+        for name, pop in data["populations"].items():
+            old_n = pop["N"]
+            if pop["assemblies"]:
+                pop["assemblies"] = {a: scaled_size(n, self.scale) for a, n in pop["assemblies"].items()}
+                pop["N"] = sum(pop["assemblies"].values())
+            else:
+                pop["N"] = scaled_size(old_n, self.scale)
+            if isinstance(pop["noise_sigma"], list):
+                pick = np.minimum((np.arange(pop["N"]) * old_n) // pop["N"], old_n - 1)
+                pop["noise_sigma"] = [pop["noise_sigma"][i] for i in pick]
+        for proj in data["projections"].values():
+            g = growth[proj["pre"]]
+            if proj["kind"] == "prob":
+                proj["value"] = proj["value"] / g
+            elif proj["kind"] == "a2a":
+                proj["w_init"] /= g
+                if proj["w_max"] is not None:
+                    proj["w_max"] /= g
+                if proj["lateral_sigma_neurons"] is not None:
+                    proj["lateral_sigma_neurons"] *= g
+        for inp in data["inputs"].values():
+            if inp["kind"] != "gaussian":
+                continue
+            sizes = data["populations"][inp["target"]]["assemblies"]
+            for a, var in inp["variables"].items():
+                if var["centres"] is not None and a in sizes:
+                    old = np.asarray(var["centres"], float)
+                    var["centres"] = np.interp(np.linspace(0, old.size - 1, sizes[a]), np.arange(old.size), old).tolist()
+        data["scale"] = 1.0
+        return NetworkConfig.model_validate(data)
+
     def reference_issues(self) -> Iterator[tuple[Loc, str]]:
-        """Yield (location, message) for every name that refers to nothing, or a size mismatch."""
+        """Yield (location, message) for every name that refers to nothing, or a size mismatch
+        (at `scale`: a population or assembly left without neurons, p ÷ growth above 1)."""
         pops = self.populations
         known = ", ".join(pops)
+        if self.scale != 1:
+            for name, pop in pops.items():
+                for a, n in (pop.assemblies or {"N": pop.N}).items():
+                    if scaled_size(n, self.scale) < 1:
+                        what = f"assembly {a} of {name}" if pop.assemblies else name
+                        yield ("scale",), f"scale {self.scale:g} leaves {what} ({n} neurons) with none"
+                        break
+            growth = self._growth()
+            for name, proj in self.projections.items():
+                if proj.kind == "prob" and proj.pre in growth and growth[proj.pre] > 0 and proj.value / growth[proj.pre] > 1:
+                    yield ("scale",), (f"scale {self.scale:g} would need probability {proj.value / growth[proj.pre]:.3g} > 1 "
+                                       f"for projections.{name} to keep its fan-in")
         for name, proj in self.projections.items():
             for end in ("pre", "post"):
                 pop = getattr(proj, end)

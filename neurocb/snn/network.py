@@ -66,7 +66,8 @@ class Network:
     """A network built from its config with a seed tree (`numpy.random.SeedSequence`).
 
     Connectivity, noise and input schedules each draw from their own child generator, so that
-    e.g. changing the noise leaves the connectivity of the same seed unchanged.
+    e.g. changing the noise leaves the connectivity of the same seed unchanged. A config with
+    `scale` ≠ 1 is built as `spec.scaled()` (bigger populations, the same fan-in).
     """
 
     def __init__(self, spec: NetworkConfig, seed: int | None = None, backend: str = "auto"):
@@ -78,7 +79,14 @@ class Network:
         problems = [f"{'.'.join(map(str, loc))}: {msg}" for loc, msg in spec.reference_issues()]
         if problems:
             raise ValueError("inconsistent network config: " + "; ".join(problems))
+        self.scale = spec.scale
+        if spec.scale != 1:
+            spec = spec.scaled()
+            problems = [f"{'.'.join(map(str, loc))}: {msg}" for loc, msg in spec.reference_issues()]
+            if problems:
+                raise ValueError(f"inconsistent network config at scale {self.scale:g}: " + "; ".join(problems))
         self.spec = spec
+        """The config as built: `NetworkConfig.scaled` of the one given (`scale` is kept in `scale`)."""
         self.seed = spec.seed if seed is None else seed
         conn_seq, noise_seq, input_seq = np.random.SeedSequence(self.seed).spawn(3)
         self.numerics = spec.numerics

@@ -300,3 +300,28 @@ def test_lateral_inhibition_within_assemblies_grows_with_distance():
     d = np.abs(pre - post)
     np.testing.assert_allclose(w, -4.0 * (1 - np.exp(-(d**2) / 8.0)))
     assert np.all(np.diff(w[(pre == 0)]) < 0)
+
+
+def test_scale_keeps_mean_fan_in(seed):
+    """The cerebellum at `scale` 10: each prob projection's mean fan-in per post neuron is
+    p·N_pre of scale 1 within sampling error (4σ of the mean over post neurons, at both scales
+    and between them); rnd and o2o fan-ins are exactly those of scale 1; a2a takes all of the
+    10× larger pre population with its weights ÷ 10, keeping each post neuron's summed weight."""
+    small = Network(_cerebellum(seed=seed))
+    big = Network(_cerebellum(seed=seed, scale=10))
+    assert big.N == 10 * small.N and big.scale == 10
+    for name, proj in small.spec.projections.items():
+        n_pre, n_post = small.pops[proj.pre].N, small.pops[proj.post].N
+        fan_in = {s: net.weights(name).size / net.pops[proj.post].N for s, net in ((1, small), (10, big))}
+        if proj.kind == "prob":
+            p, mean = proj.value, proj.value * n_pre
+            se = {1: np.sqrt(n_pre * p * (1 - p) / n_post), 10: np.sqrt(mean * (1 - p / 10) / (10 * n_post))}
+            for s in (1, 10):
+                assert abs(fan_in[s] - mean) <= 4 * se[s], (name, s)
+            assert abs(fan_in[10] - fan_in[1]) <= 4 * np.hypot(se[1], se[10]), name
+        elif proj.kind == "a2a":
+            assert fan_in[10] == 10 * fan_in[1] == 10 * n_pre, name
+            sums = [np.bincount(net.projections[name].post_local, net.weights(name)) for net in (small, big)]
+            np.testing.assert_allclose(sums[1], sums[0][0], rtol=1e-12)
+        else:
+            assert fan_in[10] == fan_in[1], name
