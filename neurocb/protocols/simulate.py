@@ -28,7 +28,7 @@ def simulate(cfg: NetworkConfig, duration_ms: int, *, logger=None, backend: str 
     net = Network(cfg, backend=backend)
     net.prepare()
     built = time.perf_counter() - t_build
-    rates = RateMonitor(net, cfg.monitor.rate_window_ms)
+    rates = RateMonitor(net, cfg.monitor.rate_window_ms, per_window="groups")
     monitors: list = [rates]
     recorder = None
     if logger is not None:

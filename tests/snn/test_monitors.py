@@ -95,3 +95,36 @@ def test_run_with_monitors_matches_reference(backend):
         np.testing.assert_allclose(rates.neuron_rates_hz(name), np.full(N, ref.size * 1000.0 / T))
         per_window = np.bincount(ref // 10, minlength=100) * 100.0
         np.testing.assert_allclose(rates.window_rates_hz(name)[:, 0], per_window)
+
+
+@pytest.mark.parametrize("window", [1, 7, 10])
+def test_group_windows_match_forced_counts(rng, window):
+    """``per_window="groups"``: each population's and assembly's mean rate per window equals the
+    forced spikes counted by hand, fed in uneven chunks; the same from ``"neurons"``; totals
+    are kept under every option, and memory per window does not depend on N."""
+    net = Network(spec({"A": pop(RS, N=6, assemblies={"x": 2, "y": 4}), "B": pop(RS, N=3)}))
+    T = 253
+    force = _random_force(net, rng, T, p=0.1)
+    steps = np.array([t for t in sorted(force) for _ in force[t]], dtype=np.int64)
+    neurons = np.array([g for t in sorted(force) for g in sorted(force[t])], dtype=np.int64)
+    mons = {k: RateMonitor(net, window, per_window=k) for k in ("neurons", "groups", None)}
+    t0 = 0
+    for n in (1, 13, 100, 2, 137):
+        sel = (steps >= t0) & (steps < t0 + n)
+        for m in mons.values():
+            m.record_chunk(t0, n, steps[sel], neurons[sel])
+        t0 += n
+    counts = _counts(force, net, T)
+    for group, sl in (("A", slice(0, 6)), ("B", slice(6, 9)), ("A.x", slice(0, 2)), ("A.y", slice(2, 6))):
+        exp = [counts_in.sum() * 1000.0 / (window * (sl.stop - sl.start))
+               for counts_in in (_counts({t: g for t, g in force.items() if k * window <= t < (k + 1) * window},
+                                         net, T)[sl] for k in range(T // window))]
+        for kind in ("neurons", "groups"):
+            np.testing.assert_allclose(mons[kind].group_rates_hz(group), exp, rtol=1e-12, err_msg=f"{kind} {group}")
+    for m in mons.values():
+        np.testing.assert_array_equal(m.total, counts)
+    assert all(w.size == 4 for w in mons["groups"].group_windows) and not mons["groups"].windows
+    with pytest.raises(ValueError, match="per_window='neurons'"):
+        mons["groups"].window_rates_hz("A")
+    with pytest.raises(KeyError, match="A.x"):
+        mons["groups"].group_rates_hz("C")
