@@ -65,34 +65,63 @@ def trace_spike(m, tl, table, kind, nearest, i, t):
     tl[i] = t
 
 @njit
-def neurons_nemo(v, u, a4, b, I):
+def neurons_nemo(v, u, a4, b, c, d, I, fired):
+    """One NeMo step of every neuron, the reset of those that reach 30 mV and the finite check,
+    in one pass: returns True if any v or u is not finite after the step.
+
+    Branch-free: each of the 4 sub-steps computes the new (v, u) and keeps it only where v < 30
+    (a select, the NumPy engine's `copyto(where=live)`), so the loop vectorises. The arithmetic
+    and its order are the NumPy engine's (`IzhikevichState.step_nemo` then `_reset`), so the
+    results are bit-identical. `fired[i]` says whether neuron i fired. x − x is 0 for finite x
+    and NaN otherwise, so an OR of (x − x ≠ 0) finds non-finite state without a branch; unlike
+    the NumPy engine's `isfinite(sum(v) + sum(u))` it cannot be tripped by a finite sum that
+    overflows (state beyond 1e305 mV, which the next step would make infinite anyway).
+    """
+    bad = False
     for i in range(v.size):
         vi, ui = v[i], u[i]
         drive = I[i] * 0.25 + 35.0
+        ai, bi = a4[i], b[i]
         for _ in range(4):
-            if vi < 30.0:
-                vi = (vi * 0.01 + 1.25) * vi + drive - ui * 0.25 + vi
-                ui = (b[i] * vi - ui) * a4[i] + ui
+            live = vi < 30.0
+            vn = (vi * 0.01 + 1.25) * vi + drive - ui * 0.25 + vi
+            un = (bi * vn - ui) * ai + ui
+            vi = vn if live else vi
+            ui = un if live else ui
+        f = vi >= 30.0
+        vi = c[i] if f else vi
+        ui = ui + d[i] if f else ui
         v[i], u[i] = vi, ui
+        fired[i] = f
+        bad |= ((vi - vi) + (ui - ui)) != 0.0
+    return bad
 
 @njit
-def neurons_2003(v, u, a, b, I):
+def neurons_2003(v, u, a, b, c, d, I, fired):
+    """One Izhikevich (2003) step with reset and finite check fused, as `neurons_nemo`."""
+    bad = False
     for i in range(v.size):
         vi, ui = v[i], u[i]
         for _ in range(2):
             vi += ((((vi * 0.04 + 5.0) * vi + 140.0) - ui) + I[i]) * 0.5
         ui += (b[i] * vi - ui) * a[i]
+        f = vi >= 30.0
+        vi = c[i] if f else vi
+        ui = ui + d[i] if f else ui
         v[i], u[i] = vi, ui
+        fired[i] = f
+        bad |= ((vi - vi) + (ui - ui)) != 0.0
+    return bad
 
 @njit
 def run_chunk(n_steps, t0, numerics, v, u, a, a4, b, c, d,
               ext_idx, ext_val, noisy, noise_sigma, noise,
-              delays, del_ptr, del_items, syn_post, w, ring, ring_n,
-              plastic, out_step, out_idx):
+              delays, del_ptr, del_syn, del_post, w, ring, ring_n,
+              plastic, out_step, out_idx, I, part, fired):
+    """Run `n_steps` steps from step `t0`; returns (spikes written to out_step/out_idx, the step
+    whose state was non-finite or −1). `I`, `part` (float, N) and `fired` (bool, N) are scratch."""
     N = v.size
     H = ring_n.size
-    I = np.empty(N)
-    part = np.empty(N)
     n_out = 0
     for k in range(n_steps):
         t = t0 + k
@@ -107,8 +136,7 @@ def run_chunk(n_steps, t0, numerics, v, u, a, a4, b, c, d,
                 for s in range(cnt):
                     pre = ring[slot, s]
                     for j in range(del_ptr[g, pre], del_ptr[g, pre + 1]):
-                        syn = del_items[j]
-                        into[syn_post[syn]] += w[syn]
+                        into[del_post[j]] += w[del_syn[j]]
                 if g > 0:
                     for i in range(N):
                         I[i] += part[i]
@@ -117,26 +145,16 @@ def run_chunk(n_steps, t0, numerics, v, u, a, a4, b, c, d,
         for e in range(noisy.size):
             I[noisy[e]] += noise_sigma[e] * noise[k, e]
         if numerics == 0:
-            neurons_nemo(v, u, a4, b, I)
+            bad = neurons_nemo(v, u, a4, b, c, d, I, fired)
         else:
-            neurons_2003(v, u, a, b, I)
-        total = 0.0
-        n_fired = 0
+            bad = neurons_2003(v, u, a, b, c, d, I, fired)
         slot = t % H
+        n_fired = 0
         for i in range(N):
-            if v[i] >= 30.0:
-                ring[slot, n_fired] = i
-                n_fired += 1
-        for f in range(n_fired):
-            i = ring[slot, f]
-            v[i] = c[i]
-            u[i] += d[i]
-        for i in range(N):
-            total += v[i]
-        for i in range(N):
-            total += u[i]
+            ring[slot, n_fired] = i
+            n_fired += fired[i]
         ring_n[slot] = n_fired
-        if not math.isfinite(total):
+        if bad:
             return n_out, t
         for f in range(n_fired):
             out_step[n_out] = t
@@ -216,7 +234,13 @@ def pack_plastic(projections, pops) -> "TypedList":
 
 
 class ChunkRunner:
-    """Runs a `Network` in compiled chunks; built once per network, reusing its buffers."""
+    """Runs a `Network` in compiled chunks; built once per network, reusing its buffers.
+
+    The kernel's arguments that never change (state, parameters, synapses, buffers: the same
+    array objects for the network's lifetime, all written in place) are bound once, so a call
+    costs Numba's dispatch and little else: with one call per step (an input that changes every
+    step) the fixed cost is what limits speed.
+    """
 
     def __init__(self, net, max_spikes: int = 2_000_000):
         self.net = net
@@ -229,21 +253,25 @@ class ChunkRunner:
             items.append(csr.items)
             offset += csr.items.size
         self.del_items = np.concatenate(items).astype(np.int64) if items else np.zeros(0, np.int64)
+        self.del_post = net.syn_post[self.del_items]
         self.plastic = pack_plastic(net._plastic, net.pops)
         self.frozen = pack_plastic([], net.pops)
         self.max_steps = max(1, min(1000, max_spikes // max(net.N, 1)))
         self.out_step = np.empty(self.max_steps * net.N, dtype=np.int64)
         self.out_idx = np.empty(self.max_steps * net.N, dtype=np.int64)
         self.numerics = 0 if net.numerics == "nemo" else 1
+        nrn = net.neurons
+        ext_idx, ext_val = net._external()
+        self._state = (self.numerics, nrn.v, nrn.u, nrn.a, nrn._quarter_a, nrn.b, nrn.c, nrn.d,
+                       ext_idx, ext_val, net._noisy, net._noise_sigma)
+        self._synapses = (self.delays, self.del_ptr, self.del_items, self.del_post, net.w, net._ring, net._ring_n)
+        self._buffers = (self.out_step, self.out_idx, np.empty(net.N), np.empty(net.N), np.empty(net.N, dtype=np.bool_))
 
-    def run(self, n_steps: int, ext_idx: np.ndarray, ext_val: np.ndarray, noise: np.ndarray):
-        """Advance `n_steps` (≤ `max_steps`) steps; returns (steps, neurons) of all spikes and the
-        step at which the state became non-finite (−1 if none)."""
-        net, nrn = self.net, self.net.neurons
-        n_out, bad = run_chunk(
-            n_steps, net.t, self.numerics, nrn.v, nrn.u, nrn.a, nrn._quarter_a, nrn.b, nrn.c, nrn.d,
-            ext_idx, ext_val, net._noisy, net._noise_sigma, noise,
-            self.delays, self.del_ptr, self.del_items, net.syn_post, net.w, net._ring, net._ring_n,
-            self.plastic if net.plastic else self.frozen, self.out_step, self.out_idx,
-        )
+    def run(self, n_steps: int, noise: np.ndarray):
+        """Advance `n_steps` (≤ `max_steps`) steps from `net.t` with the drives' current values;
+        returns (steps, neurons) of all spikes and the step at which the state became
+        non-finite (−1 if none)."""
+        net = self.net
+        n_out, bad = run_chunk(n_steps, net.t, *self._state, noise, *self._synapses,
+                               self.plastic if net.plastic else self.frozen, *self._buffers)
         return self.out_step[:n_out], self.out_idx[:n_out], bad

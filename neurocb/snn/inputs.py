@@ -30,7 +30,11 @@ class Schedule:
 
 
 class Drive:
-    """Base: a current vector added to neurons `sl` of the network at every step."""
+    """Base: a current vector added to neurons `sl` of the network at every step.
+
+    `set` writes `current` in place: the compiled backend reads it through a view (see
+    `Network._bind_drives`), so rebinding `current` to a new array would go unseen.
+    """
 
     def __init__(self, sl: slice, schedule: Schedule | None = None):
         self.sl = sl

@@ -105,6 +105,9 @@ class Network:
         self._ring_n = np.zeros(hist_len, dtype=np.int64)
         self._step_neurons = self.neurons.stepper(self.numerics)
         self._runner = None
+        self._bound_external = None
+        self._scheduled = [d for d in self.drives.values() if d.schedule is not None]
+        self._no_noise = np.zeros((0, 0))
         self.plastic = True
         """Whether STDP pairs spikes; off, a run changes no trace or accumulator (e.g. a trained
         network used as a controller, whose changes would never be applied)."""
@@ -241,10 +244,10 @@ class Network:
         The NumPy backend steps one by one; the Numba backend runs compiled chunks that end
         where a scheduled drive changes value, with identical results.
         """
+        if self.backend == "numba":
+            self._run_compiled(steps, monitors, progress)
+            return
         with np.errstate(over="ignore", invalid="ignore"):
-            if self.backend == "numba":
-                self._run_compiled(steps, monitors, progress)
-                return
             for k in range(steps):
                 t = self.t
                 fired = self.step()
@@ -260,22 +263,36 @@ class Network:
     def prepare(self) -> None:
         """Compile (or load from Numba's cache) the kernel now rather than on the first `run`."""
         if self.backend == "numba" and self._runner is None:
+            self._bind_drives()
             self._runner = compiled.ChunkRunner(self)
-            self._runner.run(0, *self._external(), np.zeros((0, self._noisy.size)))
+            self._runner.run(0, self._no_noise)
+
+    def _bind_drives(self) -> None:
+        """Make every drive's `current` a view into one vector, so the compiled kernel reads the
+        drives' values where `Drive.set` writes them (in place) without a copy per call."""
+        if not self.drives:
+            return
+        idx, val = self._external()
+        offset = 0
+        for d in self.drives.values():
+            n = d.current.size
+            d.current = val[offset:offset + n]
+            offset += n
+        self._bound_external = (idx, val)
 
     def _run_compiled(self, steps: int, monitors: tuple, progress) -> None:
-        self.prepare()
+        if self._runner is None:
+            self.prepare()
+        runner, scheduled, noisy = self._runner, self._scheduled, self._noisy.size
         end = self.t + steps
         while self.t < end:
-            n = min(end - self.t, self._runner.max_steps)
-            for drive in self.drives.values():
+            n = min(end - self.t, runner.max_steps)
+            for drive in scheduled:
                 drive.advance(self.t)
-                if drive.schedule is not None:
-                    n = min(n, drive.schedule.hold - self.t % drive.schedule.hold)
-            ext_idx, ext_val = self._external()
-            noise = self._noise_rng.standard_normal((n, self._noisy.size)) if self._noisy.size else np.zeros((n, 0))
+                n = min(n, drive.schedule.hold - self.t % drive.schedule.hold)
+            noise = self._noise_rng.standard_normal((n, noisy)) if noisy else self._no_noise
             t0 = self.t
-            steps_, neurons_, bad = self._runner.run(n, ext_idx, ext_val, noise)
+            steps_, neurons_, bad = runner.run(n, noise)
             if bad >= 0:
                 self.t = int(bad)
                 self._raise_non_finite()
@@ -286,7 +303,10 @@ class Network:
                 progress(n)
 
     def _external(self) -> tuple[np.ndarray, np.ndarray]:
-        """Every drive's current as (global index, value) pairs, in the order `step` adds them."""
+        """Every drive's current as (global index, value) pairs, in the order `step` adds them
+        (once the drives are bound, the bound vectors themselves)."""
+        if self._bound_external is not None:
+            return self._bound_external
         if not self.drives:
             return np.zeros(0, np.int64), np.zeros(0)
         idx = np.concatenate([np.arange(d.sl.start, d.sl.stop) for d in self.drives.values()])
