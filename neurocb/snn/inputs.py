@@ -70,11 +70,23 @@ class GaussianDrive(Drive):
         self.i_max, self.saturate = spec.i_max, spec.saturate
         schedule = Schedule(spec.schedule, lo, hi, rng) if spec.schedule is not None else None
         super().__init__(slice(offset, offset + pop.N), schedule)
+        self._pack()
+
+    def _pack(self) -> None:
+        """All assemblies' tuning as flat per-neuron arrays, so `set` is a few vector operations
+        whatever the number of variables (it runs every control cycle, or every step)."""
+        self._where = np.concatenate([np.arange(sl.start, sl.stop) for sl in self.local])
+        self._owner = np.concatenate([np.full(sl.stop - sl.start, k) for k, sl in enumerate(self.local)])
+        self._c = np.concatenate(self.centres)
+        self._den = np.concatenate([2.0 * np.asarray(s) ** 2 for s in self.sigmas])
+        self._lo = np.array([c.min() for c in self.centres])
+        self._hi = np.array([c.max() for c in self.centres])
 
     def set_coding(self, assembly: str, centres: np.ndarray, sigma: np.ndarray) -> None:
         """Replace one assembly's tuning (e.g. with SOA centres from babbling data)."""
         k = self.names.index(assembly)
         self.centres[k], self.sigmas[k] = np.asarray(centres, float), np.asarray(sigma, float)
+        self._pack()
         if self.value is not None:
             self.set(self.value)
 
@@ -89,10 +101,9 @@ class GaussianDrive(Drive):
         code's range rather than teach the end value at full strength.
         """
         self.value = np.asarray(value, dtype=float).reshape(len(self.names))
-        for psi, sl, c, s in zip(self.value, self.local, self.centres, self.sigmas):
-            if self.saturate:
-                psi = np.clip(psi, c.min(), c.max())
-            self.current[sl] = coding.encode(psi, c, s, self.i_max)
+        psi = np.clip(self.value, self._lo, self._hi) if self.saturate else self.value
+        x = psi[self._owner] - self._c
+        self.current[self._where] = self.i_max * np.exp(-(x * x) / self._den)
 
 
 class TonicDrive(Drive):
