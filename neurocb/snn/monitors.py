@@ -180,7 +180,8 @@ class SpikeCounter:
         self.steps = 0
 
     def record_chunk(self, t0: int, n: int, steps: np.ndarray, neurons: np.ndarray) -> None:
-        self.counts += np.bincount(neurons, minlength=self.net.N)
+        if neurons.size:
+            np.add.at(self.counts, neurons, 1)
         self.steps += n
 
     def rates_hz(self, pop: str) -> np.ndarray:

@@ -284,14 +284,14 @@ class Network:
         if self._runner is None:
             self.prepare()
         runner, scheduled, noisy = self._runner, self._scheduled, self._noisy.size
-        end = self.t + steps
-        while self.t < end:
-            n = min(end - self.t, runner.max_steps)
+        t0 = self.t
+        end = t0 + steps
+        while t0 < end:
+            n = min(end - t0, runner.max_steps)
             for drive in scheduled:
-                drive.advance(self.t)
-                n = min(n, drive.schedule.hold - self.t % drive.schedule.hold)
+                drive.advance(t0)
+                n = min(n, drive.schedule.hold - t0 % drive.schedule.hold)
             noise = self._noise_rng.standard_normal((n, noisy)) if noisy else self._no_noise
-            t0 = self.t
             steps_, neurons_, bad = runner.run(n, noise)
             if bad >= 0:
                 self.t = int(bad)
@@ -301,6 +301,7 @@ class Network:
                 m.record_chunk(t0, n, steps_, neurons_)
             if progress is not None:
                 progress(n)
+            t0 += n
 
     def _external(self) -> tuple[np.ndarray, np.ndarray]:
         """Every drive's current as (global index, value) pairs, in the order `step` adds them
