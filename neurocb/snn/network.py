@@ -66,7 +66,8 @@ class Network:
     """A network built from its config with a seed tree (`numpy.random.SeedSequence`).
 
     Connectivity, noise and input schedules each draw from their own child generator, so that
-    e.g. changing the noise leaves the connectivity of the same seed unchanged.
+    e.g. changing the noise leaves the connectivity of the same seed unchanged. A config with
+    `scale` ≠ 1 is built as `spec.scaled()` (bigger populations, the same fan-in).
     """
 
     def __init__(self, spec: NetworkConfig, seed: int | None = None, backend: str = "auto"):
@@ -78,7 +79,14 @@ class Network:
         problems = [f"{'.'.join(map(str, loc))}: {msg}" for loc, msg in spec.reference_issues()]
         if problems:
             raise ValueError("inconsistent network config: " + "; ".join(problems))
+        self.scale = spec.scale
+        if spec.scale != 1:
+            spec = spec.scaled()
+            problems = [f"{'.'.join(map(str, loc))}: {msg}" for loc, msg in spec.reference_issues()]
+            if problems:
+                raise ValueError(f"inconsistent network config at scale {self.scale:g}: " + "; ".join(problems))
         self.spec = spec
+        """The config as built: `NetworkConfig.scaled` of the one given (`scale` is kept in `scale`)."""
         self.seed = spec.seed if seed is None else seed
         conn_seq, noise_seq, input_seq = np.random.SeedSequence(self.seed).spawn(3)
         self.numerics = spec.numerics
@@ -97,6 +105,9 @@ class Network:
         self._ring_n = np.zeros(hist_len, dtype=np.int64)
         self._step_neurons = self.neurons.stepper(self.numerics)
         self._runner = None
+        self._bound_external = None
+        self._scheduled = [d for d in self.drives.values() if d.schedule is not None]
+        self._no_noise = np.zeros((0, 0))
         self.plastic = True
         """Whether STDP pairs spikes; off, a run changes no trace or accumulator (e.g. a trained
         network used as a controller, whose changes would never be applied)."""
@@ -233,10 +244,10 @@ class Network:
         The NumPy backend steps one by one; the Numba backend runs compiled chunks that end
         where a scheduled drive changes value, with identical results.
         """
+        if self.backend == "numba":
+            self._run_compiled(steps, monitors, progress)
+            return
         with np.errstate(over="ignore", invalid="ignore"):
-            if self.backend == "numba":
-                self._run_compiled(steps, monitors, progress)
-                return
             for k in range(steps):
                 t = self.t
                 fired = self.step()
@@ -252,22 +263,36 @@ class Network:
     def prepare(self) -> None:
         """Compile (or load from Numba's cache) the kernel now rather than on the first `run`."""
         if self.backend == "numba" and self._runner is None:
+            self._bind_drives()
             self._runner = compiled.ChunkRunner(self)
-            self._runner.run(0, *self._external(), np.zeros((0, self._noisy.size)))
+            self._runner.run(0, self._no_noise)
+
+    def _bind_drives(self) -> None:
+        """Make every drive's `current` a view into one vector, so the compiled kernel reads the
+        drives' values where `Drive.set` writes them (in place) without a copy per call."""
+        if not self.drives:
+            return
+        idx, val = self._external()
+        offset = 0
+        for d in self.drives.values():
+            n = d.current.size
+            d.current = val[offset:offset + n]
+            offset += n
+        self._bound_external = (idx, val)
 
     def _run_compiled(self, steps: int, monitors: tuple, progress) -> None:
-        self.prepare()
-        end = self.t + steps
-        while self.t < end:
-            n = min(end - self.t, self._runner.max_steps)
-            for drive in self.drives.values():
-                drive.advance(self.t)
-                if drive.schedule is not None:
-                    n = min(n, drive.schedule.hold - self.t % drive.schedule.hold)
-            ext_idx, ext_val = self._external()
-            noise = self._noise_rng.standard_normal((n, self._noisy.size)) if self._noisy.size else np.zeros((n, 0))
-            t0 = self.t
-            steps_, neurons_, bad = self._runner.run(n, ext_idx, ext_val, noise)
+        if self._runner is None:
+            self.prepare()
+        runner, scheduled, noisy = self._runner, self._scheduled, self._noisy.size
+        t0 = self.t
+        end = t0 + steps
+        while t0 < end:
+            n = min(end - t0, runner.max_steps)
+            for drive in scheduled:
+                drive.advance(t0)
+                n = min(n, drive.schedule.hold - t0 % drive.schedule.hold)
+            noise = self._noise_rng.standard_normal((n, noisy)) if noisy else self._no_noise
+            steps_, neurons_, bad = runner.run(n, noise)
             if bad >= 0:
                 self.t = int(bad)
                 self._raise_non_finite()
@@ -276,9 +301,13 @@ class Network:
                 m.record_chunk(t0, n, steps_, neurons_)
             if progress is not None:
                 progress(n)
+            t0 += n
 
     def _external(self) -> tuple[np.ndarray, np.ndarray]:
-        """Every drive's current as (global index, value) pairs, in the order `step` adds them."""
+        """Every drive's current as (global index, value) pairs, in the order `step` adds them
+        (once the drives are bound, the bound vectors themselves)."""
+        if self._bound_external is not None:
+            return self._bound_external
         if not self.drives:
             return np.zeros(0, np.int64), np.zeros(0)
         idx = np.concatenate([np.arange(d.sl.start, d.sl.stop) for d in self.drives.values()])
