@@ -22,6 +22,10 @@ class CBConfig(Strict):
     soa_iterations: int = Field(3000, gt=0, description="SOA iterations for the MF centres")
     gated: list[str] = Field(default_factory=lambda: ["GC_PC", "IO_DCN"],
                              description="plastic projections taught cell by cell by their climbing fibres")
+    eligibility_cycles: int | None = Field(
+        None, ge=0, description="cycles a gated synapse's pairings wait for the olive's verdict (an "
+        "eligibility trace, models/cerebellum.py): the error that arrives now is that of the prediction made "
+        "that long ago; null: the prediction delay for 'smith', 0 (the present cycle) for 'paper'")
     control_law: Literal["smith", "paper"] = Field(
         "smith", description="how the prediction corrects what DM is fed (models/smith.py): 'smith', a "
         "classical Smith predictor with feed-forward and integral action whose forward model sees the "

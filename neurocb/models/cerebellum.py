@@ -23,6 +23,7 @@ The sign chain (SPEC §4 leaves it open; docs/cerebellum.md):
 
 from __future__ import annotations
 
+from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -74,11 +75,15 @@ class Cerebellum:
     gated : list of str
         Plastic projections whose changes are applied per postsynaptic cell, gated by that cell's
         olivary partner (PC: IO of the same assembly name; DCN: IO of the same name).
+    eligibility_cycles : int
+        How many cycles a gated synapse's pairings wait for their teaching signal (an eligibility
+        trace): the error that reaches the olive now is that of the prediction made this many
+        cycles ago, so the pairings of that cycle are the ones it credits. 0: the present cycle's.
     """
 
     def __init__(self, cfg: NetworkConfig, window_ms: int, *, dcn_max_hz: float, v_max: float,
                  smoothing_cycles: float = 1.0, gated: tuple[str, ...] = ("GC_PC", "IO_DCN"),
-                 seed: int | None = None, backend: str = "auto"):
+                 eligibility_cycles: int = 0, seed: int | None = None, backend: str = "auto"):
         self._check(cfg)
         cfg = cfg.without_schedules(plasticity=True)
         self.cfg, self.window, self.gated = cfg, int(window_ms), list(gated)
@@ -95,6 +100,9 @@ class Cerebellum:
         self.signals = self.encode.signals
         self._pc_dcn: list[np.ndarray] = []
         self._ungated = [n for n, p in cfg.projections.items() if p.plasticity is not None and n not in gated]
+        self.eligibility_cycles = int(eligibility_cycles)
+        self._eligible = {n: deque(np.zeros_like(self.net.plasticity_accumulator(n)) for _ in range(self.eligibility_cycles))
+                          for n in self.gated}
         self._partner = {pop: self._partners(pop) for pop in {cfg.projections[n].post for n in gated}}
 
     @staticmethod
@@ -172,6 +180,10 @@ class Cerebellum:
         for name in self.gated:
             lo, hi, olo, ohi = self._partner[self.cfg.projections[name].post].T
             reward = (cum[hi] - cum[lo] > 0).astype(float) - (cum[ohi] - cum[olo] > 0).astype(float)
+            if self.eligibility_cycles:
+                acc, waiting = self.net.plasticity_accumulator(name), self._eligible[name]
+                waiting.append(acc.copy())
+                acc[:] = waiting.popleft()
             self.net.apply_plasticity(reward, [name])
         if self._ungated:
             self.net.apply_plasticity(1.0, self._ungated)
@@ -194,9 +206,13 @@ class Cerebellum:
         return out
 
     def reset_state(self) -> None:
-        """Back to rest between reaches: network state and the smoothed DCN rates; weights are kept."""
+        """Back to rest between reaches: network state, the smoothed DCN rates and the pairings
+        waiting for their teaching signal; weights are kept."""
         self.net.reset_state()
         self._dcn_hz = None
+        for waiting in self._eligible.values():
+            for acc in waiting:
+                acc[:] = 0.0
 
     def record_with(self, *monitors) -> None:
         """Hand every cycle's spikes also to these monitors (e.g. an MCAP recorder)."""

@@ -64,6 +64,8 @@ def _save(path, results: dict) -> None:
             for r, rec in enumerate(reaches):
                 for field in ("t_s", "x_seen", "x_true", "q", "u"):
                     arrays[f"{label}/{k}/{r}/{field}"] = getattr(rec, field)
+                for field, values in rec.trace.items():
+                    arrays[f"{label}/{k}/{r}/{field}"] = values
     np.savez_compressed(path, **arrays)
 
 

@@ -126,7 +126,7 @@ def new_cerebellum(p: Pipeline, lesion: str | None = None):
     if lesion is not None:
         cfg, gated = lesioned(cfg, gated, lesion)
     cb = Cerebellum(cfg, exp.robot.cycle_ms, dcn_max_hz=exp.cb.dcn_max_hz, v_max=exp.cb.v_max,
-                    smoothing_cycles=exp.cb.smoothing_cycles, gated=gated,
+                    smoothing_cycles=exp.cb.smoothing_cycles, gated=gated, eligibility_cycles=eligibility(exp),
                     seed=_seed(exp.seed, exp.cerebellum.seed))
     data = BabbleData.load(babble_stage(p) / BABBLE_FILE)
     speed = np.linalg.norm(data.v, axis=1)
@@ -163,6 +163,13 @@ def prediction_delay(exp) -> int:
     if exp.cb.control_law == "smith":
         return loop_latency_cycles(exp.robot)
     return exp.robot.sensors.dead_time_cycles
+
+
+def eligibility(exp) -> int:
+    """How long the cerebellum's pairings wait for their error (`CBConfig.eligibility_cycles`)."""
+    if exp.cb.eligibility_cycles is not None:
+        return exp.cb.eligibility_cycles
+    return prediction_delay(exp) if exp.cb.control_law == "smith" else 0
 
 
 DM_GAINS = (0.5, 0.7, 0.85, 1.0, 1.2)

@@ -338,6 +338,15 @@ class Network:
             if projections is None or proj.name in projections:
                 proj.stdp.apply(self.w[proj.block], reward)
 
+    def plasticity_accumulator(self, projection: str) -> np.ndarray:
+        """The STDP changes a plastic projection has accumulated since they were last applied (a
+        writable view): what `apply_plasticity` will add, × reward. A model that credits the
+        pairings of an earlier cycle (an eligibility trace) swaps its own copies in and out."""
+        for proj in self._plastic:
+            if proj.name == projection:
+                return proj.stdp.acc
+        raise KeyError(f"{projection!r} is not a plastic projection of this network")
+
     def weights(self, projection: str) -> np.ndarray:
         """The weights of one projection (a view: writing to it changes the network)."""
         return self.w[self.projections[projection].block]
