@@ -66,9 +66,17 @@ class Projection(Strict):
     `kind` and `value`: `rnd` — each post neuron receives exactly `value` distinct pre neurons
     (with `per_pre_assembly`, `value / n_assemblies` from each pre assembly, as MF→GC takes one
     MF from each of the 4 assemblies); `prob` — each pair exists with probability `value`;
-    `a2a` — all pairs; `o2o` — neuron i → neuron i. Weights are instantaneous current kicks
-    (≈ mV); the sign of `w_init` makes the projection excitatory or inhibitory, and a plastic
-    weight stays within [0, w_max] or [w_max, 0] (never changes sign).
+    `a2a` — all pairs; `o2o` — neuron i → neuron i. Weights are current kicks (≈ mV); the sign
+    of `w_init` makes the projection excitatory or inhibitory, and a plastic weight stays within
+    [0, w_max] or [w_max, 0] (never changes sign).
+
+    `tau_syn_ms` is the synaptic current's time constant τ. With 0 (the default, and the paper's
+    model) a kick is instantaneous: w is added to the target's input current on the one step the
+    spike arrives. With τ > 0 the current decays exponentially, as in NEST's `iaf_psc_exp` and
+    EDLUT's current-based synapses: per 1 ms step, I_syn ← I_syn·exp(−1/τ) + Σ arriving w, so a
+    kick enters at full weight on its arrival step and is w·exp(−k/τ) k steps later. w stays
+    the peak current and is not normalised, so one kick delivers w / (1 − exp(−1/τ)) in all
+    (≈ w·τ for τ ≫ 1 ms): a longer τ makes the same weight stronger, as in NEST.
     """
 
     pre: str
@@ -78,6 +86,10 @@ class Projection(Strict):
     w_init: float
     w_max: float | None = None
     delay_ms: int = Field(1, ge=1, description="axonal delay in whole ms (steps)")
+    tau_syn_ms: float = Field(
+        0.0, ge=0, allow_inf_nan=False,
+        description="synaptic current time constant (ms): 0 — an instantaneous kick on the arrival step; "
+        "τ > 0 — the kick w decays by exp(−1/τ) per step after it (peak w, not normalised)")
     plasticity: str | None = Field(None, description="name of a rule in the network's `plasticity`")
     per_pre_assembly: bool = False
     lateral_sigma_neurons: float | None = Field(

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from neurocb.config import load_config
+from neurocb.config.schema import NetworkConfig
 
 CEREBELLUM = Path(__file__).resolve().parents[2] / "configs" / "network" / "cerebellum.yaml"
 
@@ -79,3 +80,25 @@ def test_scale_errors_name_the_field():
         Network(_with_scale(0.01))
     with pytest.raises(ValueError, match=r"scale: scale 0.5 would need probability 1.6 > 1 for projections.GC_PC"):
         Network(_with_scale(0.5))
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("inf"), float("nan"), "fast"])
+def test_tau_syn_errors_name_the_field(bad):
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError) as err:
+        NetworkConfig.model_validate({
+            "populations": {"A": {"a": 0.02, "b": 0.2, "c": -65, "d": 8, "N": 2}},
+            "projections": {"AA": {"pre": "A", "post": "A", "kind": "o2o", "w_init": 1.0, "tau_syn_ms": bad}},
+        })
+    assert err.value.errors()[0]["loc"] == ("projections", "AA", "tau_syn_ms")
+    assert "tau_syn_ms" in str(err.value)
+
+
+def test_tau_syn_defaults_to_instantaneous():
+    proj = NetworkConfig.model_validate({
+        "populations": {"A": {"a": 0.02, "b": 0.2, "c": -65, "d": 8, "N": 2}},
+        "projections": {"AA": {"pre": "A", "post": "A", "kind": "o2o", "w_init": 1.0}},
+    }).projections["AA"]
+    assert proj.tau_syn_ms == 0.0
+    assert proj.model_copy(update={"tau_syn_ms": 5}).tau_syn_ms == 5
