@@ -10,6 +10,12 @@ engine stays the readable reference and the fallback where Numba is not installe
 Reads of a trace that holds nothing (a neuron that has not spiked) are skipped: they would
 add exactly 0 to the accumulator.
 
+Synaptic delivery is grouped by (channel, delay) as in the NumPy engine: channel 0 adds to I
+directly, channel c > 0 into that step's kicks of the decaying current c, which then decays,
+takes its kicks and is added to I over the span of its target populations only; the kernel
+writes each step's input into `Network._I`, so `Network.input_current` reads the same after a
+compiled chunk as after a NumPy step.
+
 A chunk holds external currents constant (drives change only at chunk boundaries) and takes
 its noise pre-drawn from the network's generator, so the random stream is the one NumPy uses.
 """
@@ -116,10 +122,15 @@ def neurons_2003(v, u, a, b, c, d, I, fired):
 @njit
 def run_chunk(n_steps, t0, numerics, v, u, a, a4, b, c, d,
               ext_idx, ext_val, noisy, noise_sigma, noise,
-              delays, del_ptr, del_syn, del_post, w, ring, ring_n,
-              plastic, out_step, out_idx, I, part, fired):
+              delays, del_meta, del_ptr, del_syn, del_post, w, ring, ring_n,
+              syn, syn_decay, syn_span,
+              plastic, out_step, out_idx, I, part, kicks, fired):
     """Run `n_steps` steps from step `t0`; returns (spikes written to out_step/out_idx, the step
-    whose state was non-finite or −1). `I`, `part` (float, N) and `fired` (bool, N) are scratch."""
+    whose state was non-finite or −1). Delivery group g has delay `delays[g]` and
+    `del_meta[g]` = (channel, first group of its channel, lo, hi: the neuron range it reaches);
+    `syn` (channels × N) holds the decaying currents, `syn_span` their (lo, hi). `I` (the
+    network's input vector), `part` (float, N), `kicks` (zero, like `syn`) and `fired` (bool, N)
+    are written as scratch."""
     N = v.size
     H = ring_n.size
     n_out = 0
@@ -130,16 +141,25 @@ def run_chunk(n_steps, t0, numerics, v, u, a, a4, b, c, d,
             slot = (t - delays[g]) % H
             cnt = ring_n[slot]
             if cnt:
-                into = I if g == 0 else part
-                if g > 0:
-                    part[:] = 0.0
+                chan, first, lo, hi = del_meta[g, 0], del_meta[g, 1], del_meta[g, 2], del_meta[g, 3]
+                target = I if chan == 0 else kicks[chan - 1]
+                into = target if first else part
+                if not first:
+                    part[lo:hi] = 0.0
                 for s in range(cnt):
                     pre = ring[slot, s]
                     for j in range(del_ptr[g, pre], del_ptr[g, pre + 1]):
                         into[del_post[j]] += w[del_syn[j]]
-                if g > 0:
-                    for i in range(N):
-                        I[i] += part[i]
+                if not first:
+                    for i in range(lo, hi):
+                        target[i] += part[i]
+        for ch in range(syn_decay.size):
+            decay = syn_decay[ch]
+            for i in range(syn_span[ch, 0], syn_span[ch, 1]):
+                x = syn[ch, i] * decay + kicks[ch, i]
+                syn[ch, i] = x
+                kicks[ch, i] = 0.0
+                I[i] += x
         for e in range(ext_idx.size):
             I[ext_idx[e]] += ext_val[e]
         for e in range(noisy.size):
@@ -245,7 +265,12 @@ class ChunkRunner:
     def __init__(self, net, max_spikes: int = 2_000_000):
         self.net = net
         groups = list(net._delivery.items())
-        self.delays = np.array([d for d, _ in groups], dtype=np.int64)
+        self.delays = np.array([d for (_, d), _ in groups], dtype=np.int64)
+        chans = [c for (c, _), _ in groups]
+        spans = [(0, net.N)] + [(s.start, s.stop) for s in net._syn_span]
+        self.del_meta = np.array([[c, g == 0 or chans[g - 1] != c, *spans[c]] for g, c in enumerate(chans)],
+                                 dtype=np.int64).reshape(len(groups), 4)
+        self.syn_span = np.array(spans[1:], dtype=np.int64).reshape(len(spans) - 1, 2)
         self.del_ptr = np.zeros((len(groups), net.N + 1), dtype=np.int64)
         items, offset = [], 0
         for g, (_, csr) in enumerate(groups):
@@ -264,8 +289,10 @@ class ChunkRunner:
         ext_idx, ext_val = net._external()
         self._state = (self.numerics, nrn.v, nrn.u, nrn.a, nrn._quarter_a, nrn.b, nrn.c, nrn.d,
                        ext_idx, ext_val, net._noisy, net._noise_sigma)
-        self._synapses = (self.delays, self.del_ptr, self.del_items, self.del_post, net.w, net._ring, net._ring_n)
-        self._buffers = (self.out_step, self.out_idx, np.empty(net.N), np.empty(net.N), np.empty(net.N, dtype=np.bool_))
+        self._synapses = (self.delays, self.del_meta, self.del_ptr, self.del_items, self.del_post, net.w, net._ring,
+                          net._ring_n, net._syn, net._syn_decay, self.syn_span)
+        self._buffers = (self.out_step, self.out_idx, net._I, np.empty(net.N), np.zeros_like(net._syn),
+                         np.empty(net.N, dtype=np.bool_))
 
     def run(self, n_steps: int, noise: np.ndarray):
         """Advance `n_steps` (≤ `max_steps`) steps from `net.t` with the drives' current values;

@@ -4,12 +4,20 @@ All populations share one state vector (global neuron index = population offset 
 and all synapses one weight vector (each projection a contiguous block), so a step is a fixed,
 small number of vectorised operations whatever the number of populations:
 
-1. deliver: spikes fired `delay` steps ago add their weights to I (one gather per delay value);
-2. add external drives and noise σ·N(0, 1);
-3. integrate every neuron one 1 ms step (NeMo or Izhikevich-2003 numerics) → fired;
-4. pair spikes for STDP (per plastic projection, work per spike) and apply on schedule.
+1. deliver: spikes fired `delay` steps ago add their weights to I (one gather per delay value
+   and synaptic channel);
+2. decay each synaptic current, add its kicks, add it to I;
+3. add external drives and noise σ·N(0, 1);
+4. integrate every neuron one 1 ms step (NeMo or Izhikevich-2003 numerics) → fired;
+5. pair spikes for STDP (per plastic projection, work per spike) and apply on schedule.
 
-A weight is an instantaneous current: a spike adds w to the target's I on the one step it arrives.
+A projection with `tau_syn_ms` = 0 (the default) is instantaneous: a spike adds w to the
+target's I on the one step it arrives. Projections with τ > 0 share one decaying current per
+distinct τ (a "channel", an N-vector of which only the span of its target populations is
+touched): each step it is multiplied by exp(−1/τ), then that step's arriving weights are added,
+and the result is added to I — exact exponential decay sampled at whole steps, with the kick at
+full weight on its arrival step (w is the peak current, not normalised: NEST's `iaf_psc_exp`).
+With τ = 0 everywhere there is no channel and a step is exactly what it was without them.
 """
 
 from __future__ import annotations
@@ -58,6 +66,7 @@ class ProjectionView:
     pre_local: np.ndarray
     post_local: np.ndarray
     delay: int
+    tau_syn: float = 0.0
     stdp: STDP | None = None
     apply_every: int | None = None
 
@@ -100,6 +109,8 @@ class Network:
         }
         self.t = 0
         self._I = np.zeros(self.N)
+        self._syn = np.zeros((len(self.syn_taus), self.N))
+        self._kicks = np.zeros((len(self.syn_taus), self.N))
         hist_len = max((p.delay for p in self.projections.values()), default=1) + 1
         self._ring = np.zeros((hist_len, self.N), dtype=np.int64)
         self._ring_n = np.zeros(hist_len, dtype=np.int64)
@@ -133,7 +144,7 @@ class Network:
 
     def _build_projections(self, rng: np.random.Generator) -> None:
         self.projections: dict[str, ProjectionView] = {}
-        weights, pres, posts, delays = [], [], [], []
+        weights, pres, posts, delays, taus = [], [], [], [], []
         offset = 0
         for name, proj in self.spec.projections.items():
             pre, post = self.pops[proj.pre], self.pops[proj.post]
@@ -145,7 +156,8 @@ class Network:
                                               slices if proj.per_pre_assembly else None)
                 w0 = np.full(pre_l.size, proj.w_init)
             n = pre_l.size
-            view = ProjectionView(name, proj.pre, proj.post, slice(offset, offset + n), pre_l, post_l, proj.delay_ms)
+            view = ProjectionView(name, proj.pre, proj.post, slice(offset, offset + n), pre_l, post_l, proj.delay_ms,
+                                  proj.tau_syn_ms)
             if proj.plasticity is not None:
                 rule = self.spec.plasticity[proj.plasticity]
                 view.stdp = STDP(rule, pre_l, post_l, pre.N, post.N, proj.sign, proj.w_max)
@@ -155,15 +167,30 @@ class Network:
             pres.append(pre_l + pre.start)
             posts.append(post_l + post.start)
             delays.append(np.full(n, proj.delay_ms))
+            taus.append(np.full(n, proj.tau_syn_ms))
             offset += n
         cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)  # noqa: E731
         self.w = cat(weights, float)
         self.syn_pre, self.syn_post = cat(pres, np.int64), cat(posts, np.int64)
-        syn_delay = cat(delays, np.int64)
-        self._delivery = {
-            int(d): connect.CSR(self.syn_pre[syn_delay == d], self.N, np.flatnonzero(syn_delay == d))
-            for d in np.unique(syn_delay)
-        }
+        syn_delay, syn_tau = cat(delays, np.int64), cat(taus, float)
+        self.syn_taus = tuple(float(x) for x in np.unique(syn_tau[syn_tau > 0]))
+        """The distinct synaptic time constants τ > 0 (ms), ascending: channel c + 1 is `syn_taus[c]`."""
+        syn_chan = np.searchsorted(self.syn_taus, syn_tau) + 1
+        syn_chan[syn_tau == 0] = 0
+        self._syn_decay = np.exp(-1.0 / np.asarray(self.syn_taus, float))
+        spans = [(self.N, 0)] * len(self.syn_taus)
+        for proj in self.projections.values():
+            if proj.tau_syn > 0:
+                c, post = self.syn_taus.index(proj.tau_syn), self.pops[proj.post]
+                spans[c] = (min(spans[c][0], post.start), max(spans[c][1], post.start + post.N))
+        self._syn_span = [slice(lo, hi) for lo, hi in spans]
+        self._delivery = {}
+        """(channel, delay) → CSR of the synapses in it by global pre index; channel 0 is
+        instantaneous, channel c > 0 the current of τ = `syn_taus[c − 1]`. Sorted by channel, then delay."""
+        for c in range(len(self.syn_taus) + 1):
+            for d in np.unique(syn_delay[syn_chan == c]):
+                sel = (syn_chan == c) & (syn_delay == d)
+                self._delivery[(c, int(d))] = connect.CSR(self.syn_pre[sel], self.N, np.flatnonzero(sel))
         self._plastic = [p for p in self.projections.values() if p.stdp is not None]
 
     # -- running ---------------------------------------------------------------------------
@@ -176,11 +203,20 @@ class Network:
         """
         t, I = self.t, self._I
         I[:] = 0.0
-        for delay, csr in self._delivery.items():
+        kicks = self._kicks
+        if self.syn_taus:
+            kicks[:] = 0.0
+        for (chan, delay), csr in self._delivery.items():
             sent = self._sent(t - delay)
             if sent.size:
                 syn = csr.gather(sent)
-                I += np.bincount(self.syn_post[syn], weights=self.w[syn], minlength=self.N)
+                into = kicks[chan - 1] if chan else I
+                into += np.bincount(self.syn_post[syn], weights=self.w[syn], minlength=self.N)
+        for c, span in enumerate(self._syn_span):
+            current = self._syn[c, span]
+            current *= self._syn_decay[c]
+            current += kicks[c, span]
+            I[span] += current
         for drive in self.drives.values():
             drive.advance(t)
             I[drive.sl] += drive.current
@@ -316,11 +352,13 @@ class Network:
 
     def reset_state(self) -> None:
         """Back to rest without forgetting what was learnt: v = v_init, u = b·v, no spikes in
-        flight, empty STDP traces and accumulators; weights, time and random streams are kept."""
+        flight, no synaptic current, empty STDP traces and accumulators; weights, time and random
+        streams are kept."""
         v0 = np.concatenate([np.full(p.N, self.spec.populations[name].v_init) for name, p in self.pops.items()])
         self.neurons.v[:] = v0
         self.neurons.u[:] = self.neurons.b * v0
         self._ring_n[:] = 0
+        self._syn[:] = 0.0
         for proj in self._plastic:
             for trace in (proj.stdp.pre_trace, proj.stdp.post_trace):
                 trace.m[:] = 0.0
@@ -337,6 +375,25 @@ class Network:
         for proj in self._plastic:
             if projections is None or proj.name in projections:
                 proj.stdp.apply(self.w[proj.block], reward)
+
+    @property
+    def input_current(self) -> np.ndarray:
+        """Each neuron's total input current I on the last step run (read-only, global index):
+        instantaneous kicks, decaying synaptic currents, drives and noise, as the neurons saw it.
+        Zero before the first step."""
+        view = self._I.view()
+        view.flags.writeable = False
+        return view
+
+    def synaptic_current(self, tau_syn_ms: float) -> np.ndarray:
+        """The decaying synaptic current of time constant `tau_syn_ms` after the last step
+        (read-only, global index; zero outside the populations that such projections reach)."""
+        if tau_syn_ms not in self.syn_taus:
+            raise KeyError(f"no projection has tau_syn_ms = {tau_syn_ms:g}; "
+                           f"these do: {', '.join(f'{x:g}' for x in self.syn_taus) or 'none'}")
+        view = self._syn[self.syn_taus.index(tau_syn_ms)].view()
+        view.flags.writeable = False
+        return view
 
     def weights(self, projection: str) -> np.ndarray:
         """The weights of one projection (a view: writing to it changes the network)."""

@@ -85,6 +85,21 @@ def test_delays_rules_and_numerics_are_identical(numerics, rule):
     _assert_same(out)
 
 
+@pytest.mark.parametrize("numerics", ["nemo", "izhikevich2003"])
+def test_decaying_synaptic_currents_are_identical(numerics):
+    """τ > 0: AB and CB share one decaying current but arrive with different delays (two groups
+    of one channel), BC has its own; B also gets nothing instantaneous, C nothing else."""
+    spec = _toy(numerics, "anti")
+    for name, tau in (("AB", 3.0), ("CB", 3.0), ("BC", 6.0)):
+        spec.projections[name].tau_syn_ms = tau
+    spec.projections["BC"].w_init = 1.5
+    out = _run_both(spec, [250, 1, 749])
+    assert out["numpy"][0].syn_taus == (3.0, 6.0)
+    assert out["numpy"][1].spikes("C")[0].size > 0
+    _assert_same(out)
+    np.testing.assert_array_equal(out["numpy"][0]._syn, out["numba"][0]._syn)
+
+
 def test_step_and_run_interleave_on_shared_state():
     spec = _toy("nemo", "anti")
     ref = Network(spec, backend="numpy")
