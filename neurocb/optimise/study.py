@@ -44,6 +44,7 @@ from hyperopt import STATUS_FAIL, STATUS_OK
 from hyperopt.base import Domain
 
 from ..config import ConfigError, ExperimentConfig, dump_yaml, load_config
+from ..config.update import with_values
 from ..config.load import ConfigIssue, locate_issues, read_yaml
 from ..config.optimise import LAYERS
 from ..runs import default_runs_root, find_completed, start_run
@@ -106,19 +107,36 @@ class TrialObjective:
     """Evaluate one candidate: the frozen experiment with `params` set, scored on one layer.
 
     Picklable (for Spark): holds the frozen experiment as YAML text, the test inputs and (DCN)
-    the runs root of the cached babbling and DM stages. The
-    candidate is built by the ordinary config loader with ``path=value`` overrides, so it is
-    validated exactly as ``--set`` would be. Returns a hyperopt result dict that also carries
-    every objective term, the measured statistics and the wall time.
+    the runs root of the cached babbling and DM stages. The YAML is loaded once per process
+    (lazily, so a pickled objective carries no parsed config); each candidate is that config
+    with `params` set by `config.with_values`, which validates what changed as ``--set`` would
+    and gives the config re-reading the YAML with ``path=value`` overrides gives, without the
+    cost of parsing the whole experiment again every trial. Returns a hyperopt result dict that
+    also carries every objective term, the measured statistics and the wall time.
     """
 
     def __init__(self, experiment_yaml: str, layer: str, tests: layers.TestInputs, backend: str = "auto",
                  runs_dir: str | os.PathLike | None = None):
         self.experiment_yaml, self.layer, self.tests, self.backend = experiment_yaml, layer, tests, backend
         self.runs_dir = None if runs_dir is None else str(runs_dir)
+        self._base: ExperimentConfig | None = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "_base": None}
+
+    def base(self) -> ExperimentConfig:
+        """The frozen experiment, as the loader reads its YAML (once per process)."""
+        if self._base is None:
+            self._base = load_config(_materialise(self.experiment_yaml), expect=ExperimentConfig)
+        return self._base
 
     def candidate(self, params: Mapping[str, float]) -> ExperimentConfig:
-        return load_config(_materialise(self.experiment_yaml), overlay.to_overrides(params), expect=ExperimentConfig)
+        values = {}
+        for path, v in params.items():
+            if not math.isfinite(v):
+                raise ValueError(f"cannot set a non-finite value {v!r}")
+            values[path] = float(v)
+        return with_values(self.base(), values)
 
     def score(self, params: Mapping[str, float]) -> Objective:
         if self.layer == "dcn":
