@@ -7,7 +7,8 @@ finished records, so a study resumed from its log sees exactly the history an un
 one saw, and the suggestion for trial k is seeded from (study seed, k) alone. ATPE
 (`hyperopt.atpe.suggest`) also draws from the global `random` and `numpy.random`; both are
 seeded before every call (DESIGN.md); its first use in a process imports lightgbm and
-scikit-learn, which draw from them too, so that is done once up front. ATPE cannot start from a history without any successful
+scikit-learn, which draw from them too, so its optimizer is built once up front (and reused by
+every suggestion, `atpe_suggest`). ATPE cannot start from a history without any successful
 trial, so until one exists suggestions are random (`hyperopt.rand`), as ATPE's own
 initialisation rounds are.
 """
@@ -27,7 +28,8 @@ from hyperopt.base import Domain
 
 from ..config.optimise import Dimension
 
-__all__ = ["build_space", "suggest_seed", "records_to_trials", "trials_to_records", "SeededSuggest", "propose"]
+__all__ = ["build_space", "suggest_seed", "records_to_trials", "trials_to_records", "SeededSuggest", "atpe_suggest",
+           "propose"]
 
 EPOCH = _dt.datetime(2000, 1, 1)
 
@@ -94,8 +96,7 @@ class SeededSuggest:
         if algorithm not in ("atpe", "tpe"):
             raise ValueError(f"unknown algorithm {algorithm!r}; expected atpe or tpe")
         self.algorithm, self.study_seed = algorithm, study_seed
-        if algorithm == "atpe":
-            atpe.ATPEOptimizer()
+        self._atpe = atpe.ATPEOptimizer() if algorithm == "atpe" else None
 
     def __call__(self, new_ids, domain: Domain, trials: Trials, seed=None) -> list[dict]:
         history = records_to_trials(trials_to_records(trials))
@@ -116,12 +117,40 @@ class SeededSuggest:
         elif not ok:
             docs = rand.suggest([tid], domain, history, seed)
         else:
-            docs = atpe.suggest([tid], domain, history, seed)
+            docs = atpe_suggest(self._atpe, [tid], domain, history)
         for doc in docs:
             vals = doc["misc"]["vals"]
             doc["misc"]["idxs"] = {k: [tid] if v else [] for k, v in vals.items()}
             doc["misc"]["vals"] = {k: [float(x) for x in v] for k, v in vals.items()}
         return copy.deepcopy(docs)
+
+
+def atpe_suggest(optimizer: atpe.ATPEOptimizer, new_ids, domain: Domain, trials: Trials) -> list[dict]:
+    """`hyperopt.atpe.suggest` with an `ATPEOptimizer` built once instead of on every call.
+
+    hyperopt's `suggest` constructs a new optimizer per suggestion, which loads its dozen
+    pretrained lightgbm models from disk: about half of a suggestion's time. The optimizer
+    keeps nothing between recommendations that a later one reads (its ``last*`` attributes
+    are reset here to the fresh state anyway), so the suggestions are the same; the body is
+    hyperopt 0.3's, and a test compares it with `atpe.suggest` for the same seed.
+    """
+    optimizer.lastATPEParameters, optimizer.lastLockedParameters, optimizer.atpeParamDetails = None, [], None
+    config = atpe.Hyperparameter.createHyperparameterConfigForHyperoptDomain(domain)
+    results = optimizer.convertTrialsToResults(config, trials)
+    if results:
+        lowest = min(r["loss"] for r in results if r["loss"] is not None)
+        if lowest < 0:
+            for r in results:
+                if r["loss"] is not None:
+                    r["loss"] = r["loss"] - lowest + 0.1
+    hyperparameters = atpe.Hyperparameter(config)
+    out = []
+    for new_id in new_ids:
+        flat = hyperparameters.convertToFlatValues(optimizer.recommendNextParameters(config, results, currentTrials=[]))
+        misc = {"tid": new_id, "cmd": domain.cmd, "workdir": domain.workdir, "idxs": {k: [0] for k in flat},
+                "vals": {k: [v] for k, v in flat.items()}}
+        out.extend(trials.new_trial_docs([new_id], [None], [domain.new_result()], [misc]))
+    return out
 
 
 def propose(records: Sequence[Mapping[str, Any]], domain: Domain, algo: SeededSuggest, tid: int) -> dict[str, float]:
