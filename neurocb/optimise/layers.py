@@ -5,7 +5,9 @@ robot, by `reach_layer`.
 
 A stage's N_test test inputs are drawn once from the stage's seed, so that between trials only
 the hyperparameters change; the network is built with the cerebellum's own seed (same
-connectivity and noise for every candidate). For each test input the mossy fibres carry the
+connectivity and noise for every candidate), restricted to the populations that can reach the
+scored ones (`scored_network`: the MF stage simulates the mossy fibres alone) where that leaves
+their spikes exactly as in the whole network. For each test input the mossy fibres carry the
 Gaussian code of one (q1, q2, v*) (SPEC §5, §7) for `settle_ms`, unscored, then for `window_ms`,
 in which every neuron's spikes are counted. PC (f3) scores each input twice: IO silent (simple
 spikes), then IO driven by a signed per-DOF error (complex spikes). The network runs on through
@@ -92,8 +94,64 @@ def _run_windows(net: Network, blocks: list[dict[str, np.ndarray]], settle_ms: i
     return out
 
 
-def _build(net_cfg: NetworkConfig, backend: str) -> Network:
-    return Network(net_cfg.without_schedules(), backend=backend)
+SCORED = {"mf": ("MF",), "gc": ("GC", "GgC"), "pc": ("PC", "IO")}
+"""The populations whose spikes each layer's objective reads."""
+
+
+def upstream(net_cfg: NetworkConfig, pops) -> set[str]:
+    """`pops` and every population with a path of projections into one of them."""
+    keep, todo = set(pops), list(pops)
+    while todo:
+        post = todo.pop()
+        for proj in net_cfg.projections.values():
+            if proj.post == post and proj.pre not in keep:
+                keep.add(proj.pre)
+                todo.append(proj.pre)
+    return keep
+
+
+def _draws(proj) -> bool:
+    return proj.lateral_sigma_neurons is None and proj.kind in ("rnd", "prob")
+
+
+def scored_network(net_cfg: NetworkConfig, layer: str) -> NetworkConfig:
+    """The part of `net_cfg` that can affect the spikes `layer` is scored on; else `net_cfg`.
+
+    A population no projection path leads from into the scored ones cannot change their
+    spikes, so simulating it is wasted time: in the MF stage, all but the 40 mossy fibres. The
+    restricted network is used only when its scored populations then spike exactly as they do
+    in the whole one: not both a kept and a dropped population have noise (they share one
+    noise stream, drawn for every noisy neuron each step), and no
+    dropped projection or scheduled input draws from the connectivity or input generator
+    before a kept one (their streams are shared and drawn in order). One thing differs: a
+    dropped population whose state becomes non-finite no longer fails the trial.
+    """
+    keep = upstream(net_cfg, SCORED[layer])
+    if keep == set(net_cfg.populations):
+        return net_cfg
+    noisy = {name for name, pop in net_cfg.populations.items()
+             if any(x > 0 for x in (pop.noise_sigma if isinstance(pop.noise_sigma, list) else [pop.noise_sigma]))}
+    if noisy & keep and noisy - keep:
+        return net_cfg
+    for entries, kept, draws in (
+            (net_cfg.projections, lambda p: p.pre in keep and p.post in keep, _draws),
+            (net_cfg.inputs, lambda i: i.target in keep, lambda i: getattr(i, "schedule", None) is not None)):
+        flags = [kept(e) for e in entries.values()]
+        last = max((k for k, f in enumerate(flags) if f), default=0)
+        if any(not f and draws(e) for e, f in list(zip(entries.values(), flags))[:last]):
+            return net_cfg
+    spikes = net_cfg.monitor.spikes
+    return net_cfg.model_copy(update={
+        "populations": {n: p for n, p in net_cfg.populations.items() if n in keep},
+        "projections": {n: p for n, p in net_cfg.projections.items() if p.pre in keep and p.post in keep},
+        "inputs": {n: i for n, i in net_cfg.inputs.items() if i.target in keep},
+        "monitor": net_cfg.monitor if spikes is None else net_cfg.monitor.model_copy(
+            update={"spikes": [p for p in spikes if p in keep]})})
+
+
+def _build(net_cfg: NetworkConfig, backend: str, layer: str | None = None) -> Network:
+    spec = net_cfg.without_schedules()
+    return Network(spec if layer is None else scored_network(spec, layer), backend=backend)
 
 
 def _groups(net_cfg: NetworkConfig, pop: str, olive: ErrorInput) -> list[tuple[slice, slice]]:
@@ -119,7 +177,7 @@ def evaluate_layer(experiment: ExperimentConfig, layer: str, tests: TestInputs, 
         return evaluate_dcn(experiment, tests.directions, runs_dir=runs_dir)
     stage = getattr(experiment.optimise, layer)
     net_cfg = experiment.cerebellum
-    net = _build(net_cfg, backend)
+    net = _build(net_cfg, backend, layer)
     mossy_name = _input(net_cfg, GaussianInput, "MF")
     mossy = net.drives[mossy_name]
     view = net.pops
