@@ -179,3 +179,14 @@ def test_spark_without_pyspark_says_how_to_install(tmp_path, monkeypatch, experi
     monkeypatch.setitem(sys.modules, "pyspark.sql", None)
     with pytest.raises(StudyError, match=r"pip install 'neurocb\[spark\]'"):
         optimise_layer(experiment, "mf", runs_dir=tmp_path, spark="local[2]", n_trials=1)
+
+
+def test_same_seed_same_trials_and_same_best_yaml(tmp_path):
+    exp = write_experiment(tmp_path, n=8)
+    a = optimise_layer(exp, "mf", runs_dir=tmp_path / "a")
+    b = optimise_layer(exp, "mf", runs_dir=tmp_path / "b")
+    strip = lambda rs: [(r["params"], r["status"], r["loss"], r.get("terms")) for r in rs]  # noqa: E731
+    assert strip(_records(a.run_dir)) == strip(_records(b.run_dir))
+    assert (a.run_dir / "best.yaml").read_text() == (b.run_dir / "best.yaml").read_text()
+    other = optimise_layer(exp, "mf", runs_dir=tmp_path / "c", overrides=["seed=4"])
+    assert [r["params"] for r in _records(other.run_dir)] != [r["params"] for r in _records(a.run_dir)]
