@@ -28,8 +28,8 @@ from hyperopt.base import Domain
 
 from ..config.optimise import Dimension
 
-__all__ = ["build_space", "suggest_seed", "records_to_trials", "trials_to_records", "SeededSuggest", "atpe_suggest",
-           "propose"]
+__all__ = ["build_space", "suggest_seed", "records_to_trials", "trials_to_records", "SeededSuggest", "atpe_optimizer",
+           "atpe_suggest", "propose"]
 
 EPOCH = _dt.datetime(2000, 1, 1)
 
@@ -96,7 +96,7 @@ class SeededSuggest:
         if algorithm not in ("atpe", "tpe"):
             raise ValueError(f"unknown algorithm {algorithm!r}; expected atpe or tpe")
         self.algorithm, self.study_seed = algorithm, study_seed
-        self._atpe = atpe.ATPEOptimizer() if algorithm == "atpe" else None
+        self._atpe = atpe_optimizer() if algorithm == "atpe" else None
 
     def __call__(self, new_ids, domain: Domain, trials: Trials, seed=None) -> list[dict]:
         history = records_to_trials(trials_to_records(trials))
@@ -123,6 +123,31 @@ class SeededSuggest:
             doc["misc"]["idxs"] = {k: [tid] if v else [] for k, v in vals.items()}
             doc["misc"]["vals"] = {k: [float(x) for x in v] for k, v in vals.items()}
         return copy.deepcopy(docs)
+
+
+class _OneThread:
+    """A lightgbm `Booster` whose predictions run on one thread.
+
+    ATPE predicts one row at a time, a dozen models per suggestion; on lightgbm's default
+    OpenMP pool each such call costs milliseconds of thread start-up and spinning (more on a
+    busy machine), against tens of microseconds on one thread, for the same values.
+    """
+
+    def __init__(self, booster):
+        self.booster = booster
+
+    def predict(self, data, **kwargs):
+        return self.booster.predict(data, num_threads=1, **kwargs)
+
+    def __getattr__(self, name):
+        return getattr(self.booster, name)
+
+
+def atpe_optimizer() -> atpe.ATPEOptimizer:
+    """An `ATPEOptimizer` (its lightgbm models loaded once) predicting on one thread."""
+    optimizer = atpe.ATPEOptimizer()
+    optimizer.parameterModels = {k: _OneThread(b) for k, b in optimizer.parameterModels.items()}
+    return optimizer
 
 
 def atpe_suggest(optimizer: atpe.ATPEOptimizer, new_ids, domain: Domain, trials: Trials) -> list[dict]:

@@ -1,4 +1,4 @@
-"""The seeded suggest: the reused ATPE optimizer suggests what hyperopt's own `atpe.suggest` does."""
+"""The seeded suggest: the reused, one-thread ATPE optimizer suggests what hyperopt's own `atpe.suggest` does."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ SPACE = {"a": Dimension(dist="loguniform", low=0.02, high=0.5), "b": Dimension(d
 
 
 def _history(n: int) -> list[dict]:
+    """n finished trials (one failed), losses of both signs (ATPE shifts negative ones)."""
     rng = np.random.default_rng(5)
     return [{"tid": t, "status": "ok" if t != 3 else "fail",
              "loss": None if t == 3 else float(rng.uniform(-1, 3)),
@@ -29,8 +30,8 @@ def _vals(docs):
 
 def test_reused_optimizer_suggests_what_atpe_suggest_does():
     domain = Domain(lambda p: 0.0, search.build_space(SPACE))
-    optimizer = atpe.ATPEOptimizer()
-    for n in (2, 6, 11):
+    optimizer = search.atpe_optimizer()
+    for n in (2, 6, 11, 25):
         trials = search.records_to_trials(_history(n))
         for seed in (1, 2):
             random.seed(seed)
