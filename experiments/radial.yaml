@@ -11,8 +11,11 @@ cerebellum: !include ../configs/network/cerebellum_efference.yaml
 cb:
   dcn_max_hz: 100
   v_max: 1.2
-  learn_in_test: true
+  # Weights are frozen for the test: learning on during it made every reach noisier (the
+  # prediction's own weights moving under it), 6.8 against 5.3 mm (docs/cerebellum.md).
+  learn_in_test: false
   smoothing_cycles: 2
+  gated: [GC_PC, IO_DCN, MF_DCN]
   # Classical Smith predictor (models/smith.py): v̂ = v* + I, I += k·(v* − v̌). The integral gain k
   # and the error filter are chosen from the linearised loop at the experiment's latency (the
   # fastest design with a perfect model whose lesioned loop still settles: docs/cerebellum.md).

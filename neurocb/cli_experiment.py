@@ -48,6 +48,7 @@ def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=()):
 def _guard(body):
     """Run a command body; user-facing failures become one line and an exit status."""
     from .cli import _fail
+    from .models.smith import LoopDesignError
     from .robot import MarkerNotSeen, UnreachableError
     from .snn import SimulationError
 
@@ -56,7 +57,7 @@ def _guard(body):
     except KeyboardInterrupt:
         _fail("interrupted: the running stage is marked interrupted; finished stages are kept and "
               "the next run resumes from them", 130)
-    except (SimulationError, MarkerNotSeen, UnreachableError) as exc:
+    except (SimulationError, MarkerNotSeen, UnreachableError, LoopDesignError) as exc:
         _fail(f"failed: {type(exc).__name__}: {exc}", 1)
 
 

@@ -49,6 +49,10 @@ class ForwardModel(Protocol):
     def reset_state(self) -> None: ...
 
 
+class LoopDesignError(ValueError):
+    """No gain satisfies a control law's design rule at this latency (set the gains by hand)."""
+
+
 def e_pred_deg(predicted: np.ndarray, sensed: np.ndarray) -> float:
     """e_pred = |arccos(ṽ·v / (‖ṽ‖‖v‖))| in degrees (SPEC §8); NaN if either is zero."""
     n = np.linalg.norm(predicted) * np.linalg.norm(sensed)
@@ -123,8 +127,8 @@ def choose_classical_gains(latency_cycles: int, *, lesion_radius: float = 0.95,
                 best = {"integral_gain": float(round(k, 4)), "error_filter_cycles": float(n),
                         "perfect": perfect, "lesioned": lesioned}
     if best is None:
-        raise ValueError(f"no integral gain keeps the lesioned loop's poles within {lesion_radius} "
-                         f"at a latency of {latency_cycles} cycles")
+        raise LoopDesignError(f"no integral gain keeps the lesioned loop's poles within {lesion_radius} at a "
+                              f"latency of {latency_cycles} cycles: set cb.integral_gain and cb.error_filter_cycles")
     return best
 
 

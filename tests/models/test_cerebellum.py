@@ -97,3 +97,38 @@ def test_an_unknown_mossy_signal_is_refused():
                                   "v_hat_x: {range: [-1, 1]}, speed: {range: [0, 1]}}"])
     with pytest.raises(ValueError, match="speed"):
         Cerebellum(cfg, 33, dcn_max_hz=100.0, v_max=1.2)
+
+
+def test_an_eligibility_trace_credits_the_pairings_of_d_cycles_ago():
+    """With eligibility d, each cycle's weight change is the present cycle's reward times the
+    pairings accumulated d cycles earlier: replayed by hand on a d = 0 twin fed the same inputs."""
+    rng = np.random.default_rng(5)
+    d = 2
+    delayed, twin = (Cerebellum(load_config(TUNED), 33, dcn_max_hz=100.0, v_max=1.2, eligibility_cycles=e)
+                     for e in (d, 0))
+    q = np.array([-2.6, -0.5])
+    states = q[None] + rng.normal(0, 0.1, (20, 2))
+    for cb in (delayed, twin):
+        cb.fit_mossy(states, np.tile([1.0, 0.0], (20, 1)), np.random.default_rng(0))
+    history = []
+    for t in range(6):
+        w = delayed.net.weights("GC_PC").copy()
+        signals = {"q": q, "v_star": np.array([np.cos(t), np.sin(t)])}
+        error = np.array([0.5, -0.5]) if t % 2 else np.array([-0.5, 0.5])
+        twin.mossy.set(twin.encode(signals))
+        twin.olive.set(error)
+        twin.counter.reset()
+        twin.net.run(33, (twin.counter,))
+        acc = twin.net.plasticity_accumulator("GC_PC").copy()
+        history.append(acc)
+        twin.net.apply_plasticity(0.0)
+        delayed.step(signals, error)
+        cum = np.concatenate(([0], np.cumsum(twin.counter.counts)))
+        lo, hi, olo, ohi = delayed._partner["PC"].T
+        reward = (cum[hi] - cum[lo] > 0).astype(float) - (cum[ohi] - cum[olo] > 0).astype(float)
+        if t >= d:
+            stdp = next(p.stdp for p in twin.net._plastic if p.name == "GC_PC")
+            w = np.clip(w + stdp.sign * reward[stdp.post] * history[t - d], *stdp.bounds)
+        np.testing.assert_array_equal(delayed.net.weights("GC_PC"), w)
+        twin.net.w[:] = delayed.net.w
+    assert any(np.any(h) for h in history[: -d]) and np.any(w != load_config(TUNED).projections["GC_PC"].w_init)

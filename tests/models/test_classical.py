@@ -113,3 +113,4 @@ def test_chosen_gains_keep_both_loops_settling(latency):
 def test_a_latency_no_gain_can_stabilise_is_an_error():
     with pytest.raises(ValueError, match="latency"):
         choose_classical_gains(20, lesion_radius=0.9)
+
