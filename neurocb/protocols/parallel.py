@@ -99,11 +99,14 @@ def run_pool(work: Callable[[Any, Callable[[Any], None]], Any], tasks: Sequence,
     """`work(task, report)` for every task, in `jobs` worker processes; the results, in task order.
 
     Tasks are handed out in the order given (put the longest first). `work` must be a module-level
-    function (it is pickled by name); `report(message)`, called in a worker, reaches
+    function (it is pickled by name; with a fork server, its module is imported there once, so
+    workers start with it loaded); `report(message)`, called in a worker, reaches
     `on_report(index, message)` in the parent, and each result `on_result(index, result)` as it
     arrives (messages of a task may still arrive after its result).
     """
     ctx = multiprocessing.get_context(START_METHOD)
+    if START_METHOD == "forkserver":
+        ctx.set_forkserver_preload([work.__module__])
     reports = ctx.Queue()
     before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=max(1, min(jobs, len(tasks))), mp_context=ctx,
