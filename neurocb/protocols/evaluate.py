@@ -17,14 +17,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.cerebellum import LesionedCerebellum
 from ..models.controller import Controller
 from . import pipeline as pl
+from . import radial_parallel
+from .conditions import IDEAL, LESIONED, conditions, controller, history_free_dm, reach_noise
 from .radial import run_star, star, summarise
 from .stages import Pipeline, rng_for, stage_key
 
 RADIAL_FILE = "radial.npz"
-LESIONED = "CB lesioned"
 PAPER = {"max_deviation_improvement_pct": 310.0, "execution_time_improvement_pct": 235.0}
 
 
@@ -67,9 +67,6 @@ def _save(path, results: dict) -> None:
     np.savez_compressed(path, **arrays)
 
 
-IDEAL = "ideal model"
-
-
 def _runs(controller: Controller, cb) -> bool:
     """Whether `controller` runs the network `cb` (whose spikes the recorder logs)."""
     return controller.smith is not None and controller.smith.cb is cb
@@ -110,48 +107,30 @@ def prediction_lead(reaches: list[list]) -> dict | None:
 
 
 def radial_stage(p: Pipeline):
-    """Run (or reuse) the radial test of every condition on one world, each reach with its own
-    noise stream (paired conditions)."""
+    """Run (or reuse) the radial test of every condition, each reach with its own noise stream
+    (paired conditions): on one world in this process, or, with `p.jobs` > 1, in worker processes
+    (`radial_parallel`) with the same results and log."""
     import json
 
     from ..models.lesions import LABELS
 
     exp = p.experiment
-    dm = pl.trained_dm(p)
+    pl.dm_stage(p)
     cb_dir = pl.cb_stage(p)
-    cb = pl.trained_cerebellum(p)
-    lesioned = {name: pl.trained_cerebellum(p, name) for name in exp.radial.cell_lesions}
+    for name in exp.radial.cell_lesions:
+        pl.cb_stage(p, name)
 
     def compute(run) -> dict:
-        world = pl.make_world(p, "radial")
         centre = np.asarray(exp.robot.workspace.centre_m, float)
         targets = star(centre, exp.radial.radius_m, exp.radial.directions)
-        learn = exp.cb.learn_in_test
-        controllers = [Controller(dm), Controller(dm, pl.smith(p, cb, learn=learn))]
-        if exp.radial.lesion_control:
-            controllers.append(Controller(dm, pl.smith(p, LesionedCerebellum(), learn=False), label=LESIONED))
-        if exp.radial.ideal_control:
-            controllers.append(Controller(dm, pl.smith(p, pl.ideal_model(p), learn=False), label=IDEAL))
-        for name, net in lesioned.items():
-            controllers.append(Controller(dm, pl.smith(p, net, learn=learn), label=LABELS[name]))
-        results, summaries, clock = {}, {}, 0.0
-        cb.clear_rates()
-        recorder = pl.spike_recorder(cb, run.log)
-
-        def noise(k: int, r: int):
-            return rng_for(exp.seed, "world", "radial", "reach", str(k), str(r))
-
-        for controller in controllers:
-            n = exp.radial.directions * exp.radial.test_repetitions
-            results[controller.label], clock = run_star(
-                world, controller, centre, targets, exp.radial.test_repetitions, tolerance_m=exp.reach.tolerance_m,
-                timeout_s=exp.reach.timeout_s, logger=run.log, clock_s=clock,
-                progress=p.progress(f"radial test, {controller.label}", n),
-                on_reach=recorder.align if recorder is not None and _runs(controller, cb) else None, noise=noise)
-            summaries[controller.label] = summarise(results[controller.label])
-        if recorder is not None:
-            recorder.close()
-        world.close()
+        if p.jobs > 1 and history_free_dm(exp):
+            results, rates, correlation = radial_parallel.run(p, run.log, p.jobs)
+        else:
+            if p.jobs > 1:
+                p.log("radial: DM has noise or scheduled inputs, which tie each reach to the ones before: "
+                      "running in this process")
+            results, rates, correlation = _run_in_process(p, run.log, centre, targets)
+        summaries = {label: summarise(reaches) for label, reaches in results.items()}
         _save(run.artefact(RADIAL_FILE), results)
         training = json.loads((cb_dir / "metrics.json").read_text())
         intact = summaries["DM+CB"]
@@ -162,8 +141,8 @@ def radial_stage(p: Pipeline):
             "paper": PAPER,
             "e_pred_by_training_repetition_deg": training["e_pred_by_repetition_deg"],
             "prediction_lead": {label: prediction_lead(results[label]) for label in results if label != "DM"},
-            "pc_dcn_correlation": {"test": cb.pc_dcn_correlation(), "training": training.get("pc_dcn_correlation")},
-            "rates": {"cerebellum_test": cb.mean_rates(), "cerebellum_training": training["rates"]},
+            "pc_dcn_correlation": {"test": correlation, "training": training.get("pc_dcn_correlation")},
+            "rates": {"cerebellum_test": rates, "cerebellum_training": training["rates"]},
         }
         if LESIONED in summaries:
             metrics["cerebellum_share"] = _compare(summaries[LESIONED], intact, ("lesioned", "intact"))
@@ -171,9 +150,39 @@ def radial_stage(p: Pipeline):
             metrics["ideal_vs_intact"] = _compare(summaries[IDEAL], intact, ("ideal", "intact"))
             if LESIONED in summaries:
                 metrics["share_of_ideal"] = share_of_ideal(summaries[LESIONED], intact, summaries[IDEAL])
-        if lesioned:
+        if exp.radial.cell_lesions:
             metrics["cell_lesions"] = {LABELS[name]: _compare(summaries[LABELS[name]], intact, ("lesion", "intact"))
-                                       for name in lesioned}
+                                       for name in exp.radial.cell_lesions}
         return metrics
 
     return p.stage("radial", radial_key(p), compute)
+
+
+def _run_in_process(p: Pipeline, logger, centre: np.ndarray, targets: np.ndarray) -> tuple[dict, dict, dict]:
+    """Every condition on one world, one after another on one log clock: the reaches by label,
+    [direction][repetition], and the intact cerebellum's mean rates and PC–DCN correlation."""
+    exp = p.experiment
+    dm = pl.trained_dm(p)
+    cb = pl.trained_cerebellum(p)
+    networks = {c.lesion: cb if c.intact else pl.trained_cerebellum(p, c.lesion)
+                for c in conditions(exp) if c.spiking}
+    world = pl.make_world(p, "radial")
+    controllers = [controller(p, dm, c, networks.get(c.lesion)) for c in conditions(exp)]
+    results, clock = {}, 0.0
+    cb.clear_rates()
+    recorder = pl.spike_recorder(cb, logger)
+
+    def noise(k: int, r: int):
+        return reach_noise(exp.seed, k, r)
+
+    for ctl in controllers:
+        n = exp.radial.directions * exp.radial.test_repetitions
+        results[ctl.label], clock = run_star(
+            world, ctl, centre, targets, exp.radial.test_repetitions, tolerance_m=exp.reach.tolerance_m,
+            timeout_s=exp.reach.timeout_s, logger=logger, clock_s=clock,
+            progress=p.progress(f"radial test, {ctl.label}", n),
+            on_reach=recorder.align if recorder is not None and _runs(ctl, cb) else None, noise=noise)
+    if recorder is not None:
+        recorder.close()
+    world.close()
+    return results, cb.mean_rates(), cb.pc_dcn_correlation()

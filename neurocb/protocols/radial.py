@@ -35,22 +35,32 @@ def run_star(world, controller, centre: np.ndarray, targets: np.ndarray, repetit
     for k, target in enumerate(targets):
         reaches = []
         for r in range(repetitions):
-            log = None if logger is None else Shifted(logger, clock_s)
             if on_reach is not None:
                 on_reach(clock_s)
-            if noise is not None:
-                world.rng = noise(k, r)
-            if log is not None:
-                log.event("/protocol/phase", 0.0, {"phase": controller.label, "direction": k, "repetition": r,
-                                                   "target_m": np.asarray(target).tolist()})
-                log.pose("/target", 0.0, (*target, 0.0))
-            done = reach(world, controller, start_q, target, tolerance_m=tolerance_m, timeout_s=timeout_s, logger=log)
+            done = star_reach(world, controller, start_q, target, k, r, tolerance_m=tolerance_m,
+                              timeout_s=timeout_s, logger=None if logger is None else Shifted(logger, clock_s),
+                              noise=noise)
             clock_s += float(done.t_s[-1]) + 0.5
             reaches.append(done)
             if progress is not None:
                 progress(1)
         out.append(reaches)
     return out, clock_s
+
+
+def star_reach(world, controller, start_q: np.ndarray, target: np.ndarray, k: int, r: int, *, tolerance_m: float,
+               timeout_s: float, logger=None,
+               noise: Callable[[int, int], np.random.Generator] | None = None) -> Reach:
+    """Repetition `r` of the reach to target `k` of the star: its noise stream, its phase event
+    and target pose at the reach's time 0, then the reach, logged in the reach's own time (a
+    caller shifts `logger` to place it in the run's log)."""
+    if noise is not None:
+        world.rng = noise(k, r)
+    if logger is not None:
+        logger.event("/protocol/phase", 0.0, {"phase": controller.label, "direction": k, "repetition": r,
+                                              "target_m": np.asarray(target).tolist()})
+        logger.pose("/target", 0.0, (*target, 0.0))
+    return reach(world, controller, start_q, target, tolerance_m=tolerance_m, timeout_s=timeout_s, logger=logger)
 
 
 def summarise(reaches: list[list[Reach]]) -> dict:

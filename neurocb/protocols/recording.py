@@ -33,6 +33,9 @@ class McapRecorder:
 
     Parameters
     ----------
+    net
+        The network, or anything with its `pops` and its present step `t` (all the recorder reads
+        of it: e.g. a stand-in fed a worker's recorded chunks).
     window_ms
         Rate window; `batch_ms` must be a whole number of windows.
     batch_ms

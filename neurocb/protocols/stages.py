@@ -50,13 +50,17 @@ def rng_for(seed: int, *names: str) -> np.random.Generator:
 
 @dataclass
 class Pipeline:
-    """Where stages run and how they report: the experiment, the runs root, progress, reuse policy."""
+    """Where stages run and how they report: the experiment, the runs root, progress, reuse policy,
+    how many worker processes a stage may use."""
 
     experiment: ExperimentConfig
     root: Path | None = None
     progress: Progress = _quiet
     force: set[str] = field(default_factory=set)
     log: Callable[[str], None] = lambda message: None
+    jobs: int = 1
+    """Worker processes a stage may use (1: all in this process); no part of any key: results
+    do not depend on it."""
     reused: list[str] = field(default_factory=list)
     ran: list[str] = field(default_factory=list)
     _known: dict[tuple[str, str], Path] = field(default_factory=dict, repr=False)

@@ -1,0 +1,88 @@
+"""The radial test's conditions: their labels in the order they run (and are logged), what each
+needs built, and the camera noise every one of them meets reach by reach.
+
+One list serves the in-process test and its worker processes (`radial_parallel`), so both run
+the same controllers in the same order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import pipeline as pl
+from .stages import Pipeline, rng_for
+
+LESIONED = "CB lesioned"
+IDEAL = "ideal model"
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One condition of the test.
+
+    `kind` is "dm" (DM alone), "cb" (DM + a trained cerebellum: the intact one, or the one
+    trained with cell lesion `lesion`), "lesioned" (ṽ ≡ 0) or "ideal" (the ideal forward model).
+    """
+
+    label: str
+    kind: str
+    lesion: str | None = None
+    learns: bool = False
+
+    @property
+    def spiking(self) -> bool:
+        """Whether it runs a cerebellar network, whose state (weights if it learns, rates and
+        spikes in any case) carries from reach to reach, so its reaches must run in order."""
+        return self.kind == "cb"
+
+    @property
+    def intact(self) -> bool:
+        """Whether it runs the intact cerebellum (whose rates and spikes the test reports)."""
+        return self.kind == "cb" and self.lesion is None
+
+
+def conditions(exp) -> list[Condition]:
+    """The conditions of experiment `exp`, in the order the test runs them."""
+    from ..models.lesions import LABELS
+
+    learn = exp.cb.learn_in_test
+    out = [Condition("DM", "dm"), Condition("DM+CB", "cb", learns=learn)]
+    if exp.radial.lesion_control:
+        out.append(Condition(LESIONED, "lesioned"))
+    if exp.radial.ideal_control:
+        out.append(Condition(IDEAL, "ideal"))
+    out += [Condition(LABELS[name], "cb", lesion=name, learns=learn) for name in exp.radial.cell_lesions]
+    return out
+
+
+def controller(p: Pipeline, dm, condition: Condition, network=None):
+    """The controller of `condition` around DM `dm`; `network` is its trained cerebellum (kind "cb")."""
+    from ..models.cerebellum import LesionedCerebellum
+    from ..models.controller import Controller
+
+    if condition.kind == "dm":
+        return Controller(dm)
+    if condition.kind == "cb":
+        label = None if condition.intact else condition.label
+        return Controller(dm, pl.smith(p, network, learn=condition.learns), label=label)
+    if condition.kind == "lesioned":
+        return Controller(dm, pl.smith(p, LesionedCerebellum(), learn=False), label=LESIONED)
+    if condition.kind == "ideal":
+        return Controller(dm, pl.smith(p, pl.ideal_model(p), learn=False), label=IDEAL)
+    raise ValueError(f"unknown condition kind {condition.kind!r}")
+
+
+def reach_noise(seed: int, k: int, r: int) -> np.random.Generator:
+    """The camera-noise stream of repetition `r` to target `k`: the same in every condition."""
+    return rng_for(seed, "world", "radial", "reach", str(k), str(r))
+
+
+def history_free_dm(exp) -> bool:
+    """Whether DM's commands depend on nothing but its inputs since the reach began: no current
+    noise and no scheduled input, whose random streams run on from reach to reach (and condition
+    to condition) and would tie every reach to the ones before it."""
+    net = exp.dm.network
+    quiet = all(not np.any(np.asarray(pop.noise_sigma, float) > 0) for pop in net.populations.values())
+    return quiet and all(getattr(inp, "schedule", None) is None for inp in net.inputs.values())
