@@ -25,7 +25,7 @@ def _experiment_path(path: Path) -> Path:
     return path
 
 
-def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=()):
+def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jobs: int = 1):
     from .cli import _fail, _load, out
     from .config import ConfigError, ExperimentConfig
     from .optimise.overlay import overlay_overrides
@@ -41,7 +41,7 @@ def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=()):
         task = bar.add_task(description, total=total)
         return lambda n: bar.advance(task, n)
 
-    return Pipeline(cfg, root=runs_dir, progress=progress, force=set(force or ()),
+    return Pipeline(cfg, root=runs_dir, progress=progress, force=set(force or ()), jobs=jobs,
                     log=lambda m: out.print(m, markup=False, highlight=False))
 
 
@@ -118,16 +118,20 @@ def register(app: typer.Typer) -> None:
                sweep: Optional[str] = typer.Option(
                    None, "--sweep", help="FIELD=V1,V2,...: the whole experiment at each value (stages cached "
                    "per point), then a table and a figure of every condition against the value, e.g. "
-                   "robot.sensors.dead_time_cycles=1,2,4,6,8")) -> None:
+                   "robot.sensors.dead_time_cycles=1,2,4,6,8"),
+               jobs: Optional[int] = typer.Option(
+                   None, "--jobs", min=1, help="Worker processes for the test's conditions (default: the cores "
+                   "available; 1: all in this process). The results do not depend on it.")) -> None:
         """The radial (8-target star) experiment: every stage it needs, then the reaches (SPEC §10)."""
         from .analysis.radial_report import write_radial_figures
         from .protocols.evaluate import radial_stage
+        from .protocols.parallel import default_jobs
 
         if sweep is not None:
             _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep)
             return
         with _progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
+            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay, jobs or default_jobs())
             run_dir = _guard(lambda: radial_stage(p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
         figures = write_radial_figures(run_dir)
