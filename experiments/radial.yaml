@@ -16,12 +16,13 @@ cb:
   learn_in_test: false
   smoothing_cycles: 2
   gated: [GC_PC, IO_DCN, MF_DCN]
-  # Classical Smith predictor (models/smith.py): v̂ = v* + I, I += k·(v* − v̌). The integral gain k
-  # and the error filter are chosen from the linearised loop at the experiment's latency (the
-  # fastest design with a perfect model whose lesioned loop still settles: docs/cerebellum.md).
+  # Classical Smith predictor (models/smith.py): v̂ = v* + I, I += k·(v* − v̌). k and the error
+  # filter are what the linearised loop chooses at this latency (6 cycles: the fastest design with
+  # a perfect model whose lesioned loop still settles, docs/cerebellum.md; null would recompute
+  # them for whatever latency is set). Written out so that a dead-time sweep keeps the design.
   control_law: smith
-  integral_gain: null
-  error_filter_cycles: null
+  integral_gain: 0.11
+  error_filter_cycles: 1
 babble:
   n_targets: 100
   joint_speed_deg_s: 30

@@ -129,7 +129,7 @@ def register(app: typer.Typer) -> None:
         from .protocols.parallel import default_jobs
 
         if sweep is not None:
-            _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep)
+            _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep, jobs or default_jobs())
             return
         with _progress() as bar:
             p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay, jobs or default_jobs())
@@ -212,7 +212,7 @@ def _radial_table(metrics: dict) -> Table:
     return table
 
 
-def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str) -> None:
+def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, jobs: int = 1) -> None:
     """`eval radial --sweep`: every point through the cached pipeline, then one sweep run directory
     with `sweep.json`, `sweep.md` and `figures/sweep.png`."""
     import yaml
@@ -232,7 +232,7 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str) -
     def radial_for(point: str) -> Path:
         nonlocal p0
         with _progress() as bar:
-            p = _pipeline(experiment, [*(overrides or ()), point], runs_dir, force, bar, overlay)
+            p = _pipeline(experiment, [*(overrides or ()), point], runs_dir, force, bar, overlay, jobs)
             p0 = p0 or p
             out.print(f"sweep point {point}", markup=False, highlight=False)
             return _guard(lambda: radial_stage(p))

@@ -23,6 +23,7 @@ model predicts and what DM is fed:
 
 from __future__ import annotations
 
+import functools
 from collections import deque
 from typing import Mapping, Protocol
 
@@ -104,9 +105,10 @@ def classical_loop_pole_radius(gain: complex, latency_cycles: int, integral_gain
     return float(np.abs(np.roots(coeffs)).max())
 
 
+@functools.lru_cache(maxsize=64)
 def choose_classical_gains(latency_cycles: int, *, lesion_radius: float = 0.95,
                            gains=(0.5, 0.7, 0.85, 1.0, 1.2), rotation_deg: float = 20.0,
-                           integral_gains=np.arange(0.01, 1.001, 0.01),
+                           integral_gains=tuple(np.round(np.arange(0.01, 1.001, 0.01), 2)),
                            filter_cycles=(1.0, 2.0, 4.0, 8.0)) -> dict:
     """The integral gain k and error filter N of `ClassicalLaw` from its linearised loop: the
     fastest design with a perfect model (smallest worst pole modulus over DM's gains, each also
@@ -124,7 +126,7 @@ def choose_classical_gains(latency_cycles: int, *, lesion_radius: float = 0.95,
             perfect = max(classical_loop_pole_radius(A, latency_cycles, k, model_gain=A, error_filter_cycles=n)
                           for A in plants)
             if best is None or perfect < best["perfect"] - 1e-9:
-                best = {"integral_gain": float(round(k, 4)), "error_filter_cycles": float(n),
+                best = {"integral_gain": float(k), "error_filter_cycles": float(n),
                         "perfect": perfect, "lesioned": lesioned}
     if best is None:
         raise LoopDesignError(f"no integral gain keeps the lesioned loop's poles within {lesion_radius} at a "

@@ -191,7 +191,8 @@ def law_gains(exp) -> dict:
         return {"law": "paper", "latency_cycles": latency, "error_filter_cycles": float(n),
                 "worst_pole": max(error_loop_pole_radius(a, latency, n) for a in DM_GAINS)}
     filters = (cb.error_filter_cycles,) if cb.error_filter_cycles is not None else (1.0, 2.0, 4.0, 8.0)
-    chosen = choose_classical_gains(latency, gains=DM_GAINS, filter_cycles=filters)
+    chosen = dict(choose_classical_gains(latency, gains=DM_GAINS, filter_cycles=filters)) \
+        if cb.integral_gain is None or cb.error_filter_cycles is None else {"error_filter_cycles": cb.error_filter_cycles}
     if cb.integral_gain is not None:
         chosen["integral_gain"] = cb.integral_gain
     return {"law": "smith", "latency_cycles": latency, **chosen}

@@ -114,3 +114,16 @@ def test_a_latency_no_gain_can_stabilise_is_an_error():
     with pytest.raises(ValueError, match="latency"):
         choose_classical_gains(20, lesion_radius=0.9)
 
+
+
+def test_the_shipped_gains_are_what_the_loop_analysis_chooses_at_the_shipped_latency():
+    from pathlib import Path
+
+    from neurocb.config import load_config
+    from neurocb.protocols.pipeline import DM_GAINS, loop_latency_cycles
+
+    exp = load_config(Path(__file__).resolve().parents[2] / "experiments" / "radial.yaml")
+    chosen = choose_classical_gains(loop_latency_cycles(exp.robot), gains=DM_GAINS)
+    assert exp.cb.control_law == "smith"
+    assert exp.cb.integral_gain == pytest.approx(chosen["integral_gain"])
+    assert exp.cb.error_filter_cycles == chosen["error_filter_cycles"]
