@@ -5,16 +5,17 @@
 # the directions.
 # H4 = what shapes the nuclear output: the mossy-fibre drive (DCN need I ≈ 15 to fire), the
 # Purkinje inhibition, the olivo-nuclear synapses and their STDP constants, and the DCN
-# decoding (Θ_DCN,max and the smoothing of the rates, SPEC §7). Ranges bracket the tuned
-# starting points (cerebellum_tuned.yaml: MF→DCN 25, PC→DCN −13, IO→DCN 0.47, S_a 0.004,
-# S_b 0.02; experiments/radial.yaml: dcn_max_hz 100, smoothing_cycles 2).
+# decoding (Θ_DCN,max and the smoothing of the rates, SPEC §7). Ranges bracket the shipped
+# starting points (cerebellum_efference.yaml, whose DCN synapses decay over 10 ms: MF→DCN 4
+# (w_max 10), PC→DCN −1.3, IO→DCN 0.047 (w_max 1), S_a 0.0006, S_b 0.003; experiments/radial.yaml:
+# dcn_max_hz 100, smoothing_cycles 2).
 kind: optimise-dcn
 space:
-  cerebellum.projections.MF_DCN.w_init:         [uniform, 8, 40]
-  cerebellum.projections.PC_DCN.w_init:         [uniform, -30, -1]
-  cerebellum.projections.IO_DCN.w_init:         [loguniform, 0.05, 5]
-  cerebellum.plasticity.olive_nuclear.S_a:      [loguniform, 0.0005, 0.05]
-  cerebellum.plasticity.olive_nuclear.S_b:      [loguniform, 0.002, 0.2]
+  cerebellum.projections.MF_DCN.w_init:         [uniform, 1.5, 8]
+  cerebellum.projections.PC_DCN.w_init:         [uniform, -4, -0.2]
+  cerebellum.projections.IO_DCN.w_init:         [loguniform, 0.005, 0.5]
+  cerebellum.plasticity.olive_nuclear.S_a:      [loguniform, 0.0001, 0.005]
+  cerebellum.plasticity.olive_nuclear.S_b:      [loguniform, 0.0005, 0.02]
   cb.dcn_max_hz:                                [uniform, 40, 200]
   cb.smoothing_cycles:                          [uniform, 1, 6]
 desired_max_hz: 40         # SPEC §10: DCN maximum ≈ 40 Hz

@@ -19,7 +19,7 @@ CASES = [
     ["cerebellum.projections.MF_GC.w_init=7.5", "cerebellum.projections.GgC_GC.w_init=-3.0",
      "cerebellum.populations.GC.c=-52.0"],
     ["cerebellum.projections.BC_PC.w_init=-20.0", "cerebellum.inputs.olive.i_max=4.5"],
-    ["cerebellum.projections.MF_DCN.w_init=12.0", "cb.dcn_max_hz=150.0"],
+    ["cerebellum.projections.MF_DCN.w_init=6.0", "cb.dcn_max_hz=150.0"],
     ["seed=4.0", "cerebellum.projections.GC_PC.delay_ms=2.0"],
     ["cerebellum.inputs.mossy.variables.q1.range.1=-140.0", "optimise.mf.weights.0=0.25"],
     ["cerebellum.populations.MF.d=3.0", "cerebellum.populations.MF.d=4.0"],

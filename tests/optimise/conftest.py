@@ -44,7 +44,7 @@ PC = """
 DCN = """
   dcn:
     space:
-      cerebellum.projections.MF_DCN.w_init: [uniform, 8, 40]
+      cerebellum.projections.MF_DCN.w_init: [uniform, 1.5, 8]
       cb.dcn_max_hz:                        [uniform, 40, 200]
     n_trials: 2
     n_test: 2
