@@ -1,10 +1,13 @@
 """The ideal forward model: the upper bound a cerebellum is measured against (docs/cerebellum.md).
 
-A non-spiking model of the same inputs as the cerebellum's mossy fibres, fitted once by least
-squares to the same training data (every cycle of the CB training reaches: what the mossy fibres
-encoded, and the velocity the camera sensed when that cycle's prediction matured). It runs in the
-same Smith predictor as the cerebellum, so `(lesioned − intact) / (lesioned − ideal)` says how much
-of what a good forward model can buy the spiking network gets (`share_of_ideal`).
+A non-spiking model of the same inputs as the cerebellum's mossy fibres, fitted once to the same
+training data (every cycle of the CB training reaches: what the mossy fibres encoded, and the
+velocity the camera sensed when that cycle's prediction matured). Two kinds compete, and the one
+with the smaller error on reaches held out of its fit is used (`fit_ideal`): least squares on
+quadratic features (smooth, global) and a nearest-neighbour lookup (local: it holds DM's
+direction-specific errors that a quadratic cannot). It runs in the same Smith predictor as the
+cerebellum, so `(lesioned − intact) / (lesioned − ideal)` says how much of what a good forward
+model can buy the spiking network gets (`share_of_ideal`).
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from pathlib import Path
 from typing import Callable, Mapping
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 
 def quadratic_features(x: np.ndarray) -> np.ndarray:
@@ -59,11 +63,90 @@ class LeastSquaresModel:
         pass
 
     def save(self, path: str | Path) -> None:
-        np.savez(path, weights=self.weights)
+        np.savez(path, kind="least_squares", weights=self.weights)
 
     def load(self, path: str | Path) -> None:
         with np.load(path) as data:
             self.weights = data["weights"]
+
+
+class LookupModel:
+    """ṽ = the mean velocity of the `k` training cycles nearest to the inputs (each input scaled by
+    its spread in the training data, so joint angles and command weigh alike); nothing learnt
+    while it runs."""
+
+    def __init__(self, encode: Callable[[Mapping[str, np.ndarray]], np.ndarray], signals: frozenset[str],
+                 k: int = 8):
+        self.encode, self.signals, self.k = encode, frozenset(signals), int(k)
+        self._tree: cKDTree | None = None
+
+    def fit(self, inputs: np.ndarray, sensed: np.ndarray) -> dict:
+        inputs, self.sensed = np.asarray(inputs, float), np.asarray(sensed, float)
+        if len(inputs) < self.k:
+            raise ValueError(f"{len(inputs)} training samples for a {self.k}-nearest lookup: too few")
+        self.inputs = inputs
+        self.scale = np.where(inputs.std(axis=0) > 0, inputs.std(axis=0), 1.0)
+        self._tree = cKDTree(inputs / self.scale)
+        return {"samples": len(inputs)}
+
+    def predict(self, inputs: np.ndarray) -> np.ndarray:
+        if self._tree is None:
+            raise RuntimeError("the ideal forward model has not been fitted")
+        _, idx = self._tree.query(np.atleast_2d(inputs) / self.scale, k=self.k)
+        return self.sensed[np.atleast_2d(idx)].mean(axis=1)
+
+    def step(self, signals, error=None, *, learn: bool = True) -> np.ndarray:
+        return self.predict(self.encode(signals))[0]
+
+    def reset_state(self) -> None:
+        pass
+
+    def save(self, path: str | Path) -> None:
+        np.savez(path, kind="lookup", k=self.k, inputs=self.inputs, sensed=self.sensed)
+
+    def load(self, path: str | Path) -> None:
+        with np.load(path) as data:
+            self.k = int(data["k"])
+            self.fit(data["inputs"], data["sensed"])
+
+
+def load_ideal(path: str | Path, encode, signals):
+    """The ideal model saved at `path`, of whichever kind `fit_ideal` chose."""
+    with np.load(path) as data:
+        kind = str(data["kind"])
+    model = LookupModel(encode, signals) if kind == "lookup" else LeastSquaresModel(encode, signals)
+    model.load(path)
+    return model
+
+
+def _rms(model_predict, x, y) -> float:
+    return float(np.sqrt(np.mean((model_predict(x) - y) ** 2)))
+
+
+def fit_ideal(encode, signals, inputs: list[np.ndarray], sensed: list[np.ndarray], folds: int = 3):
+    """Fit both kinds, score each by its RMS error on whole reaches held out of its fit (`folds`
+    interleaved folds over the reaches), and return the better one refitted on every reach, with
+    the scores."""
+    n = len(inputs)
+    if n < 2:
+        raise ValueError("the ideal forward model needs at least two training reaches")
+    scores = {}
+    makers = {"least_squares": lambda: LeastSquaresModel(encode, signals), "lookup": lambda: LookupModel(encode, signals)}
+    for kind, make in makers.items():
+        errors = []
+        for f in range(min(folds, n)):
+            train = [i for i in range(n) if i % folds != f]
+            test = [i for i in range(n) if i % folds == f]
+            model = make()
+            model.fit(np.concatenate([inputs[i] for i in train]), np.concatenate([sensed[i] for i in train]))
+            predict = model.predict if kind == "lookup" else (lambda x, m=model: quadratic_features(x) @ m.weights)
+            errors.append(_rms(predict, np.concatenate([inputs[i] for i in test]),
+                               np.concatenate([sensed[i] for i in test])))
+        scores[kind] = float(np.mean(errors))
+    best = min(scores, key=scores.get)
+    model = makers[best]()
+    model.fit(np.concatenate(inputs), np.concatenate(sensed))
+    return model, {"kind": best, "held_out_rms": scores, "samples": int(sum(len(x) for x in inputs))}
 
 
 def matured_pairs(inputs: np.ndarray, sensed: np.ndarray, tau: int) -> tuple[np.ndarray, np.ndarray]:

@@ -219,7 +219,7 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
     with DM + CB learning; artefacts `cerebellum.npz`, the training reaches, and (intact network
     only) the ideal forward model fitted to the same cycles (`models.ideal`)."""
     from ..models.controller import Controller
-    from ..models.ideal import LeastSquaresModel, matured_pairs
+    from ..models.ideal import fit_ideal, matured_pairs
     from .radial import star
     from .reach import Shifted, reach
 
@@ -267,8 +267,9 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
                    "rates": cb.mean_rates(), "pc_dcn_correlation": cb.pc_dcn_correlation(),
                    "control_law": law_gains(exp), "prediction_delay_cycles": predictor.tau}
         if lesion is None:
-            ideal = LeastSquaresModel(cb.encode, cb.signals)
-            metrics["ideal_fit"] = ideal.fit(np.concatenate(inputs), np.concatenate(matured))
+            kept = [k for k, x in enumerate(inputs) if len(x)]
+            ideal, metrics["ideal_fit"] = fit_ideal(cb.encode, cb.signals, [inputs[k] for k in kept],
+                                                    [matured[k] for k in kept])
             ideal.save(run.artefact(IDEAL_FILE))
         return metrics
 
@@ -282,11 +283,10 @@ def trained_cerebellum(p: Pipeline, lesion: str | None = None):
 
 
 def ideal_model(p: Pipeline):
-    """The ideal forward model fitted to the intact cerebellum's training cycles (`models.ideal`)."""
+    """The ideal forward model fitted to the intact cerebellum's training cycles (`models.ideal`:
+    least squares or a lookup, whichever predicted held-out training reaches better)."""
     from ..models.cerebellum import MossyReader
-    from ..models.ideal import LeastSquaresModel
+    from ..models.ideal import load_ideal
 
     reader = MossyReader(p.experiment.cerebellum.inputs["mossy"].variables)
-    model = LeastSquaresModel(reader, reader.signals)
-    model.load(cb_stage(p) / IDEAL_FILE)
-    return model
+    return load_ideal(cb_stage(p) / IDEAL_FILE, reader, reader.signals)

@@ -21,7 +21,7 @@ from .. import __version__
 from ..config import ExperimentConfig, dump_yaml
 from ..runs import Run, find_completed, start_run
 
-FORMAT = 5
+FORMAT = 6
 """Version of the stages' artefacts and metrics: bump it when their layout changes, so runs
 cached by an older layout are not reused."""
 

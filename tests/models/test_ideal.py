@@ -54,3 +54,34 @@ def test_removing_a_cell_type_silences_its_synapses_and_keeps_the_rest():
     assert frozen.projections["GC_PC"].w_init == cfg.projections["GC_PC"].w_init
     with pytest.raises(ValueError, match="golgi"):
         lesion(cfg, (), "purkinje")
+
+
+def test_the_lookup_returns_the_mean_of_the_nearest_training_velocities():
+    from neurocb.models.ideal import LookupModel
+
+    reader = MossyReader(["v_hat_x", "v_hat_y"])
+    x = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    y = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0], [5.0, 5.0]])
+    model = LookupModel(reader, reader.signals, k=1)
+    model.fit(x, y)
+    np.testing.assert_array_equal(model.step({"v_hat": np.array([0.1, 0.9])}), [0.0, 2.0])
+
+
+def test_the_ideal_is_the_kind_that_predicts_held_out_reaches_better(tmp_path):
+    """A smooth bilinear plant: least squares wins; a plant that jumps with the command's
+    direction (DM's direction-specific errors): the lookup wins. Either way it saves and loads."""
+    from neurocb.models.ideal import fit_ideal, load_ideal
+
+    rng = np.random.default_rng(2)
+    reader = MossyReader(["q1", "v_hat_x", "v_hat_y"])
+    reaches = [np.column_stack((rng.uniform(-1, 1, 60), rng.uniform(-1.4, 1.4, (60, 2)))) for _ in range(9)]
+    smooth = [0.8 * x[:, 1:] + 0.1 * x[:, :1] for x in reaches]
+    model, fit = fit_ideal(reader, reader.signals, reaches, smooth)
+    assert fit["kind"] == "least_squares"
+    jumpy = [np.where(x[:, 1:2] > 0, 1.0, -1.0) * np.array([[1.0, 0.5]]) for x in reaches]
+    model, fit = fit_ideal(reader, reader.signals, reaches, jumpy)
+    assert fit["kind"] == "lookup"
+    model.save(tmp_path / "ideal.npz")
+    again = load_ideal(tmp_path / "ideal.npz", reader, reader.signals)
+    probe = {"q": np.array([0.2, 0.0]), "v_hat": np.array([0.7, -0.3])}
+    np.testing.assert_array_equal(again.step(probe), model.step(probe))
