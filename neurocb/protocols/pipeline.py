@@ -216,8 +216,9 @@ IDEAL_FILE = "ideal.npz"
 
 def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
     """CB training (SPEC §10): `train_repetitions` reaches per direction, direction by direction,
-    with DM + CB learning; artefacts `cerebellum.npz`, the training reaches, and (intact network
-    only) the ideal forward model fitted to the same cycles (`models.ideal`)."""
+    with DM + CB learning; artefacts `cerebellum.npz`, the training reaches (with every cycle's
+    signals and sensed velocity, what the forward model learnt from), and (intact network only)
+    the ideal forward model fitted to the same cycles (`models.ideal`)."""
     from ..models.controller import Controller
     from ..models.ideal import fit_ideal, matured_pairs
     from .radial import star
@@ -251,6 +252,10 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
                 x, y = matured_pairs([cb.encode(s) for s in predictor.inputs], predictor.sensed, predictor.tau)
                 inputs.append(x)
                 matured.append(y)
+                for name in ("q", "v_star", "v_hat", "u"):
+                    if predictor.inputs and name in predictor.inputs[0]:
+                        arrays[f"{k}/{r}/signal/{name}"] = np.array([s[name] for s in predictor.inputs])
+                arrays[f"{k}/{r}/v_sensed"] = np.asarray(predictor.sensed, float).reshape(-1, 2)
                 trials.append({"direction": k, "repetition": r, "reached": done.reached,
                                "e_pred_deg": float(np.nanmean(predictor.e_pred)) if predictor.e_pred else float("nan"),
                                "max_deviation_m": done.max_deviation_m(), "execution_time_s": done.duration_s})
