@@ -43,8 +43,8 @@ class LeastSquaresModel:
         RMS residual and e_pred-style mean angle on the training data."""
         phi = quadratic_features(inputs)
         y = np.asarray(sensed, float)
-        if len(phi) < phi.shape[1]:
-            raise ValueError(f"{len(phi)} training samples for {phi.shape[1]} features: too few to fit")
+        if len(phi) == 0:
+            raise ValueError("no training samples to fit the ideal forward model to")
         gram = phi.T @ phi + ridge * len(phi) * np.eye(phi.shape[1])
         self.weights = np.linalg.solve(gram, phi.T @ y)
         fitted = phi @ self.weights
@@ -72,8 +72,8 @@ class LeastSquaresModel:
 
 class LookupModel:
     """ṽ = the mean velocity of the `k` training cycles nearest to the inputs (each input scaled by
-    its spread in the training data, so joint angles and command weigh alike); nothing learnt
-    while it runs."""
+    its spread in the training data, so joint angles and command weigh alike; fewer when there
+    are fewer cycles); nothing learnt while it runs."""
 
     def __init__(self, encode: Callable[[Mapping[str, np.ndarray]], np.ndarray], signals: frozenset[str],
                  k: int = 8):
@@ -82,9 +82,10 @@ class LookupModel:
 
     def fit(self, inputs: np.ndarray, sensed: np.ndarray) -> dict:
         inputs, self.sensed = np.asarray(inputs, float), np.asarray(sensed, float)
-        if len(inputs) < self.k:
-            raise ValueError(f"{len(inputs)} training samples for a {self.k}-nearest lookup: too few")
+        if len(inputs) == 0:
+            raise ValueError("no training samples to fit the ideal forward model to")
         self.inputs = inputs
+        self._k = min(self.k, len(inputs))
         self.scale = np.where(inputs.std(axis=0) > 0, inputs.std(axis=0), 1.0)
         self._tree = cKDTree(inputs / self.scale)
         return {"samples": len(inputs)}
@@ -92,8 +93,8 @@ class LookupModel:
     def predict(self, inputs: np.ndarray) -> np.ndarray:
         if self._tree is None:
             raise RuntimeError("the ideal forward model has not been fitted")
-        _, idx = self._tree.query(np.atleast_2d(inputs) / self.scale, k=self.k)
-        return self.sensed[np.atleast_2d(idx)].mean(axis=1)
+        _, idx = self._tree.query(np.atleast_2d(inputs) / self.scale, k=self._k)
+        return self.sensed[np.asarray(idx).reshape(len(np.atleast_2d(inputs)), -1)].mean(axis=1)
 
     def step(self, signals, error=None, *, learn: bool = True) -> np.ndarray:
         return self.predict(self.encode(signals))[0]
@@ -128,9 +129,14 @@ def fit_ideal(encode, signals, inputs: list[np.ndarray], sensed: list[np.ndarray
     interleaved folds over the reaches), and return the better one refitted on every reach, with
     the scores."""
     n = len(inputs)
+    if n == 0:
+        raise ValueError("no training reach long enough to fit the ideal forward model to")
+    scores: dict[str, float | None] = {"least_squares": None, "lookup": None}
     if n < 2:
-        raise ValueError("the ideal forward model needs at least two training reaches")
-    scores = {}
+        model = LeastSquaresModel(encode, signals)
+        model.fit(np.concatenate(inputs), np.concatenate(sensed))
+        return model, {"kind": "least_squares", "held_out_rms": scores, "samples": int(len(inputs[0])),
+                       "note": "one training reach: nothing to hold out, least squares by default"}
     makers = {"least_squares": lambda: LeastSquaresModel(encode, signals), "lookup": lambda: LookupModel(encode, signals)}
     for kind, make in makers.items():
         errors = []
