@@ -33,3 +33,34 @@ def test_a_broken_overlay_is_one_clear_error(tmp_path):
     result = runner.invoke(app, ["babble", str(RADIAL), "--overlay", str(overlay), "--runs-dir", str(tmp_path)])
     assert result.exit_code == 2
     assert str(overlay) in result.stderr and "Traceback" not in result.output
+
+
+def test_a_sweep_runs_each_point_through_the_cached_pipeline_and_tabulates_it(tmp_path):
+    """Two dead times on the tiny budget: one radial run per point (babbling, DM, CB, test each),
+    a sweep run with a table whose rows point at them, and a figure; a second sweep reuses all."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent / "protocols"))
+    from budget import TINY
+
+    args = ["eval", "radial", str(RADIAL), "--runs-dir", str(tmp_path), "--jobs", "1",
+            "--sweep", "robot.sensors.dead_time_cycles=1,3", *[a for kv in TINY for a in ("--set", kv)]]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    (sweep_dir,) = (tmp_path / "radial").glob("*-sweep")
+    rows = json.loads((sweep_dir / "metrics.json").read_text())["rows"]
+    assert [r["value"] for r in rows] == [1, 3] and rows[0]["run"] != rows[1]["run"]
+    assert [r["latency_cycles"] for r in rows] == [4, 6]
+    for row in rows:
+        config = (Path(row["run"]) / "config.yaml").read_text()
+        assert f"dead_time_cycles: {row['value']}" in config
+    table = (sweep_dir / "sweep.md").read_text()
+    assert table.startswith("| robot.sensors.dead_time_cycles | DM | DM+CB |") and len(table.splitlines()) == 4
+    assert (sweep_dir / "figures" / "sweep.png").stat().st_size > 10_000
+    again = runner.invoke(app, args)
+    assert again.exit_code == 0 and again.output.count("reusing") >= 8, again.output
+
+
+def test_a_malformed_sweep_is_one_clear_error(tmp_path):
+    result = runner.invoke(app, ["eval", "radial", str(RADIAL), "--runs-dir", str(tmp_path), "--sweep", "seed"])
+    assert result.exit_code == 2 and "FIELD=V1,V2" in result.stderr and "Traceback" not in result.output

@@ -767,6 +767,5 @@ def sweep(field: str, rows: Sequence[Mapping[str, Any]]) -> Figure:
     axes[0].set(xlabel=field, ylabel="mean max deviation (mm)", title="straightness")
     axes[1].set(xlabel=field, ylabel="mean execution time (s)", title="speed (reached reaches)")
     axes[0].legend(fontsize=7, frameon=False)
-    fig.suptitle("× : some reaches of that condition never reached the target", fontsize=8, y=0.02)
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.supxlabel("× : some reaches of that condition never reached the target", fontsize=8)
     return fig
