@@ -769,3 +769,23 @@ def sweep(field: str, rows: Sequence[Mapping[str, Any]]) -> Figure:
     axes[0].legend(fontsize=7, frameon=False)
     fig.supxlabel("× : some reaches of that condition never reached the target", fontsize=8)
     return fig
+
+
+def predictions(panels: Mapping[str, Mapping[str, np.ndarray]], cycle_s: float, tau: int) -> Figure:
+    """What a forward model predicted against what the camera then sensed: one row per panel
+    (e.g. a condition and direction), x and y components; the prediction made at cycle t is
+    drawn at t + τ, where it is compared, so a good model's curve lies on the sensed one."""
+    fig = _new_figure(9.0, 1.9 * max(len(panels), 1) + 0.4)
+    axes = np.atleast_2d(fig.subplots(max(len(panels), 1), 2, sharex=True, squeeze=False))
+    for row, (title, trace) in zip(axes, panels.items()):
+        pred, sensed = np.asarray(trace["v_pred"], float), np.asarray(trace["v_sensed"], float)
+        t = np.arange(len(sensed)) * cycle_s
+        for j, (ax, name) in enumerate(zip(row, ("x", "y"))):
+            ax.plot(t, sensed[:, j], color="black", lw=1.2, label="sensed v")
+            ax.plot(t[tau:], pred[: len(t) - tau, j], color="tab:red", lw=1.2, label=f"ṽ made τ = {tau} cycles earlier")
+            ax.set_ylabel(f"v{name} (s_ref)")
+            ax.set_title(f"{title}: {name}", fontsize=9)
+    axes[0, 0].legend(fontsize=7, frameon=False)
+    for ax in axes[-1]:
+        ax.set_xlabel("time in the reach (s)")
+    return fig

@@ -23,7 +23,8 @@ def _paths(data, prefix: str, directions: int, repetition: int) -> list[np.ndarr
 
 
 def write_radial_figures(run_dir: str | Path) -> list[Path]:
-    """Write `figures/radial_training.png`, `radial_test.png`, `e_pred.png` and `rates.png` of a radial run."""
+    """Write `figures/radial_training.png`, `radial_test.png`, `e_pred.png`, `rates.png` and (where a
+    forward model ran) `predictions.png` of a radial run."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -40,6 +41,13 @@ def write_radial_figures(run_dir: str | Path) -> list[Path]:
         stages = {f"{label} of training (reach {r + 1})": {"DM": dm_test, "DM+CB": _paths(training, "", n, r)}
                   for label, r in (("start", 0), ("middle", reps // 2), ("end", reps - 1))}
         written = [out / name for name in ("radial_training.png", "radial_test.png", "e_pred.png", "rates.png")]
+        panels = {f"{label}, {360 * k // n}°": {f: test[f"{label}/{k}/0/{f}"] for f in ("v_pred", "v_sensed")}
+                  for label in ("DM+CB", "ideal model") for k in (0, n // 2)
+                  if f"{label}/{k}/0/v_pred" in test.files}
+        if panels:
+            written.append(out / "predictions.png")
+            cycle_s = float(np.median(np.diff(test[f"DM/0/0/t_s"]))) if len(test["DM/0/0/t_s"]) > 1 else 0.033
+            plots.predictions(panels, cycle_s, int(metrics["prediction_delay_cycles"])).savefig(written[-1])
         plots.radial_stars(centre, targets, stages).savefig(written[0])
         tested = {label: _paths(test, f"{label}/", n, 0) for label in metrics["conditions"]}
         plots.radial_star(centre, targets, tested, title="Radial test (first repetition)").savefig(written[1])
