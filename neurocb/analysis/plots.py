@@ -515,7 +515,7 @@ def radial_stars(
     if not stages:
         raise ValueError("radial_stars: no stages to plot")
     colours = {**REACH_COLOURS, **(colours or {})}
-    fig = _new_figure(4.0 * len(stages) + 0.6, 5.2)
+    fig = _new_figure(4.0 * len(stages) + 0.6, 5.6)
     axes = fig.subplots(1, len(stages), sharex=True, sharey=True, squeeze=False)[0]
     handles: dict[str, Any] = {}
     for ax, (name, trajectories) in zip(axes, stages.items()):
