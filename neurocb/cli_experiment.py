@@ -48,6 +48,7 @@ def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jo
 def _guard(body):
     """Run a command body; user-facing failures become one line and an exit status."""
     from .cli import _fail
+    from .models.ideal import IdealFitError
     from .models.smith import LoopDesignError
     from .robot import MarkerNotSeen, UnreachableError
     from .snn import SimulationError
@@ -57,7 +58,7 @@ def _guard(body):
     except KeyboardInterrupt:
         _fail("interrupted: the running stage is marked interrupted; finished stages are kept and "
               "the next run resumes from them", 130)
-    except (SimulationError, MarkerNotSeen, UnreachableError, LoopDesignError) as exc:
+    except (SimulationError, MarkerNotSeen, UnreachableError, LoopDesignError, IdealFitError) as exc:
         _fail(f"failed: {type(exc).__name__}: {exc}", 1)
 
 
@@ -227,6 +228,7 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
         field, values = parse_sweep(sweep)
     except ValueError as exc:
         _fail(str(exc))
+    _check_sweep_points(experiment, overrides, overlay, field, values)
     p0 = None
 
     def radial_for(point: str) -> Path:
@@ -250,3 +252,24 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
         run.write_metrics({"field": field, "rows": rows})
     out.print(table, markup=False, highlight=False)
     out.print(f"sweep → {run.path}", markup=False, highlight=False)
+
+
+def _check_sweep_points(experiment, overrides, overlay, field: str, values: list[str]) -> None:
+    """Every point's config and control-law design, checked before any point runs: a bad value
+    must not surface after the earlier points have spent minutes."""
+    from .cli import _fail, _load
+    from .config import ConfigError, ExperimentConfig
+    from .models.smith import LoopDesignError
+    from .optimise.overlay import overlay_overrides
+    from .protocols.pipeline import law_gains
+
+    try:
+        tuned = overlay_overrides(overlay or ())
+    except ConfigError as exc:
+        _fail(str(exc))
+    for text in values:
+        cfg = _load(_experiment_path(experiment), [*tuned, *(overrides or ()), f"{field}={text}"], expect=ExperimentConfig)
+        try:
+            law_gains(cfg)
+        except LoopDesignError as exc:
+            _fail(f"--sweep point {field}={text}: {exc}")

@@ -64,3 +64,10 @@ def test_a_sweep_runs_each_point_through_the_cached_pipeline_and_tabulates_it(tm
 def test_a_malformed_sweep_is_one_clear_error(tmp_path):
     result = runner.invoke(app, ["eval", "radial", str(RADIAL), "--runs-dir", str(tmp_path), "--sweep", "seed"])
     assert result.exit_code == 2 and "FIELD=V1,V2" in result.stderr and "Traceback" not in result.output
+
+
+def test_a_sweep_point_the_control_law_cannot_design_fails_before_anything_runs(tmp_path):
+    result = runner.invoke(app, ["eval", "radial", str(RADIAL), "--runs-dir", str(tmp_path), "--set", "cb.integral_gain=null",
+                                 "--sweep", "robot.sensors.dead_time_cycles=3,5"])
+    assert result.exit_code != 0 and "dead_time_cycles=5" in result.output + result.stderr
+    assert not (tmp_path / "radial").exists() or not any((tmp_path / "radial").iterdir())

@@ -34,7 +34,7 @@ class CBConfig(Strict):
         None, gt=0, description="k of the 'smith' law's integral action; null: chosen from the linearised "
         "loop at the experiment's latency (models.smith.choose_classical_gains)")
     prediction_delay_cycles: int | None = Field(
-        None, ge=0, description="cycles a prediction waits before it is compared with the sensed velocity; "
+        None, ge=1, description="cycles a prediction waits before it is compared with the sensed velocity; "
         "null: the whole loop latency for 'smith' (`protocols.pipeline.loop_latency_cycles`: the velocity "
         "the command causes), the camera's dead time for 'paper' (its ṽ(t+τ))")
     error_filter_cycles: float | None = Field(

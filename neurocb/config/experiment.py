@@ -44,8 +44,9 @@ class RadialProtocol(Strict):
     lesion_control: bool = Field(True, description="also test DM + CB with the cerebellum lesioned (ṽ ≡ 0, "
                                  "models.cerebellum.LesionedCerebellum): the Smith predictor's error path alone")
     ideal_control: bool = Field(True, description="also test the same Smith predictor with an ideal forward "
-                                "model (models.ideal: least squares on the same inputs and training data), "
-                                "the upper bound for share_of_ideal")
+                                "model (models.ideal: least squares or a nearest-neighbour lookup, whichever "
+                                "predicts held-out training reaches better, on the same inputs and training "
+                                "data), the reference for share_of_ideal")
     cell_lesions: list[Literal["golgi", "basket", "pf_plasticity", "io_dcn_plasticity", "mf_dcn_plasticity"]] = Field(
         default_factory=list, description="lesions by cell type (models.lesions), each trained and tested "
                                           "like the intact cerebellum")
@@ -75,3 +76,7 @@ class ExperimentConfig(Strict):
         for i, name in enumerate(self.cb.gated):
             if name not in self.cerebellum.projections:
                 yield ("cb", "gated", i), f"unknown projection '{name}' of the cerebellum"
+            elif self.cerebellum.projections[name].plasticity is None:
+                yield ("cb", "gated", i), f"projection '{name}' of the cerebellum is not plastic: nothing to gate"
+        if len(set(self.radial.cell_lesions)) != len(self.radial.cell_lesions):
+            yield ("radial", "cell_lesions"), "a lesion is listed twice"

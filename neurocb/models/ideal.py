@@ -19,6 +19,10 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 
+class IdealFitError(ValueError):
+    """The training data cannot fit an ideal forward model (no reach long enough to compare)."""
+
+
 def quadratic_features(x: np.ndarray) -> np.ndarray:
     """[1, x_i, x_i·x_j (i ≤ j)] per row: enough for a velocity that is a pose-dependent linear
     map of the command (v ≈ A(q)·v̂, bilinear in q and v̂) and its curvature."""
@@ -130,7 +134,8 @@ def fit_ideal(encode, signals, inputs: list[np.ndarray], sensed: list[np.ndarray
     the scores."""
     n = len(inputs)
     if n == 0:
-        raise ValueError("no training reach long enough to fit the ideal forward model to")
+        raise IdealFitError("no CB training reach lasted longer than the prediction delay, so there is nothing "
+                            "to fit the ideal forward model to: lengthen reach.timeout_s")
     scores: dict[str, float | None] = {"least_squares": None, "lookup": None}
     if n < 2:
         model = LeastSquaresModel(encode, signals)

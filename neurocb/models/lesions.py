@@ -40,6 +40,9 @@ def lesion(cfg: NetworkConfig, gated: tuple[str, ...], name: str) -> tuple[Netwo
     for proj in frozen:
         if proj not in cfg.projections:
             raise ValueError(f"lesion {name!r}: the network has no projection {proj}")
+        if cfg.projections[proj].plasticity is None:
+            raise ValueError(f"lesion {name!r}: projection {proj} is not plastic in this network, so freezing "
+                             "it would change nothing")
     projections = {}
     for pname, proj in cfg.projections.items():
         update = {}

@@ -39,8 +39,8 @@ BEFORE_COMMAND = frozenset({"q", "v_star"})
 
 class ForwardModel(Protocol):
     """What the predictor needs of a cerebellum (`models.cerebellum.Cerebellum`, the
-    `LesionedCerebellum` control, or `models.ideal.LeastSquaresModel`): one prediction per
-    cycle from the signals it reads, taught by the error, and a reset."""
+    `LesionedCerebellum` control, or an ideal model of `models.ideal`): one prediction per cycle
+    from the signals it reads, taught by the error, and a reset."""
 
     signals: frozenset[str]
 
@@ -97,7 +97,8 @@ def classical_loop_pole_radius(gain: complex, latency_cycles: int, integral_gain
     """
     L = int(latency_cycles)
     if L < 2:
-        raise ValueError(f"the loop latency must be at least 2 cycles, got {latency_cycles}")
+        raise LoopDesignError(f"the classical law's loop analysis needs a latency of at least 2 cycles, got "
+                              f"{latency_cycles}: set cb.integral_gain and cb.error_filter_cycles")
     a = 1.0 / max(float(error_filter_cycles), 1.0)
     head = np.polymul([1.0, -(1.0 - integral_gain * model_gain)], [1.0, -(1.0 - a)])
     coeffs = np.concatenate((head, np.zeros(L - 2))).astype(complex)
@@ -138,7 +139,7 @@ class SmithPredictor:
     """What both laws share: the predictions in flight, the error and its filter, and records of
     each cycle (e_pred, the error, the prediction made and the velocity sensed).
 
-    `tau` is how many cycles a prediction waits before it is compared with the sensed velocity;
+    `tau` (≥ 1) is how many cycles a prediction waits before it is compared with the sensed velocity;
     `error_filter_cycles` is F's time constant in cycles (1: no filter).
     """
 
@@ -146,8 +147,9 @@ class SmithPredictor:
 
     def __init__(self, cerebellum: ForwardModel, tau: int, reference_speed_m_s: float,
                  learn: bool = True, error_filter_cycles: float = 1.0):
-        if int(tau) < 0:
-            raise ValueError(f"the prediction delay must be ≥ 0 cycles, got {tau}")
+        if int(tau) < 1:
+            raise ValueError(f"the prediction delay must be ≥ 1 cycle (a prediction is compared with a later "
+                             f"sensed velocity), got {tau}")
         self.cb, self.tau, self.s_ref, self.learn = cerebellum, int(tau), reference_speed_m_s, learn
         self.alpha = 1.0 / max(float(error_filter_cycles), 1.0)
         self.reset()
@@ -168,7 +170,7 @@ class SmithPredictor:
     def _compare(self, obs) -> np.ndarray:
         """e(t) = v(t) − ṽ(t − τ): update the filter and the records; return the raw error."""
         sensed = np.asarray(obs.v, float) / self.s_ref
-        due = self._in_flight[0] if self.tau else self._last
+        due = self._in_flight[0]
         error = sensed - due
         self._filtered = self._filtered + self.alpha * (error - self._filtered)
         self.e_pred.append(e_pred_deg(due, sensed))

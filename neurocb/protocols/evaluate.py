@@ -94,9 +94,10 @@ def prediction_lead(reaches: list[list]) -> dict | None:
     """How many cycles the prediction ṽ made at t leads the velocity v sensed later: the lag
     (0–20 cycles) at which the correlation of their cycle-to-cycle changes peaks, pooled over both
     DOFs and every reach (changes, not values: within a reach the direction hardly changes, so the
-    values' correlation is flat over lags; the start of each reach is what has a timing)."""
+    values' correlation is flat over lags; the start of each reach is what has a timing). None
+    where there is no prediction to time (the lesion's ṽ ≡ 0, or reaches too short)."""
     pairs = [r.trace for per_dir in reaches for r in per_dir if r.trace and len(r.trace["v_pred"]) > 25]
-    if not pairs:
+    if not pairs or not any(np.any(np.diff(t["v_pred"], axis=0)) for t in pairs):
         return None
     lags = np.arange(0, 21)
     corr = []

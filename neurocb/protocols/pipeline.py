@@ -157,12 +157,13 @@ def loop_latency_cycles(robot) -> int:
 def prediction_delay(exp) -> int:
     """The Smith predictor's τ (`CBConfig.prediction_delay_cycles`): by default the whole loop
     latency for the 'smith' law (its model predicts the velocity the command will cause), the
-    camera's dead time for the paper's ṽ(t+τ)."""
+    camera's dead time for the paper's ṽ(t+τ) (at least 1: a prediction is compared with a later
+    sensed velocity)."""
     if exp.cb.prediction_delay_cycles is not None:
         return exp.cb.prediction_delay_cycles
     if exp.cb.control_law == "smith":
         return loop_latency_cycles(exp.robot)
-    return exp.robot.sensors.dead_time_cycles
+    return max(1, exp.robot.sensors.dead_time_cycles)
 
 
 def eligibility(exp) -> int:
@@ -191,11 +192,25 @@ def law_gains(exp) -> dict:
         return {"law": "paper", "latency_cycles": latency, "error_filter_cycles": float(n),
                 "worst_pole": max(error_loop_pole_radius(a, latency, n) for a in DM_GAINS)}
     filters = (cb.error_filter_cycles,) if cb.error_filter_cycles is not None else (1.0, 2.0, 4.0, 8.0)
-    chosen = dict(choose_classical_gains(latency, gains=DM_GAINS, filter_cycles=filters)) \
-        if cb.integral_gain is None or cb.error_filter_cycles is None else {"error_filter_cycles": cb.error_filter_cycles}
-    if cb.integral_gain is not None:
-        chosen["integral_gain"] = cb.integral_gain
-    return {"law": "smith", "latency_cycles": latency, **chosen}
+    if cb.integral_gain is None:
+        chosen = choose_classical_gains(latency, gains=DM_GAINS, filter_cycles=filters)
+        k, n = chosen["integral_gain"], chosen["error_filter_cycles"]
+    else:
+        k = cb.integral_gain
+        n = min(filters, key=lambda m: max(classical_worst_poles(latency, k, m).values()))
+    return {"law": "smith", "latency_cycles": latency, "integral_gain": float(k), "error_filter_cycles": float(n),
+            **classical_worst_poles(latency, k, n)}
+
+
+def classical_worst_poles(latency: int, k: float, n: float) -> dict:
+    """The worst pole modulus of the classical law's loop over DM's gains (each also rotated by
+    ±20°), with a perfect model and with the model cut: what the gains actually used give."""
+    from ..models.smith import classical_loop_pole_radius
+
+    plants = [g * np.exp(1j * np.deg2rad(r)) for g in DM_GAINS for r in (-20.0, 0.0, 20.0)]
+    return {"perfect": max(classical_loop_pole_radius(a, latency, k, model_gain=a, error_filter_cycles=n) for a in plants),
+            "lesioned": max(classical_loop_pole_radius(a, latency, k, model_gain=0.0, error_filter_cycles=n)
+                            for a in plants)}
 
 
 def smith(p: Pipeline, model, learn: bool):

@@ -127,3 +127,42 @@ def test_the_shipped_gains_are_what_the_loop_analysis_chooses_at_the_shipped_lat
     assert exp.cb.control_law == "smith"
     assert exp.cb.integral_gain == pytest.approx(chosen["integral_gain"])
     assert exp.cb.error_filter_cycles == chosen["error_filter_cycles"]
+
+
+@pytest.mark.parametrize("tau", [1, 2, 6])
+def test_the_ideal_models_training_pairs_are_the_predictors_comparisons(tau):
+    """`matured_pairs` pairs each cycle's inputs with the velocity sensed τ later: exactly the
+    prediction and the sensed velocity the predictor compares (e(t) = v(t) − ṽ(t − τ))."""
+    from neurocb.models.cerebellum import MossyReader
+    from neurocb.models.ideal import matured_pairs
+
+    rng = np.random.default_rng(tau)
+    model = LinearModel(0.7 * np.eye(2))
+    sp = ClassicalLaw(model, tau, 0.05, integral_gain=0.1)
+    sensed = 0.05 * rng.normal(size=(20, 2))
+    for t in range(20):
+        v_hat = sp.correct(SimpleNamespace(q=np.zeros(2), v=sensed[t]), np.array([1.0, 0.0]))
+        sp.efference(np.zeros(2), np.array([1.0, 0.0]), v_hat, np.zeros(2))
+    reader = MossyReader(["v_hat_x", "v_hat_y"])
+    x, y = matured_pairs([reader(s) for s in sp.inputs], sp.sensed, sp.tau)
+    for t in range(tau, 20):
+        np.testing.assert_allclose(sp.errors[t], sp.sensed[t] - sp.predictions[t - tau])
+        np.testing.assert_allclose(y[t - tau], sp.sensed[t])
+        np.testing.assert_allclose(0.7 * x[t - tau], sp.predictions[t - tau])
+
+
+def test_the_chosen_gains_settle_a_simulated_lesioned_loop():
+    """Independent of the polynomial: the shipped latency's chosen k, in the law itself around a
+    delayed plant with the model cut, brings v̂ to within 5 % of A⁻¹v* by 150 cycles at every
+    design gain, and a gain twice as large does not at the largest."""
+    chosen = choose_classical_gains(6)
+    for gain in (0.5, 0.85, 1.2):
+        for deg in (-20.0, 20.0):
+            plant = _rotation(gain, deg)
+            target = np.linalg.solve(plant, [1.0, 0.0])
+            v_hat = _run(ClassicalLaw(LesionedCerebellum(), 6, 0.05, integral_gain=chosen["integral_gain"]),
+                         plant, 6, 150)
+            assert np.linalg.norm(v_hat[-1] - target) < 0.05 * np.linalg.norm(target), (gain, deg)
+    wild = _run(ClassicalLaw(LesionedCerebellum(), 6, 0.05, integral_gain=2 * chosen["integral_gain"] + 0.1),
+                _rotation(1.2, 20.0), 6, 150)
+    assert np.linalg.norm(wild[-1] - np.linalg.solve(_rotation(1.2, 20.0), [1.0, 0.0])) > 0.05

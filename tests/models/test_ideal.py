@@ -85,3 +85,10 @@ def test_the_ideal_is_the_kind_that_predicts_held_out_reaches_better(tmp_path):
     again = load_ideal(tmp_path / "ideal.npz", reader, reader.signals)
     probe = {"q": np.array([0.2, 0.0]), "v_hat": np.array([0.7, -0.3])}
     np.testing.assert_array_equal(again.step(probe), model.step(probe))
+
+
+def test_freezing_a_projection_that_does_not_learn_is_refused():
+    cfg = load_config(TUNED)
+    assert cfg.projections["MF_DCN"].plasticity is None
+    with pytest.raises(ValueError, match="not plastic"):
+        lesion(cfg, ("GC_PC", "IO_DCN"), "mf_dcn_plasticity")

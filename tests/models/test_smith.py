@@ -72,7 +72,7 @@ def test_a_constant_error_passes_the_filter_after_its_time_constant():
             return np.zeros(2)
 
     n = 10.0
-    sp = SmithPredictor(Silent(), 0, 0.05, error_filter_cycles=n)
+    sp = SmithPredictor(Silent(), 1, 0.05, error_filter_cycles=n)
     v_star = np.array([1.0, 0.0])
     for t in range(1, 31):
         v_hat = sp.correct(SimpleNamespace(q=np.zeros(2), v=np.array([0.05, 0.0])), v_star)
@@ -153,3 +153,8 @@ def test_the_paper_law_refuses_a_model_of_the_command():
 
     with pytest.raises(ValueError, match="v_hat"):
         SmithPredictor(Efference(), 2, 0.05)
+
+
+def test_a_prediction_must_wait_at_least_one_cycle():
+    with pytest.raises(ValueError, match="≥ 1"):
+        SmithPredictor(LesionedCerebellum(), 0, 0.05)

@@ -37,3 +37,13 @@ def test_prediction_delay_defaults_to_what_each_law_predicts():
     paper = load_config(RADIAL, ["cb.control_law=paper"])
     assert prediction_delay(paper) == paper.robot.sensors.dead_time_cycles
     assert prediction_delay(load_config(RADIAL, ["cb.prediction_delay_cycles=5"])) == 5
+
+
+def test_a_gated_projection_must_be_plastic_and_a_lesion_listed_once():
+    from neurocb.config import ConfigError
+    import pytest
+
+    with pytest.raises(ConfigError, match="not plastic"):
+        load_config(RADIAL, ["cb.gated=[GC_PC, MF_GC]"])
+    with pytest.raises(ConfigError, match="twice"):
+        load_config(RADIAL, ["radial.cell_lesions=[golgi, golgi]"])
