@@ -73,7 +73,7 @@ def register(app: typer.Typer) -> None:
     def babble(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
                overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
                force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
-        """Motor babbling: random joint targets, straight joint-space moves, every cycle sensed (SPEC §6)."""
+        """Motor babbling: random joint targets, straight joint-space moves, every cycle sensed."""
         from .protocols.pipeline import babble_stage
 
         with _progress() as bar:
@@ -124,7 +124,7 @@ def register(app: typer.Typer) -> None:
                jobs: Optional[int] = typer.Option(
                    None, "--jobs", min=1, help="Worker processes for the test's conditions (default: the cores "
                    "available; 1: all in this process). The results do not depend on it.")) -> None:
-        """The radial (8-target star) experiment: every stage it needs, then the reaches (SPEC §10)."""
+        """The radial (8-target star) experiment: every stage it needs, then the reaches, every condition paired reach by reach."""
         from .analysis.radial_report import write_radial_figures
         from .protocols.evaluate import radial_stage
         from .protocols.parallel import default_jobs
@@ -148,7 +148,7 @@ def register(app: typer.Typer) -> None:
 def _rates_table(measured: dict) -> Table:
     from .analysis.plots import rate_table_vs_paper
 
-    table = Table(title="cerebellar firing rates during the test, beside the paper's (SPEC §10)")
+    table = Table(title="cerebellar firing rates during the test, beside the paper's")
     for col in ("population", "ours", "paper's model", "biology cited"):
         table.add_column(col)
     for row in rate_table_vs_paper(measured):
@@ -167,7 +167,7 @@ def _improvement_table(metrics: dict) -> Table:
     """Ours beside the paper's: "reduced by" as (DM − DMCB)/DMCB, the plain ratio, e_pred; then the
     controls: the lesioned cerebellum, the ideal model and the cerebellum's share of its gain."""
     n = len(metrics["targets_m"])
-    table = Table(title="what the cerebellum buys, beside the paper (SPEC §10)")
+    table = Table(title="what the cerebellum buys, beside the paper")
     for col in ("figure", "DM", "DM+CB", "reduced by", "ratio DM/DMCB", "directions better", "paper"):
         table.add_column(col, justify="left" if col == "figure" else "right")
     for key, unit, scale, paper in (("max_deviation", "mm", 1000.0, "max_deviation_improvement_pct"),

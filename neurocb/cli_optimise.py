@@ -60,7 +60,7 @@ def result_tables(result) -> list[Table]:
         terms.add_row(label(key), TERMS.get(key, ""), _fmt(result.weights.get(key)),
                       _fmt(result.baseline["terms"].get(key)), _fmt(after))
     terms.add_row("f", "Σ w·O", "", _fmt(result.baseline["loss"]), _fmt(result.best["loss"]))
-    stats = Table(title=f"{result.layer}: firing statistics vs the paper (SPEC §10)")
+    stats = Table(title=f"{result.layer}: firing statistics vs the paper")
     for col in ("statistic", "before", "after", "paper"):
         stats.add_column(col, justify="left" if col == "statistic" else "right")
     for key, after in result.best["stats"].items():

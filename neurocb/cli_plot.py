@@ -43,7 +43,7 @@ def plot(
         typer.echo(str(path))  # plain, never wrapped: scripts read these
     measured = measured_rates(data)
     if table and measured:
-        rich_table = Table(title=f"firing rates {data.t0:g}–{data.t1:g} s vs the paper (SPEC §10)")
+        rich_table = Table(title=f"firing rates {data.t0:g}–{data.t1:g} s vs the paper")
         for col in ("population", "ours", "paper's model", "biology cited"):
             rich_table.add_column(col)
         for row in rate_table_vs_paper(measured):
