@@ -106,33 +106,51 @@ def classical_loop_pole_radius(gain: complex, latency_cycles: int, integral_gain
     return float(np.abs(np.roots(coeffs)).max())
 
 
+DESIGN_GAINS = (0.5, 0.7, 0.85, 1.0, 1.2)
+"""DM's gains (sensed speed over asked speed) the loop analyses design over: DM's map check
+measures ≈ 0.9 (docs/dm.md); the range allows for poses and directions it does worse in."""
+
+
+def classical_worst_poles(latency_cycles: int, integral_gain: float, error_filter_cycles: float = 1.0, *,
+                          gains=DESIGN_GAINS, rotation_deg: float = 20.0) -> dict:
+    """The worst pole modulus of `ClassicalLaw`'s loop over DM's gains, each also rotated by
+    ±`rotation_deg`, with a perfect model (`perfect`) and with the model cut (`lesioned`)."""
+    plants = [g * np.exp(1j * np.deg2rad(r)) for g in gains for r in (-rotation_deg, 0.0, rotation_deg)]
+    k, n = integral_gain, error_filter_cycles
+    return {"perfect": max(classical_loop_pole_radius(a, latency_cycles, k, model_gain=a, error_filter_cycles=n)
+                           for a in plants),
+            "lesioned": max(classical_loop_pole_radius(a, latency_cycles, k, model_gain=0.0, error_filter_cycles=n)
+                            for a in plants)}
+
+
 @functools.lru_cache(maxsize=64)
-def choose_classical_gains(latency_cycles: int, *, lesion_radius: float = 0.95,
-                           gains=(0.5, 0.7, 0.85, 1.0, 1.2), rotation_deg: float = 20.0,
+def choose_classical_gains(latency_cycles: int, *, lesion_radius: float = 0.95, gains=DESIGN_GAINS,
+                           rotation_deg: float = 20.0,
                            integral_gains=tuple(np.round(np.arange(0.01, 1.001, 0.01), 2)),
                            filter_cycles=(1.0, 2.0, 4.0, 8.0)) -> dict:
     """The integral gain k and error filter N of `ClassicalLaw` from its linearised loop: the
-    fastest design with a perfect model (smallest worst pole modulus over DM's gains, each also
-    rotated by ±`rotation_deg`) among those whose loop *with the model cut* still settles, its
-    worst pole modulus ≤ `lesion_radius` (0.95: a transient falls to 1/e within 20 cycles, a third
-    of a reach). The lesion bounds the gain; nothing here looks at the radial figures."""
-    plants = [g * np.exp(1j * np.deg2rad(r)) for g in gains for r in (-rotation_deg, 0.0, rotation_deg)]
+    fastest design with a perfect model (smallest worst pole modulus, `classical_worst_poles`)
+    among those whose loop *with the model cut* still settles, its worst pole modulus ≤
+    `lesion_radius` (0.95: a transient falls to 1/e within 20 cycles, a third of a reach). The
+    lesion bounds the gain; nothing here looks at the radial figures."""
     best = None
     for n in filter_cycles:
         for k in integral_gains:
-            lesioned = max(classical_loop_pole_radius(A, latency_cycles, k, model_gain=0.0, error_filter_cycles=n)
-                           for A in plants)
-            if lesioned > lesion_radius:
+            poles = classical_worst_poles(latency_cycles, k, n, gains=gains, rotation_deg=rotation_deg)
+            if poles["lesioned"] > lesion_radius:
                 continue
-            perfect = max(classical_loop_pole_radius(A, latency_cycles, k, model_gain=A, error_filter_cycles=n)
-                          for A in plants)
-            if best is None or perfect < best["perfect"] - 1e-9:
-                best = {"integral_gain": float(k), "error_filter_cycles": float(n),
-                        "perfect": perfect, "lesioned": lesioned}
+            if best is None or poles["perfect"] < best["perfect"] - 1e-9:
+                best = {"integral_gain": float(k), "error_filter_cycles": float(n), **poles}
     if best is None:
         raise LoopDesignError(f"no integral gain keeps the lesioned loop's poles within {lesion_radius} at a "
                               f"latency of {latency_cycles} cycles: set cb.integral_gain and cb.error_filter_cycles")
     return best
+
+
+def choose_paper_filter(latency_cycles: int, gains=DESIGN_GAINS, longest: int = 40) -> int:
+    """The paper's law's error filter N (cycles): the one whose worst pole modulus over DM's gains
+    (`error_loop_pole_radius`) is smallest."""
+    return min(range(1, longest + 1), key=lambda m: max(error_loop_pole_radius(a, latency_cycles, m) for a in gains))
 
 
 class SmithPredictor:

@@ -173,44 +173,27 @@ def eligibility(exp) -> int:
     return prediction_delay(exp) if exp.cb.control_law == "smith" else 0
 
 
-DM_GAINS = (0.5, 0.7, 0.85, 1.0, 1.2)
-"""DM's gain (sensed speed over asked speed) over which the loop analyses design: its map check
-measures ≈ 0.9 (docs/dm.md); the range allows for poses and directions it does worse in."""
-
-
 def law_gains(exp) -> dict:
     """The control law's gains: the config's where it sets them, else from the linearised loop at
-    the experiment's latency (docs/cerebellum.md, "Control laws")."""
-    from ..models.smith import choose_classical_gains, error_loop_pole_radius
+    the experiment's latency (docs/cerebellum.md, "Control laws"), with the worst poles they give."""
+    from ..models.smith import (DESIGN_GAINS, choose_classical_gains, choose_paper_filter, classical_worst_poles,
+                                error_loop_pole_radius)
 
     latency = loop_latency_cycles(exp.robot)
     cb = exp.cb
     if cb.control_law == "paper":
-        n = cb.error_filter_cycles
-        if n is None:
-            n = min(range(1, 41), key=lambda m: max(error_loop_pole_radius(a, latency, m) for a in DM_GAINS))
+        n = cb.error_filter_cycles if cb.error_filter_cycles is not None else choose_paper_filter(latency)
         return {"law": "paper", "latency_cycles": latency, "error_filter_cycles": float(n),
-                "worst_pole": max(error_loop_pole_radius(a, latency, n) for a in DM_GAINS)}
+                "worst_pole": max(error_loop_pole_radius(a, latency, n) for a in DESIGN_GAINS)}
     filters = (cb.error_filter_cycles,) if cb.error_filter_cycles is not None else (1.0, 2.0, 4.0, 8.0)
     if cb.integral_gain is None:
-        chosen = choose_classical_gains(latency, gains=DM_GAINS, filter_cycles=filters)
+        chosen = choose_classical_gains(latency, filter_cycles=filters)
         k, n = chosen["integral_gain"], chosen["error_filter_cycles"]
     else:
         k = cb.integral_gain
         n = min(filters, key=lambda m: max(classical_worst_poles(latency, k, m).values()))
     return {"law": "smith", "latency_cycles": latency, "integral_gain": float(k), "error_filter_cycles": float(n),
             **classical_worst_poles(latency, k, n)}
-
-
-def classical_worst_poles(latency: int, k: float, n: float) -> dict:
-    """The worst pole modulus of the classical law's loop over DM's gains (each also rotated by
-    ±20°), with a perfect model and with the model cut: what the gains actually used give."""
-    from ..models.smith import classical_loop_pole_radius
-
-    plants = [g * np.exp(1j * np.deg2rad(r)) for g in DM_GAINS for r in (-20.0, 0.0, 20.0)]
-    return {"perfect": max(classical_loop_pole_radius(a, latency, k, model_gain=a, error_filter_cycles=n) for a in plants),
-            "lesioned": max(classical_loop_pole_radius(a, latency, k, model_gain=0.0, error_filter_cycles=n)
-                            for a in plants)}
 
 
 def smith(p: Pipeline, model, learn: bool):

@@ -120,10 +120,10 @@ def test_the_shipped_gains_are_what_the_loop_analysis_chooses_at_the_shipped_lat
     from pathlib import Path
 
     from neurocb.config import load_config
-    from neurocb.protocols.pipeline import DM_GAINS, loop_latency_cycles
+    from neurocb.protocols.pipeline import loop_latency_cycles
 
     exp = load_config(Path(__file__).resolve().parents[2] / "experiments" / "radial.yaml")
-    chosen = choose_classical_gains(loop_latency_cycles(exp.robot), gains=DM_GAINS)
+    chosen = choose_classical_gains(loop_latency_cycles(exp.robot))
     assert exp.cb.control_law == "smith"
     assert exp.cb.integral_gain == pytest.approx(chosen["integral_gain"])
     assert exp.cb.error_filter_cycles == chosen["error_filter_cycles"]
