@@ -90,3 +90,18 @@ def test_interrupted_stage_is_marked_and_resumed(tmp_path, monkeypatch):
     resumed = _pipeline(tmp_path)
     pl.dm_stage(resumed)
     assert resumed.reused == ["babble"] and resumed.ran == ["dm"]
+
+
+@pytest.mark.parametrize("name", ["radial_paper.yaml", "radial_lesions.yaml"])
+def test_the_other_shipped_experiments_run_end_to_end(tmp_path, name):
+    """The paper's wiring (its law, its mossy layout) and the lesion experiment, on the tiny budget."""
+    exp = load_config(RADIAL.parent / name, TINY + (["radial.cell_lesions=[golgi, pf_plasticity]"]
+                                                    if name == "radial_lesions.yaml" else []))
+    p = Pipeline(exp, root=tmp_path)
+    metrics = json.loads((radial_stage(p) / "metrics.json").read_text())
+    if name == "radial_paper.yaml":
+        assert metrics["control_law"]["law"] == "paper" and metrics["prediction_delay_cycles"] == 3
+        assert list(metrics["conditions"]) == ["DM", "DM+CB", "CB lesioned", "ideal model"]
+    else:
+        assert set(metrics["cell_lesions"]) == {"Golgi cells removed", "PF plasticity frozen"}
+        assert {"cb", "cb-golgi", "cb-pf-plasticity"} <= set(p.ran)
