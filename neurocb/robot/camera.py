@@ -1,4 +1,4 @@
-"""Camera pipeline: render, colour threshold, image moments, pinhole back-projection (SPEC §9).
+"""Camera pipeline: render, colour threshold, image moments, pinhole back-projection, as the paper's overhead camera.
 
 The camera reports the tracked point the way the paper's overhead camera does: pixels whose HSV
 colour lies in the configured boxes form a mask; its moments give the centroid
@@ -79,7 +79,7 @@ def segment(rgb: np.ndarray, hsv_ranges: Sequence[tuple[Sequence[int], Sequence[
 
 
 def centroid_px(mask: np.ndarray, min_area_px: int = 1, t_s: float | None = None) -> np.ndarray:
-    """Centroid of a mask in continuous pixel coordinates (x right, y down), SPEC §9 moments.
+    """Centroid of a mask in continuous pixel coordinates (x right, y down), the paper's image moments M10/M00, M01/M00.
 
     Raises
     ------
@@ -102,7 +102,7 @@ def back_project(c_px: np.ndarray, intr: Intrinsics, depth_m: float,
                  cam_pos: np.ndarray, cam_mat: np.ndarray) -> np.ndarray:
     """World point (3-D, metres) seen at pixel `c_px` on the plane `depth_m` ahead of the camera.
 
-    Implements SPEC §9's ``x1 = (Cx - Px)·x3/F``, ``x2 = (Cy - Py)·x3/F``; the camera frame is
+    Implements the paper's ``x1 = (Cx - Px)·x3/F``, ``x2 = (Cy - Py)·x3/F``; the camera frame is
     MuJoCo's (looking along -z, image y down = camera -y).  `cam_pos`, `cam_mat` are the camera's
     world pose (``data.cam_xpos``, ``data.cam_xmat`` reshaped to 3 × 3).
     """
@@ -129,7 +129,7 @@ class Camera:
     min_area_px : int
         Minimum target area in pixels.
     depth_m : float
-        Distance from the camera to the motion plane along the optical axis (x3 of SPEC §9),
+        Distance from the camera to the motion plane along the optical axis (the paper's x3),
         known from the scene's geometry as a calibrated rig would know it.
     hidden_geom_groups : sequence of int
         Geom groups left out of the frames the pipeline measures (see
