@@ -25,17 +25,24 @@ def _experiment_path(path: Path) -> Path:
     return path
 
 
-def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jobs: int = 1):
-    from .cli import _fail, _load, out
+def _experiment_config(experiment: Path, overrides, overlays=()):
+    """The experiment as the command line gives it: the optimiser's overlays, then `--set`."""
+    from .cli import _fail, _load
     from .config import ConfigError, ExperimentConfig
     from .optimise.overlay import overlay_overrides
-    from .protocols.stages import Pipeline
 
     try:
         tuned = overlay_overrides(overlays or ())
     except ConfigError as exc:
         _fail(str(exc))
-    cfg = _load(_experiment_path(experiment), [*tuned, *(overrides or ())], expect=ExperimentConfig)
+    return _load(_experiment_path(experiment), [*tuned, *(overrides or ())], expect=ExperimentConfig)
+
+
+def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jobs: int = 1):
+    from .cli import out
+    from .protocols.stages import Pipeline
+
+    cfg = _experiment_config(experiment, overrides, overlays)
 
     def progress(description: str, total: int):
         task = bar.add_task(description, total=total)
@@ -257,18 +264,12 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
 def _check_sweep_points(experiment, overrides, overlay, field: str, values: list[str]) -> None:
     """Every point's config and control-law design, checked before any point runs: a bad value
     must not surface after the earlier points have spent minutes."""
-    from .cli import _fail, _load
-    from .config import ConfigError, ExperimentConfig
+    from .cli import _fail
     from .models.smith import LoopDesignError
-    from .optimise.overlay import overlay_overrides
     from .protocols.pipeline import law_gains
 
-    try:
-        tuned = overlay_overrides(overlay or ())
-    except ConfigError as exc:
-        _fail(str(exc))
     for text in values:
-        cfg = _load(_experiment_path(experiment), [*tuned, *(overrides or ()), f"{field}={text}"], expect=ExperimentConfig)
+        cfg = _experiment_config(experiment, [*(overrides or ()), f"{field}={text}"], overlay)
         try:
             law_gains(cfg)
         except LoopDesignError as exc:
