@@ -1,4 +1,4 @@
-"""The ideal forward model: the upper bound a cerebellum is measured against (docs/cerebellum.md).
+"""The ideal forward model: the reference a cerebellum is measured against (docs/cerebellum.md).
 
 A non-spiking model of the same inputs as the cerebellum's mossy fibres, fitted once to the same
 training data (every cycle of the CB training reaches: what the mossy fibres encoded, and the
@@ -44,24 +44,23 @@ class LeastSquaresModel:
 
     def fit(self, inputs: np.ndarray, sensed: np.ndarray, ridge: float = 1e-3) -> dict:
         """Fit W to pairs (inputs, velocity sensed when the prediction matured); returns the fit's
-        RMS residual and e_pred-style mean angle on the training data."""
+        RMS residual on the training data."""
         phi = quadratic_features(inputs)
         y = np.asarray(sensed, float)
         if len(phi) == 0:
             raise ValueError("no training samples to fit the ideal forward model to")
         gram = phi.T @ phi + ridge * len(phi) * np.eye(phi.shape[1])
         self.weights = np.linalg.solve(gram, phi.T @ y)
-        fitted = phi @ self.weights
-        norms = np.linalg.norm(fitted, axis=1) * np.linalg.norm(y, axis=1)
-        ok = norms > 0
-        cos = np.clip(np.sum(fitted * y, axis=1)[ok] / norms[ok], -1.0, 1.0)
-        return {"samples": len(y), "rms_residual": float(np.sqrt(np.mean((fitted - y) ** 2))),
-                "mean_angle_deg": float(np.degrees(np.arccos(cos)).mean()) if ok.any() else float("nan")}
+        return {"samples": len(y), "rms_residual": _rms(self.predict(inputs), y)}
 
-    def step(self, signals, error=None, *, learn: bool = True) -> np.ndarray:
+    def predict(self, inputs: np.ndarray) -> np.ndarray:
+        """ṽ for each row of inputs."""
         if self.weights is None:
             raise RuntimeError("the ideal forward model has not been fitted")
-        return (quadratic_features(self.encode(signals)) @ self.weights)[0]
+        return quadratic_features(inputs) @ self.weights
+
+    def step(self, signals, error=None, *, learn: bool = True) -> np.ndarray:
+        return self.predict(self.encode(signals))[0]
 
     def reset_state(self) -> None:
         pass
@@ -95,6 +94,7 @@ class LookupModel:
         return {"samples": len(inputs)}
 
     def predict(self, inputs: np.ndarray) -> np.ndarray:
+        """ṽ for each row of inputs."""
         if self._tree is None:
             raise RuntimeError("the ideal forward model has not been fitted")
         _, idx = self._tree.query(np.atleast_2d(inputs) / self.scale, k=self._k)
@@ -124,8 +124,8 @@ def load_ideal(path: str | Path, encode, signals):
     return model
 
 
-def _rms(model_predict, x, y) -> float:
-    return float(np.sqrt(np.mean((model_predict(x) - y) ** 2)))
+def _rms(predicted: np.ndarray, sensed: np.ndarray) -> float:
+    return float(np.sqrt(np.mean((np.asarray(predicted) - np.asarray(sensed)) ** 2)))
 
 
 def fit_ideal(encode, signals, inputs: list[np.ndarray], sensed: list[np.ndarray], folds: int = 3):
@@ -150,8 +150,7 @@ def fit_ideal(encode, signals, inputs: list[np.ndarray], sensed: list[np.ndarray
             test = [i for i in range(n) if i % folds == f]
             model = make()
             model.fit(np.concatenate([inputs[i] for i in train]), np.concatenate([sensed[i] for i in train]))
-            predict = model.predict if kind == "lookup" else (lambda x, m=model: quadratic_features(x) @ m.weights)
-            errors.append(_rms(predict, np.concatenate([inputs[i] for i in test]),
+            errors.append(_rms(model.predict(np.concatenate([inputs[i] for i in test])),
                                np.concatenate([sensed[i] for i in test])))
         scores[kind] = float(np.mean(errors))
     best = min(scores, key=scores.get)
