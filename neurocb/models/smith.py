@@ -161,8 +161,6 @@ class SmithPredictor:
     `error_filter_cycles` is F's time constant in cycles (1: no filter).
     """
 
-    law = ""
-
     def __init__(self, cerebellum: ForwardModel, tau: int, reference_speed_m_s: float,
                  learn: bool = True, error_filter_cycles: float = 1.0):
         if int(tau) < 1:
@@ -175,7 +173,6 @@ class SmithPredictor:
     def reset(self) -> None:
         """A new reach from rest: no predictions in flight, nothing moving."""
         self._in_flight = deque([np.zeros(2)] * self.tau, maxlen=self.tau + 1)
-        self._last = np.zeros(2)
         self._filtered = np.zeros(2)
         self._error = np.zeros(2)
         self.cb.reset_state()
@@ -203,7 +200,6 @@ class SmithPredictor:
         self._in_flight.append(predicted)
         if len(self._in_flight) > self.tau:
             self._in_flight.popleft()
-        self._last = predicted
         self.predictions.append(predicted)
         return predicted
 
@@ -217,8 +213,6 @@ class SmithPredictor:
 
 class PaperLaw(SmithPredictor):
     """v̂ = 2·v* − (ṽ(t+τ) + F(e)), ṽ(t+τ) = CB(q, v*) made before the command."""
-
-    law = "paper"
 
     def __init__(self, cerebellum: ForwardModel, *args, **kw):
         extra = set(getattr(cerebellum, "signals", BEFORE_COMMAND)) - BEFORE_COMMAND
@@ -238,8 +232,6 @@ class ClassicalLaw(SmithPredictor):
     """v̂ = v* + I, I += k·(v* − v̌), v̌ = ṽ(t−1) + F(e): the forward model predicts the response
     to the command in flight (module docstring; gains from `choose_classical_gains`)."""
 
-    law = "smith"
-
     def __init__(self, cerebellum: ForwardModel, tau: int, reference_speed_m_s: float, *,
                  integral_gain: float, **kw):
         if integral_gain <= 0:
@@ -254,7 +246,8 @@ class ClassicalLaw(SmithPredictor):
     def correct(self, obs, v_star: np.ndarray) -> np.ndarray:
         self._compare(obs)
         v_star = np.asarray(v_star, float)
-        v_check = self._last + self._filtered
+        latest = self.predictions[-1] if self.predictions else np.zeros(2)
+        v_check = latest + self._filtered
         self._integral = self._integral + self.k * (v_star - v_check)
         return v_star + self._integral
 
