@@ -99,6 +99,7 @@ class Cerebellum:
         self.encode = MossyReader(self.mossy.names)
         self.signals = self.encode.signals
         self._pc_dcn: list[np.ndarray] = []
+        self._pair_order, self._pair_starts = self._pair_layout()
         self._ungated = [n for n, p in cfg.projections.items() if p.plasticity is not None and n not in gated]
         self.eligibility_cycles = int(eligibility_cycles)
         self._eligible = {n: deque(np.zeros_like(self.net.plasticity_accumulator(n)) for _ in range(self.eligibility_cycles))
@@ -235,12 +236,19 @@ class Cerebellum:
     def _partner_counts(self) -> np.ndarray:
         """This cycle's spike counts of each PC assembly and of the DCN assembly it inhibits
         (PC→DCN is one-to-one in crossed order: PC x+ → DCN x−), as a (2, 4) array."""
-        counts = self.counter.counts
+        return np.add.reduceat(self.counter.counts[self._pair_order], self._pair_starts).reshape(2, 4)
+
+    def _pair_layout(self) -> tuple[np.ndarray, np.ndarray]:
+        """Neuron indices of the PC assemblies x+, x−, y+, y− and then of the DCN assemblies they
+        inhibit (crossed), with where each group starts: one `reduceat` per cycle sums them."""
         pc, dcn = self.net.pops["PC"], self.net.pops["DCN"]
         cross = {"+": "-", "-": "+"}
         names = [f"{d}{s}" for d in DOFS for s in "+-"]
-        return np.array([[counts[pc.assemblies[n]].sum() for n in names],
-                         [counts[dcn.assemblies[n[:-1] + cross[n[-1]]]].sum() for n in names]])
+        groups = [np.arange(pc.assemblies[n].start, pc.assemblies[n].stop) for n in names]
+        groups += [np.arange(dcn.assemblies[n[:-1] + cross[n[-1]]].start, dcn.assemblies[n[:-1] + cross[n[-1]]].stop)
+                   for n in names]
+        starts = np.cumsum([0] + [len(g) for g in groups[:-1]])
+        return np.concatenate(groups), starts
 
     def pc_dcn_correlation(self) -> dict:
         """Per-cycle spike-count correlation of each PC assembly with the DCN assembly it inhibits,

@@ -132,3 +132,23 @@ def test_an_eligibility_trace_credits_the_pairings_of_d_cycles_ago():
         np.testing.assert_array_equal(delayed.net.weights("GC_PC"), w)
         twin.net.w[:] = delayed.net.w
     assert any(np.any(h) for h in history[: -d]) and np.any(w != load_config(TUNED).projections["GC_PC"].w_init)
+
+
+def test_pc_dcn_pairs_are_each_pc_assembly_and_the_dcn_assembly_it_inhibits():
+    """Summed by assembly name through the wiring (PC x+ → DCN x−, ...), and a DCN that mirrors its
+    PC partner's counts gives a correlation of +1 for every pair."""
+    cb = Cerebellum(load_config(EFFERENCE), 33, dcn_max_hz=100.0, v_max=1.2)
+    pc, dcn = cb.net.pops["PC"], cb.net.pops["DCN"]
+    partner = {"x+": "x-", "x-": "x+", "y+": "y-", "y-": "y+"}
+    rng = np.random.default_rng(0)
+    for _ in range(6):
+        cb.counter.counts[:] = rng.integers(0, 6, cb.counter.counts.size)
+        for name, other in partner.items():
+            cb.counter.counts[dcn.assemblies[other]] = cb.counter.counts[pc.assemblies[name]]
+        pairs = cb._partner_counts()
+        for k, name in enumerate(partner):
+            assert pairs[0, k] == cb.counter.counts[pc.assemblies[name]].sum()
+            assert pairs[1, k] == cb.counter.counts[dcn.assemblies[partner[name]]].sum()
+        cb._pc_dcn.append(pairs)
+    corr = cb.pc_dcn_correlation()
+    assert corr["mean"] == pytest.approx(1.0) and all(v == pytest.approx(1.0) for v in corr["pairs"].values())
