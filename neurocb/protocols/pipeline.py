@@ -219,6 +219,7 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
     the ideal forward model fitted to the same cycles (`models.ideal`)."""
     from ..models.controller import Controller
     from ..models.ideal import fit_ideal, matured_pairs
+    from ..models.smith import SIGNALS
     from .radial import star
     from .reach import Shifted, reach
 
@@ -250,9 +251,9 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
                 x, y = matured_pairs([cb.encode(s) for s in predictor.inputs], predictor.sensed, predictor.tau)
                 inputs.append(x)
                 matured.append(y)
-                for name in ("q", "v_star", "v_hat", "u"):
-                    if predictor.inputs and name in predictor.inputs[0]:
-                        arrays[f"{k}/{r}/signal/{name}"] = np.array([s[name] for s in predictor.inputs])
+                for signal in SIGNALS:
+                    if predictor.inputs and signal in predictor.inputs[0]:
+                        arrays[f"{k}/{r}/signal/{signal}"] = np.array([s[signal] for s in predictor.inputs])
                 arrays[f"{k}/{r}/v_sensed"] = np.asarray(predictor.sensed, float).reshape(-1, 2)
                 trials.append({"direction": k, "repetition": r, "reached": done.reached,
                                "e_pred_deg": float(np.nanmean(predictor.e_pred)) if predictor.e_pred else float("nan"),
