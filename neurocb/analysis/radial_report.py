@@ -46,7 +46,7 @@ def write_radial_figures(run_dir: str | Path) -> list[Path]:
                   if f"{label}/{k}/0/v_pred" in test.files}
         if panels:
             written.append(out / "predictions.png")
-            cycle_s = float(np.median(np.diff(test[f"DM/0/0/t_s"]))) if len(test["DM/0/0/t_s"]) > 1 else 0.033
+            cycle_s = float(np.median(np.diff(test["DM/0/0/t_s"]))) if len(test["DM/0/0/t_s"]) > 1 else 0.033
             plots.predictions(panels, cycle_s, int(metrics["prediction_delay_cycles"])).savefig(written[-1])
         plots.radial_stars(centre, targets, stages).savefig(written[0])
         tested = {label: _paths(test, f"{label}/", n, 0) for label in metrics["conditions"]}

@@ -3,7 +3,7 @@
 Stages: babbling → DM → CB training → the test: `test_repetitions` reaches per direction with DM
 alone, with DM + CB, and the controls that say what the cerebellum itself adds, each inside the
 same Smith predictor: the cerebellum lesioned (ṽ ≡ 0: the predictor's error path alone), an ideal
-forward model (the upper bound, `models.ideal`), and lesions by cell type (`models.lesions`).
+forward model (the reference, `models.ideal`), and lesions by cell type (`models.lesions`).
 Every condition meets the same camera noise reach by reach (a noise stream per reach, seeded from
 its direction and repetition), so differences between conditions are the controllers'.
 Trajectories are saved as an artefact (`radial.npz`), every reach is logged to the run's MCAP
@@ -22,7 +22,7 @@ from . import pipeline as pl
 from . import radial_parallel
 from .conditions import IDEAL, LESIONED, conditions, controller, history_free_dm, reach_noise
 from .radial import run_star, star, summarise
-from .stages import Pipeline, rng_for, stage_key
+from .stages import Pipeline, stage_key
 
 RADIAL_FILE = "radial.npz"
 PAPER = {"max_deviation_improvement_pct": 310.0, "execution_time_improvement_pct": 235.0}
@@ -75,7 +75,7 @@ def _runs(controller: Controller, cb) -> bool:
 
 
 def share_of_ideal(lesioned: dict, intact: dict, ideal: dict) -> dict:
-    """(lesioned − intact) / (lesioned − ideal) of each of SPEC §10's figures (means over
+    """(lesioned − intact) / (lesioned − ideal) of each of the paper's two figures (means over
     directions): 1 when the cerebellum gets all an ideal forward model gets over the lesion, 0 when
     it gets nothing; None where the ideal model is no better than the lesion (nothing to share)."""
     out = {}
@@ -100,10 +100,12 @@ def prediction_lead(reaches: list[list]) -> dict | None:
     if not pairs or not any(np.any(np.diff(t["v_pred"], axis=0)) for t in pairs):
         return None
     lags = np.arange(0, 21)
+    made = [np.diff(t["v_pred"], axis=0) for t in pairs]
+    sensed = [np.diff(t["v_sensed"], axis=0) for t in pairs]
     corr = []
     for lag in lags:
-        a = np.concatenate([np.diff(t["v_pred"], axis=0)[: len(t["v_pred"]) - 1 - lag].ravel() for t in pairs])
-        b = np.concatenate([np.diff(t["v_sensed"], axis=0)[lag:].ravel() for t in pairs])
+        a = np.concatenate([d[: len(d) - lag].ravel() for d in made])
+        b = np.concatenate([d[lag:].ravel() for d in sensed])
         corr.append(float(np.corrcoef(a, b)[0, 1]) if a.std() > 0 and b.std() > 0 else 0.0)
     k = int(np.argmax(corr))
     return {"peak_lag_cycles": int(lags[k]), "peak_correlation": corr[k], "correlation_by_lag": corr}
