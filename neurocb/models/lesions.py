@@ -14,17 +14,16 @@ from __future__ import annotations
 from ..config.schema import NetworkConfig
 
 CELL_LESIONS = {
-    "golgi": {"remove": ("GgC",)},
-    "basket": {"remove": ("BC",)},
-    "pf_plasticity": {"freeze": ("GC_PC",)},
-    "io_dcn_plasticity": {"freeze": ("IO_DCN",)},
-    "mf_dcn_plasticity": {"freeze": ("MF_DCN",)},
+    "golgi": {"label": "Golgi cells removed", "remove": ("GgC",)},
+    "basket": {"label": "basket cells removed", "remove": ("BC",)},
+    "pf_plasticity": {"label": "PF plasticity frozen", "freeze": ("GC_PC",)},
+    "io_dcn_plasticity": {"label": "IO→DCN plasticity frozen", "freeze": ("IO_DCN",)},
+    "mf_dcn_plasticity": {"label": "MF→DCN plasticity frozen", "freeze": ("MF_DCN",)},
 }
-"""Lesion name → populations removed and/or projections frozen."""
+"""Lesion name (as `radial.cell_lesions` lists it) → its label in metrics and tables, the
+populations it removes and/or the projections it freezes."""
 
-LABELS = {"golgi": "Golgi cells removed", "basket": "basket cells removed",
-          "pf_plasticity": "PF plasticity frozen", "io_dcn_plasticity": "IO→DCN plasticity frozen",
-          "mf_dcn_plasticity": "MF→DCN plasticity frozen"}
+LABELS = {name: spec["label"] for name, spec in CELL_LESIONS.items()}
 
 
 def lesion(cfg: NetworkConfig, gated: tuple[str, ...], name: str) -> tuple[NetworkConfig, tuple[str, ...]]:

@@ -361,3 +361,16 @@ def test_dump_yaml_round_trips(tmp_path):
     assert text.index("name:") < text.index("populations:") < text.index("protocols:")
     again = load(write(tmp_path, "dumped.yaml", text), Experiment)
     assert again == exp and again.name == "yes"
+
+
+def test_a_replace_mapping_is_not_merged_into_its_base(tmp_path):
+    """`extends` deep-merges, except where the derived file tags a mapping `!replace`."""
+    from neurocb.config.load import read_yaml
+
+    (tmp_path / "base.yaml").write_text("a: {x: 1, y: 2}\nb: {x: 1, y: 2}\n")
+    (tmp_path / "derived.yaml").write_text("extends: base.yaml\na: {z: 3}\nb: !replace {z: 3}\n")
+    data, _ = read_yaml(tmp_path / "derived.yaml")
+    assert data == {"a": {"x": 1, "y": 2, "z": 3}, "b": {"z": 3}}
+    (tmp_path / "bad.yaml").write_text("extends: base.yaml\nb: !replace [1, 2]\n")
+    with pytest.raises(Exception, match="applies to a mapping"):
+        read_yaml(tmp_path / "bad.yaml")

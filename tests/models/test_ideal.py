@@ -92,3 +92,13 @@ def test_freezing_a_projection_that_does_not_learn_is_refused():
     assert cfg.projections["MF_DCN"].plasticity is None
     with pytest.raises(ValueError, match="not plastic"):
         lesion(cfg, ("GC_PC", "IO_DCN"), "mf_dcn_plasticity")
+
+
+def test_the_config_offers_exactly_the_lesions_the_model_defines():
+    import typing
+
+    from neurocb.config.experiment import RadialProtocol
+    from neurocb.models.lesions import CELL_LESIONS
+
+    (literal,) = typing.get_args(RadialProtocol.model_fields["cell_lesions"].annotation)
+    assert set(typing.get_args(literal)) == set(CELL_LESIONS)
