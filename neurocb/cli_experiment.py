@@ -228,7 +228,8 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
     from .analysis import plots
     from .cli import _fail, _progress, out
     from .protocols.evaluate import radial_stage
-    from .protocols.sweep import parse_sweep, run_sweep, sweep_markdown
+    from .analysis.tables import sweep_markdown
+    from .protocols.sweep import parse_sweep, run_sweep
     from .runs import start_run
 
     try:

@@ -17,13 +17,7 @@ from pathlib import Path
 
 import yaml
 
-
-def _cell(summary: dict) -> str:
-    m = summary["mean"]
-    dev, time, ok = m["max_deviation_m"], m["execution_time_s"], m["success"]
-    text = ("–" if dev is None or dev != dev else f"{dev * 1e3:.1f} mm") + " / "
-    text += "–" if time is None or time != time else f"{time:.2f} s"
-    return text + (f" ({100 * ok:.0f} %)" if ok is not None and ok < 1 else "")
+from neurocb.analysis.tables import condition_cell
 
 
 def _versus(share: dict, key: str, a: str, b: str) -> str:
@@ -64,13 +58,13 @@ def main() -> None:
         lead = (m.get("prediction_lead") or {}).get("DM+CB")
         corr = (m.get("pc_dcn_correlation") or {}).get("test") or {}
         print(f"| {cfg['seed']} | {cfg['robot']['sensors']['dead_time_cycles']} | "
-              + " | ".join(_cell(c[label]) if label in c else "–" for label in labels)
+              + " | ".join(condition_cell(c[label]["mean"]) if label in c else "–" for label in labels)
               + f" | {les} | {dm} | {fmt(soi.get('max_deviation'))}, {fmt(soi.get('execution_time'))} | "
               f"{lead['peak_lag_cycles'] if lead else '–'} / {m.get('prediction_delay_cycles', '–')} | "
               f"{fmt(corr.get('mean'))} |")
         for name, cmp in (m.get("cell_lesions") or {}).items():
             dev = cmp["max_deviation"]
-            print(f"|  | {name} | {_cell(c[name])} | deviation {100 * (dev['lesion'] / dev['intact'] - 1):+.0f} % against "
+            print(f"|  | {name} | {condition_cell(c[name]['mean'])} | deviation {100 * (dev['lesion'] / dev['intact'] - 1):+.0f} % against "
                   f"the intact network |" + " |" * (len(labels) + 4))
 
 

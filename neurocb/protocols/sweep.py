@@ -45,24 +45,3 @@ def run_sweep(field: str, values: list[str], radial_for: Callable[[str], Path]) 
         row["run"] = str(run_dir)
         rows.append(row)
     return rows
-
-
-def sweep_markdown(field: str, rows: list[dict]) -> str:
-    """The sweep as a Markdown table: one row per value, each cell deviation (mm) / time (s)."""
-    labels = list(rows[0]["conditions"])
-    lines = [f"| {field} | " + " | ".join(labels) + " |", "|---" * (len(labels) + 1) + "|"]
-    for row in rows:
-        cells = []
-        for label in labels:
-            c = row["conditions"].get(label)
-            if c is None:
-                cells.append("–")
-                continue
-            dev, time = c["max_deviation_m"], c["execution_time_s"]
-            text = "–" if dev is None or dev != dev else f"{dev * 1e3:.1f} mm"
-            text += " / " + ("not reached" if time is None or time != time else f"{time:.2f} s")
-            if c["success"] is not None and c["success"] < 1:
-                text += f" ({100 * c['success']:.0f} %)"
-            cells.append(text)
-        lines.append(f"| {row['value']} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
