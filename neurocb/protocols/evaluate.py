@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.controller import Controller
 from . import pipeline as pl
 from . import radial_parallel
 from .conditions import IDEAL, LESIONED, conditions, controller, history_free_dm, reach_noise
@@ -67,11 +66,6 @@ def _save(path, results: dict) -> None:
                 for field, values in rec.trace.items():
                     arrays[f"{label}/{k}/{r}/{field}"] = values
     np.savez_compressed(path, **arrays)
-
-
-def _runs(controller: Controller, cb) -> bool:
-    """Whether `controller` runs the network `cb` (whose spikes the recorder logs)."""
-    return controller.smith is not None and controller.smith.cb is cb
 
 
 def share_of_ideal(lesioned: dict, intact: dict, ideal: dict) -> dict:
@@ -172,7 +166,6 @@ def _run_in_process(p: Pipeline, logger, centre: np.ndarray, targets: np.ndarray
     networks = {c.lesion: cb if c.intact else pl.trained_cerebellum(p, c.lesion)
                 for c in conditions(exp) if c.spiking}
     world = pl.make_world(p, "radial")
-    controllers = [controller(p, dm, c, networks.get(c.lesion)) for c in conditions(exp)]
     results, clock = {}, 0.0
     cb.clear_rates()
     recorder = pl.spike_recorder(cb, logger)
@@ -180,13 +173,14 @@ def _run_in_process(p: Pipeline, logger, centre: np.ndarray, targets: np.ndarray
     def noise(k: int, r: int):
         return reach_noise(exp.seed, k, r)
 
-    for ctl in controllers:
+    for c in conditions(exp):
+        ctl = controller(p, dm, c, networks.get(c.lesion))
         n = exp.radial.directions * exp.radial.test_repetitions
         results[ctl.label], clock = run_star(
             world, ctl, centre, targets, exp.radial.test_repetitions, tolerance_m=exp.reach.tolerance_m,
             timeout_s=exp.reach.timeout_s, logger=logger, clock_s=clock,
             progress=p.progress(f"radial test, {ctl.label}", n),
-            on_reach=recorder.align if recorder is not None and _runs(ctl, cb) else None, noise=noise)
+            on_reach=recorder.align if recorder is not None and c.intact else None, noise=noise)
     if recorder is not None:
         recorder.close()
     world.close()
