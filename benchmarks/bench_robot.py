@@ -6,8 +6,10 @@ the simulator's point.  Commands sweep the joints through their ranges.
 
 A second table compares, in the same run, the cost before and after issue 15's camera work:
 ms per rendered frame of the full scene vs the camera's measured frame (scenery, geom group 0,
-left out), and control cycles per second of a baseline world (full-scene frames and the old
-per-struct MuJoCo warning check) vs the default one, each as a ratio to the baseline.
+left out), and control cycles per second of a baseline world (full-scene frames, no tracking
+window and the old per-struct MuJoCo warning check), of the default world without its tracking
+window (`camera.window_margin_px: null`), and of the default world, the last as a ratio to the
+baseline.
 """
 
 from __future__ import annotations
@@ -43,8 +45,12 @@ class _Baseline(World):
         return np.array([w.number for w in self.data.warning])
 
 
+def _with_camera(cfg: RobotConfig, **fields) -> RobotConfig:
+    return cfg.model_copy(update={"camera": cfg.camera.model_copy(update=fields)})
+
+
 def _baseline(cfg: RobotConfig) -> RobotConfig:
-    return cfg.model_copy(update={"camera": cfg.camera.model_copy(update={"hidden_geom_groups": ()})})
+    return _with_camera(cfg, hidden_geom_groups=(), window_margin_px=None)
 
 
 def bench(cfg: RobotConfig, cycles: int, world_cls: type[World] = World) -> float:
@@ -79,14 +85,15 @@ def frame_ms(cfg: RobotConfig, frames: int) -> tuple[float, float]:
 def compare(cycles: int, frames: int) -> None:
     """The before/after table (see the module docstring)."""
     print(f"\n{'scene':<16}{'full ms':>9}{'camera ms':>11}{'ratio':>7}"
-          f"{'base c/s':>10}{'now c/s':>9}{'ratio':>7}")
+          f"{'base c/s':>10}{'no window':>11}{'now c/s':>9}{'ratio':>7}")
     for name in ("ur3_reach", "ur3_deformable"):
         cfg = _load(name)
         full, measured = frame_ms(cfg, frames)
         before = bench(_baseline(cfg), cycles, _Baseline)
+        whole = bench(_with_camera(cfg, window_margin_px=None), cycles)
         after = bench(cfg, cycles)
         print(f"{name:<16}{full:>9.2f}{measured:>11.2f}{full / measured:>7.2f}"
-              f"{before:>10.0f}{after:>9.0f}{after / before:>7.2f}")
+              f"{before:>10.0f}{whole:>11.0f}{after:>9.0f}{after / before:>7.2f}")
 
 
 def main() -> None:
@@ -97,8 +104,7 @@ def main() -> None:
     print(f"{'scene':<16}{'camera':<8}{'cycles/s':>10}{'x real time':>13}")
     for name in ("ur3_reach", "ur3_deformable"):
         for mode in ("render", "ideal"):
-            base = _load(name)
-            cfg = base.model_copy(update={"camera": base.camera.model_copy(update={"mode": mode})})
+            cfg = _with_camera(_load(name), mode=mode)
             rate = bench(cfg, args.cycles)
             print(f"{name:<16}{mode:<8}{rate:>10.0f}{rate * cfg.cycle_ms / 1000:>13.1f}")
     compare(args.cycles, args.frames)

@@ -136,6 +136,16 @@ class CameraConfig(_Strict):
         software-rendered (llvmpipe) frame costs less than half as much.  Flexes (the cable)
         follow MuJoCo's separate flex groups and are always drawn.  ``()`` renders everything.
         Pictures for people (``neurocb render``) always show the full scene.
+    window_margin_px : int or None
+        Tracking window, as a camera's region-of-interest readout: each capture renders and
+        thresholds only the target's last bounding box grown by this many pixels on every side,
+        and falls back to the whole frame at a reset or whenever the target is not seen whole
+        inside the window (too few pixels, or any on its edge).  A target seen whole in the
+        window has the whole frame's centroid bit for bit, provided nothing else in the frame
+        has its colour (true of both shipped scenes; tests/robot/test_camera.py).  The margin
+        only has to exceed a frame's motion to keep the window in use: 8 px is 25 mm in the
+        reach scene.  A software-rendered window costs about a third of a frame.  ``null``:
+        always the whole frame.
     """
 
     name: str = "overhead"
@@ -146,6 +156,7 @@ class CameraConfig(_Strict):
     hsv_ranges: tuple[HsvRange, ...] = Field(min_length=1)
     min_area_px: int = Field(20, ge=1)
     hidden_geom_groups: tuple[Annotated[int, Field(ge=0, le=5)], ...] = (0,)
+    window_margin_px: int | None = Field(8, ge=1, le=4096)
 
 
 class SensorsConfig(_Strict):

@@ -21,6 +21,8 @@ import cv2  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .render import Offscreen, Window  # noqa: E402
+
 __all__ = ["Camera", "Intrinsics", "MarkerNotSeen", "back_project", "centroid_px", "segment"]
 
 
@@ -135,20 +137,24 @@ class Camera:
         Geom groups left out of the frames the pipeline measures (see
         :attr:`neurocb.config.robot.CameraConfig.hidden_geom_groups`: scenery that can neither
         colour nor hide the target costs render time and changes no target pixel).
+    window_margin_px : int or None
+        Tracking window (:attr:`neurocb.config.robot.CameraConfig.window_margin_px`): a capture
+        renders and measures only the last target's bounding box grown by this margin, and the
+        whole frame when that window does not hold the whole target; None: always the whole frame.
     """
 
     def __init__(self, model: mujoco.MjModel, name: str, width_px: int, height_px: int,
                  hsv_ranges: Sequence[tuple[Sequence[int], Sequence[int]]], min_area_px: int,
-                 depth_m: float, hidden_geom_groups: Sequence[int] = ()) -> None:
+                 depth_m: float, hidden_geom_groups: Sequence[int] = (), window_margin_px: int | None = None) -> None:
         self.name = name
         self.cam_id = model.camera(name).id
         self.intrinsics = Intrinsics.from_mujoco(model, name, width_px, height_px)
         self.hsv_ranges = [(tuple(lo), tuple(hi)) for lo, hi in hsv_ranges]
         self.min_area_px = min_area_px
         self.depth_m = float(depth_m)
-        model.vis.global_.offwidth = max(model.vis.global_.offwidth, width_px)
-        model.vis.global_.offheight = max(model.vis.global_.offheight, height_px)
-        self._renderer = mujoco.Renderer(model, height_px, width_px)
+        self.window_margin_px = window_margin_px
+        self._window: Window | None = None
+        self._renderer = Offscreen(model, self.cam_id, width_px, height_px)
         self._full_scene = mujoco.MjvOption()
         self._measured_scene = mujoco.MjvOption()
         for g in hidden_geom_groups:
@@ -160,9 +166,7 @@ class Camera:
         By default the frame the pipeline measures (hidden geom groups left out); with
         `scenery` every default-visible group, for pictures.
         """
-        option = self._full_scene if scenery else self._measured_scene
-        self._renderer.update_scene(data, camera=self.cam_id, scene_option=option)
-        return self._renderer.render()
+        return self._renderer.render(data, self._full_scene if scenery else self._measured_scene)
 
     def locate(self, rgb: np.ndarray, data: mujoco.MjData, t_s: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Centroid in pixels and its world position (3-D) in image `rgb` taken in state `data`.
@@ -172,14 +176,35 @@ class Camera:
         MarkerNotSeen
             See :func:`centroid_px`.
         """
-        c = centroid_px(segment(rgb, self.hsv_ranges), self.min_area_px, t_s)
-        pos = back_project(c, self.intrinsics, self.depth_m, data.cam_xpos[self.cam_id],
-                           data.cam_xmat[self.cam_id].reshape(3, 3))
-        return c, pos
+        return self._placed(centroid_px(segment(rgb, self.hsv_ranges), self.min_area_px, t_s), data)
 
     def capture(self, data: mujoco.MjData, t_s: float | None = None) -> np.ndarray:
-        """Render now and return the target's world position (3-D, metres)."""
-        return self.locate(self.render(data), data, t_s)[1]
+        """Render now and return the target's world position (3-D, metres).
+
+        With a tracking window, the window is tried first; its centroid is the whole frame's
+        exactly (the same pixels, the same moments shifted by the window's corner) whenever the
+        target lies inside it without touching its edge, and otherwise the whole frame is
+        measured.  Either way the window then moves to the target just seen.
+        """
+        if self._window is not None:
+            mask = segment(self._renderer.render(data, self._measured_scene, self._window), self.hsv_ranges)
+            c = _inner_centroid(mask, self._window, self.min_area_px)
+            if c is not None:
+                self._track(mask, self._window)
+                return self._placed(c, data)[1]
+        mask = segment(self.render(data), self.hsv_ranges)
+        c = centroid_px(mask, self.min_area_px, t_s)
+        self._track(mask, None)
+        return self._placed(c, data)[1]
+
+    @property
+    def window(self) -> Window | None:
+        """Where the next capture looks first (None: the whole frame)."""
+        return self._window
+
+    def forget(self) -> None:
+        """Drop the tracking window: the next capture measures the whole frame (after a reset)."""
+        self._window = None
 
     def project(self, point: np.ndarray, data: mujoco.MjData) -> np.ndarray:
         """Pixel (continuous, x right, y down) at which a world point appears (for drawing)."""
@@ -190,3 +215,34 @@ class Camera:
     def close(self) -> None:
         """Free the renderer's GL context."""
         self._renderer.close()
+
+    def _placed(self, c_px: np.ndarray, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        pos = back_project(c_px, self.intrinsics, self.depth_m, data.cam_xpos[self.cam_id],
+                           data.cam_xmat[self.cam_id].reshape(3, 3))
+        return c_px, pos
+
+    def _track(self, mask: np.ndarray, window: Window | None) -> None:
+        if self.window_margin_px is None:
+            return
+        x, y, w, h = cv2.boundingRect(mask)
+        if window is not None:
+            x, y = x + window.x0, y + window.y0
+        frame = (self.intrinsics.width_px, self.intrinsics.height_px)
+        self._window = Window.around(x, y, w, h, self.window_margin_px, frame)
+
+
+def _inner_centroid(mask: np.ndarray, window: Window, min_area_px: int) -> np.ndarray | None:
+    """The whole frame's centroid (px) of a target seen whole in `window`'s mask, or None.
+
+    Seen whole: at least `min_area_px` pixels, none on the window's edge (a connected target
+    that reached the edge may go on outside it).  The frame's moments are the window's shifted
+    by its corner, M10 = M10_w + x0·M00, sums of integers and so exact in doubles: the result
+    is bit for bit :func:`centroid_px` of the whole frame's mask.
+    """
+    m = cv2.moments(mask, binaryImage=True)
+    area = m["m00"]
+    if area < min_area_px or area == 0:
+        return None
+    if mask[0, :].any() or mask[-1, :].any() or mask[:, 0].any() or mask[:, -1].any():
+        return None
+    return np.array([(m["m10"] + window.x0 * area) / area + 0.5, (m["m01"] + window.y0 * area) / area + 0.5])

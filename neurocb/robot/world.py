@@ -165,7 +165,7 @@ class World:
             c = self.cfg.camera
             self._camera = Camera(self.model, c.name, c.width_px, c.height_px,
                                   [(r.low, r.high) for r in c.hsv_ranges], c.min_area_px, self._depth_m,
-                                  c.hidden_geom_groups)
+                                  c.hidden_geom_groups, c.window_margin_px)
         return self._camera
 
     def true_point(self) -> np.ndarray:
@@ -225,6 +225,8 @@ class World:
         self._warnings = self._warning_counts()
         self._last_capture: _Frame | None = None
         self._seen_frames: deque = deque(maxlen=self.cfg.sensors.velocity_frames + 1)
+        if self._camera is not None:
+            self._camera.forget()
         first = self._capture()
         if first.x is not None:
             first = _Frame(first.t_s, first.x, np.zeros(2))

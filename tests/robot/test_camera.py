@@ -1,11 +1,13 @@
 """Camera pipeline against the simulator's true point, and its typed failures (SPEC §9)."""
 
+import mujoco
 import numpy as np
 import pytest
 from _robot_cfg import load_robot, with_camera
 
 from neurocb.robot import MarkerNotSeen, World
 from neurocb.robot.camera import back_project, centroid_px, segment
+from neurocb.robot.render import Offscreen, Window
 
 
 def test_estimate_matches_true_marker_over_workspace_grid():
@@ -105,4 +107,66 @@ def test_hiding_scenery_keeps_centroids_of_full_render(name, n):
     poses = [(qa, qb) for qa in np.linspace(a0, a1, n) for qb in np.linspace(b0, b1, n)]
     c = _centroids_both_ways(world, poses)
     assert np.abs(c[:, 0] - c[:, 1]).max() < 0.1, np.abs(c[:, 0] - c[:, 1]).max()
+    world.close()
+
+
+def _px(world, p):
+    return world.camera.project(p, world.data)
+
+
+@pytest.mark.parametrize("name, n", [("ur3_reach", 7), ("ur3_deformable", 4)])
+def test_tracking_window_centroids_match_whole_frame(name, n):
+    """The window's centroid against the whole frame's over a grid of poses, each captured twice:
+    once at the reset (whole frame), then again through the window that capture placed."""
+    world = World.from_config(load_robot(name, noise_std_m=0.0, dead_time_cycles=0))
+    cam = world.camera
+    (a0, a1), (b0, b1) = world.ranges_rad
+    diffs, windowed = [], 0
+    for qa in np.linspace(a0, a1, n):
+        for qb in np.linspace(b0, b1, n):
+            world.reset(np.array([qa, qb]))
+            window = cam.window
+            assert window is not None and window.width * window.height < cam.intrinsics.width_px * cam.intrinsics.height_px
+            p_window = cam.capture(world.data)
+            windowed += cam.window == window
+            whole = cam.locate(cam.render(world.data), world.data)[1]
+            diffs.append(np.abs(_px(world, p_window) - _px(world, whole)).max())
+    assert max(diffs) < 0.1, max(diffs)
+    assert np.mean(np.array(diffs) == 0.0) > 0.8
+    assert windowed == n * n  # a target at rest stays in its window
+    world.close()
+
+
+def test_tracking_window_falls_back_to_the_whole_frame_when_the_target_leaves_it():
+    world = World.from_config(load_robot("ur3_reach", noise_std_m=0.0, dead_time_cycles=0))
+    cam, data = world.camera, world.data
+    (a0, a1), (b0, b1) = world.ranges_rad
+    world.reset(np.array([a0, b0]))
+    stale = cam.window
+    world.arm.set_pose(data, {**world.pose_rad, world.joints[0]: a1, world.joints[1]: b1})
+    mujoco.mj_forward(world.model, data)
+    p = cam.capture(data)
+    assert np.array_equal(p, cam.locate(cam.render(data), data)[1])
+    assert cam.window != stale and cam.window is not None
+    world.close()
+
+
+def test_window_around_clips_to_the_frame():
+    assert Window.around(5, 7, 10, 4, 8, (320, 240)) == Window(0, 0, 23, 19)
+    assert Window.around(300, 230, 15, 9, 8, (320, 240)) == Window(292, 222, 28, 18)
+    assert Window.around(100, 100, 10, 10, 8, (320, 240)) == Window(92, 92, 26, 26)
+
+
+def test_window_renders_the_frames_pixels_at_their_places():
+    world = World.from_config(load_robot("ur3_reach", noise_std_m=0.0, dead_time_cycles=0))
+    cam, option = world.camera, mujoco.MjvOption()
+    renderer = Offscreen(world.model, cam.cam_id, cam.intrinsics.width_px, cam.intrinsics.height_px)
+    frame = renderer.render(world.data, option)
+    assert np.array_equal(frame, cam.render(world.data, scenery=True))
+    for w in (Window(101, 57, 64, 48), Window(0, 0, 40, 30), Window(280, 190, 40, 50)):
+        part = renderer.render(world.data, option, w)
+        assert part.shape == (w.height, w.width, 3)
+        same = np.all(part == frame[w.y0:w.y0 + w.height, w.x0:w.x0 + w.width], axis=2)
+        assert same.mean() > 0.99, same.mean()
+    renderer.close()
     world.close()
