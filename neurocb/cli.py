@@ -9,6 +9,7 @@ imported by the commands that need them, so `neurocb validate` starts fast.
 from __future__ import annotations
 
 import re
+import signal
 import sys
 from pathlib import Path
 from typing import Optional
@@ -28,6 +29,26 @@ err = Console(stderr=True)
 SetOption = typer.Option(None, "--set", help="Override a config value: path.to.field=value (repeatable).")
 RunsDirOption = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR",
                              help="Where run directories go (default ./runs).")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is: the running stage is marked interrupted, its log finished,
+    worker processes ended; the exit status is 143 (128 + 15) instead of 130."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated()
+
+
+@app.callback()
+def _main() -> None:
+    """A spiking cerebellar controller for a camera-guided robot arm."""
+    signal.signal(signal.SIGTERM, _terminate)
+
+
+def interrupted_status(exc: KeyboardInterrupt) -> int:
+    """Exit status of an interrupted command: 143 after SIGTERM, 130 after Ctrl-C."""
+    return 143 if isinstance(exc, Terminated) else 130
 
 
 def _fail(message: str, code: int = 2) -> None:
@@ -106,8 +127,8 @@ def simulate(config: Path = typer.Argument(..., help="A network config (kind: ne
             run.write_metrics(metrics)
     except SimulationError as exc:
         _fail(f"simulation failed: {exc}", 1)
-    except KeyboardInterrupt:
-        _fail("interrupted: the run directory is marked interrupted and its log is readable", 130)
+    except KeyboardInterrupt as exc:
+        _fail("interrupted: the run directory is marked interrupted and its log is readable", interrupted_status(exc))
     out.print(_rates_table(metrics["populations"], f"{cfg.name}: {metrics['duration_s']:g} s simulated"))
     out.print(f"{metrics['neurons']} neurons, {metrics['synapses']} synapses, backend {metrics['backend']}: "
               f"{metrics['run_wall_s']:.2f} s wall, {metrics['realtime_factor']:.1f}× real time",
@@ -126,13 +147,17 @@ def _rates_table(populations: dict, title: str) -> Table:
 @app.command()
 def inspect(run_dir: Path = typer.Argument(..., help="A run directory.")) -> None:
     """Summarise a run: status, provenance, MCAP topics with message counts, firing rates."""
-    from .runs import load_run, summarize
+    from .runs import load_run, observed_status, summarize
 
     if not (run_dir / "run.json").is_file():
         _fail(f"{run_dir}: not a run directory (no run.json)")
     info = load_run(run_dir)
     git = info.get("git") or {}
-    out.print(f"[bold]{info.get('experiment')}/{info.get('name')}[/]  status: [bold]{info.get('status')}[/]")
+    status = observed_status(info)
+    note = (f" (recorded as running, but its process {info.get('pid')} on {info.get('host')} is gone)"
+            if status != info.get("status") else "")
+    out.print(f"[bold]{info.get('experiment')}/{info.get('name')}[/]  status: [bold]{status}[/]{note}",
+              highlight=False)
     out.print(f"started {info.get('start_time')}  ended {info.get('end_time')}  "
               f"({info.get('duration_s', float('nan')):.1f} s)", highlight=False)
     out.print(f"config hash {info.get('config_hash')}  seeds {info.get('seeds')}  "

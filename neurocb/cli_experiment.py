@@ -38,6 +38,17 @@ def _experiment_config(experiment: Path, overrides, overlays=()):
     return _load(_experiment_path(experiment), [*tuned, *(overrides or ())], expect=ExperimentConfig)
 
 
+def _checked_force(force) -> set[str]:
+    """The stages `--force` names, each one that exists (else a one-line error listing them)."""
+    from .cli import _fail
+    from .protocols.pipeline import stage_names
+
+    unknown = sorted(set(force or ()) - set(stage_names()))
+    if unknown:
+        _fail(f"--force: no stage {', '.join(map(repr, unknown))}; the stages are {', '.join(stage_names())}")
+    return set(force or ())
+
+
 def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jobs: int = 1):
     from .cli import out
     from .protocols.stages import Pipeline
@@ -48,13 +59,13 @@ def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jo
         task = bar.add_task(description, total=total)
         return lambda n: bar.advance(task, n)
 
-    return Pipeline(cfg, root=runs_dir, progress=progress, force=set(force or ()), jobs=jobs,
+    return Pipeline(cfg, root=runs_dir, progress=progress, force=_checked_force(force), jobs=jobs,
                     log=lambda m: out.print(m, markup=False, highlight=False))
 
 
 def _guard(body):
     """Run a command body; user-facing failures become one line and an exit status."""
-    from .cli import _fail
+    from .cli import _fail, interrupted_status
     from .models.ideal import IdealFitError
     from .models.smith import LoopDesignError
     from .robot import MarkerNotSeen, UnreachableError
@@ -62,9 +73,9 @@ def _guard(body):
 
     try:
         return body()
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         _fail("interrupted: the running stage is marked interrupted; finished stages are kept and "
-              "the next run resumes from them", 130)
+              "the next run resumes from them", interrupted_status(exc))
     except (SimulationError, MarkerNotSeen, UnreachableError, LoopDesignError, IdealFitError) as exc:
         _fail(f"failed: {type(exc).__name__}: {exc}", 1)
 
@@ -96,7 +107,7 @@ def register(app: typer.Typer) -> None:
               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
         """Train a stage; reuses a cached babbling run with the same config, otherwise babbles first."""
-        from .cli import _fail
+        from .cli import _fail, interrupted_status
         from .protocols.pipeline import cb_stage, dm_stage
 
         stages = {"dm": dm_stage, "cb": cb_stage}
@@ -265,7 +276,7 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
 def _check_sweep_points(experiment, overrides, overlay, field: str, values: list[str]) -> None:
     """Every point's config and control-law design, checked before any point runs: a bad value
     must not surface after the earlier points have spent minutes."""
-    from .cli import _fail
+    from .cli import _fail, interrupted_status
     from .models.smith import LoopDesignError
     from .protocols.pipeline import law_gains
 

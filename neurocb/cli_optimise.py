@@ -71,7 +71,7 @@ def result_tables(result) -> list[Table]:
 
 def register(app: typer.Typer) -> None:
     """Add the `optimise` command to `app`."""
-    from .cli import RunsDirOption, SetOption, _fail, err, out
+    from .cli import RunsDirOption, SetOption, _fail, err, interrupted_status, out
 
     @app.command()
     def optimise(experiment: Path = typer.Argument(..., help="An experiment config (kind: experiment)."),
@@ -126,8 +126,9 @@ def register(app: typer.Typer) -> None:
                     _fail(str(exc))
                 except StudyError as exc:
                     _fail(f"optimise {name}: {exc}", 1)
-                except KeyboardInterrupt:
-                    _fail(f"interrupted: optimise {name} resumes where it stopped when run again", 130)
+                except KeyboardInterrupt as exc:
+                    _fail(f"interrupted: optimise {name} resumes where it stopped when run again",
+                          interrupted_status(exc))
             if result.missing_previous:
                 err.print(f"note: no finished study of {', '.join(result.missing_previous)} for this experiment; "
                           "those layers keep their config values", markup=False, highlight=False)

@@ -7,6 +7,7 @@ import os
 import re
 import shutil
 import signal
+import socket
 import subprocess
 import time
 from pathlib import Path
@@ -121,8 +122,8 @@ def test_same_seed_same_numbers(tmp_path):
     assert rates[0] == rates[1]
 
 
-@pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
-def test_ctrl_c_leaves_an_interrupted_readable_run(tmp_path):
+def _start_simulation(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
+    """A long `neurocb simulate` in `tmp_path`, once its run directory exists and it has run a while."""
     env = {**os.environ, "NEUROCB_RUNS_DIR": str(tmp_path)}
     proc = subprocess.Popen(["neurocb", "simulate", str(CEREBELLUM), "--duration", "600s", "--backend", "numpy"],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -130,12 +131,46 @@ def test_ctrl_c_leaves_an_interrupted_readable_run(tmp_path):
     while time.time() < deadline and not list(tmp_path.glob("cerebellum/*/run.json")):
         time.sleep(0.2)
     time.sleep(2.0)
-    proc.send_signal(signal.SIGINT)
-    _out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
-    assert "Traceback" not in err
     (run_dir,) = (tmp_path / "cerebellum").iterdir()
-    assert json.loads((run_dir / "run.json").read_text())["status"] == "interrupted"
+    return proc, run_dir
+
+
+@pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_and_sigterm_leave_an_interrupted_readable_run(tmp_path, sig, code):
+    proc, run_dir = _start_simulation(tmp_path)
+    proc.send_signal(sig)
+    _out, err = proc.communicate(timeout=60)
+    assert proc.returncode == code, err
+    assert "Traceback" not in err
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["status"] == "interrupted" and info["pid"] == proc.pid
     with open(run_dir / "log.mcap", "rb") as fh:
         n = sum(1 for _ in make_reader(fh).iter_messages())
     assert n > 0
+
+
+@pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
+def test_a_killed_run_shows_as_crashed(tmp_path):
+    proc, run_dir = _start_simulation(tmp_path)
+    assert runner.invoke(app, ["inspect", str(run_dir)]).output.count("status: running") == 1
+    proc.kill()
+    proc.communicate(timeout=60)
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "running"
+    result = runner.invoke(app, ["inspect", str(run_dir)])
+    assert result.exit_code == 0, result.output
+    assert "status: crashed" in result.output and f"process {proc.pid}" in result.output
+
+
+def test_observed_status_trusts_other_hosts_and_finished_runs():
+    from neurocb.runs import observed_status
+
+    gone = {"status": "running", "pid": 2 ** 22 + 12345, "host": socket.gethostname(),
+            "start_time": "2026-01-01T00:00:00+00:00"}
+    assert observed_status(gone) == "crashed"
+    assert observed_status({**gone, "host": "elsewhere"}) == "running"
+    assert observed_status({**gone, "status": "completed"}) == "completed"
+    assert observed_status({k: v for k, v in gone.items() if k != "pid"}) == "running"
+    reused = {**gone, "pid": os.getpid(), "start_time": "2000-01-01T00:00:00+00:00"}
+    assert observed_status(reused) == "crashed"  # this process started long after that run
+    assert observed_status({**reused, "start_time": "2999-01-01T00:00:00+00:00"}) == "running"

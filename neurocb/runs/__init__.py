@@ -6,7 +6,7 @@ no other neurocb subpackage.
 
 from .mcaplog import McapLogger, SpikeBatcher, sim_time_ns
 from .mcapread import read_attachment, read_metadata, read_topic, spike_raster, summarize
-from .rundir import Run, default_runs_root, find_completed, load_run, start_run
+from .rundir import Run, default_runs_root, find_completed, load_run, observed_status, start_run
 
 __all__ = [
     "McapLogger",
@@ -15,6 +15,7 @@ __all__ = [
     "default_runs_root",
     "find_completed",
     "load_run",
+    "observed_status",
     "read_attachment",
     "read_metadata",
     "read_topic",

@@ -24,6 +24,7 @@ import datetime as _dt
 import json
 import os
 import re
+import socket
 import sys
 import time
 import traceback
@@ -46,7 +47,7 @@ RESERVED_FIELDS = frozenset(
     {
         "status", "experiment", "name", "config_hash", "seeds", "argv", "start_time",
         "end_time", "duration_s", "host", "python", "platform", "versions", "git", "error",
-        "metadata", "path", "log_error",
+        "metadata", "path", "log_error", "pid",
     }
 )
 _SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
@@ -226,6 +227,7 @@ def _open(
         "config_hash": config_hash,
         "seeds": to_jsonable(dict(seeds)),
         "argv": list(sys.argv),
+        "pid": os.getpid(),
         "start_time": _iso(started),
         **host,
         "versions": versions,
@@ -318,6 +320,50 @@ def load_run(path: str | Path) -> dict[str, Any]:
         info["metrics"] = json.loads(metrics.read_text(encoding="utf-8"))
     info["path"] = str(path)
     return info
+
+
+def observed_status(info: Mapping[str, Any]) -> str | None:
+    """A run's status as it stands now: the recorded one, except that a run recorded as
+    ``running`` whose process on this host is gone (killed with SIGKILL, out of memory, the
+    machine restarted) is ``crashed``: nothing will ever finish it.
+
+    A run started on another host, or by a version that did not record its process, is taken
+    at its word. A process id reused by a later process does not keep a dead run alive: the
+    process must have started no later than the run (Linux's ``/proc``; elsewhere the id alone).
+    """
+    status = info.get("status")
+    pid = info.get("pid")
+    if status != "running" or not isinstance(pid, int) or info.get("host") != socket.gethostname():
+        return status
+    return status if _alive_since(pid, info.get("start_time")) else "crashed"
+
+
+def _alive_since(pid: int, start_time: Any) -> bool:
+    """Whether process `pid` exists and started no later than `start_time` (an ISO time)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass
+    started = _process_start(pid)
+    try:
+        run_started = _dt.datetime.fromisoformat(start_time)
+    except (TypeError, ValueError):
+        return True
+    return started is None or started <= run_started + _dt.timedelta(seconds=2)
+
+
+def _process_start(pid: int) -> _dt.datetime | None:
+    """When process `pid` started, from ``/proc`` (None where that cannot be read)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        ticks = int(fields[19])
+        boot = next(int(line.split()[1]) for line in Path("/proc/stat").read_text().splitlines()
+                    if line.startswith("btime "))
+        return _dt.datetime.fromtimestamp(boot + ticks / os.sysconf("SC_CLK_TCK"), _dt.timezone.utc)
+    except (OSError, ValueError, IndexError, StopIteration):
+        return None
 
 
 def _start_key(info: Mapping[str, Any], path: Path) -> tuple[_dt.datetime, str]:
