@@ -71,3 +71,10 @@ def test_a_sweep_point_the_control_law_cannot_design_fails_before_anything_runs(
                                  "--sweep", "robot.sensors.dead_time_cycles=3,5"])
     assert result.exit_code != 0 and "dead_time_cycles=5" in result.output + result.stderr
     assert not (tmp_path / "radial").exists() or not any((tmp_path / "radial").iterdir())
+
+
+def test_force_with_an_unknown_stage_lists_the_stages(tmp_path):
+    result = runner.invoke(app, ["eval", "radial", str(RADIAL), "--force", "bable", "--runs-dir", str(tmp_path)])
+    assert result.exit_code == 2
+    assert "--force: no stage 'bable'; the stages are babble, dm, cb, cb-golgi" in result.stderr
+    assert "Traceback" not in result.output and not (tmp_path / "radial").exists()

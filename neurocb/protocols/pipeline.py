@@ -212,6 +212,18 @@ def smith(p: Pipeline, model, learn: bool):
 IDEAL_FILE = "ideal.npz"
 
 
+def cb_stage_name(lesion: str | None = None) -> str:
+    """The stage name of CB training, of the intact network or of a developmental lesion."""
+    return "cb" if lesion is None else f"cb-{lesion.replace('_', '-')}"
+
+
+def stage_names() -> tuple[str, ...]:
+    """Every stage an experiment command may run (what `--force` accepts)."""
+    from ..models.lesions import CELL_LESIONS
+
+    return ("babble", "dm", cb_stage_name(), *(cb_stage_name(k) for k in CELL_LESIONS), "radial")
+
+
 def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
     """CB training (SPEC §10): `train_repetitions` reaches per direction, direction by direction,
     with DM + CB learning; artefacts `cerebellum.npz`, the training reaches (with every cycle's
@@ -225,7 +237,7 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
 
     exp = p.experiment
     dm = trained_dm(p)
-    name = "cb" if lesion is None else f"cb-{lesion.replace('_', '-')}"
+    name = cb_stage_name(lesion)
 
     def compute(run) -> dict:
         cb = new_cerebellum(p, lesion)
