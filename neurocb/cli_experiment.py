@@ -91,11 +91,12 @@ def register(app: typer.Typer) -> None:
     def babble(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
                overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
                force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
-        """Motor babbling: random joint targets, straight joint-space moves, every cycle sensed."""
+        """Motor babbling: random joint targets, straight joint-space moves, every cycle sensed (a
+        finished babbling run of the same config is reused; --force babble redoes it)."""
         from .protocols.pipeline import babble_stage
 
         with _progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force or ["babble"], bar, overlay)
+            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
             run_dir = _guard(lambda: babble_stage(p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
         out.print(f"babbling: {metrics['targets']} targets, {metrics['cycles']} control cycles "
@@ -106,7 +107,8 @@ def register(app: typer.Typer) -> None:
               stage: str = typer.Option("dm", "--stage", help="dm (the differential map) or cb (the cerebellum)"),
               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
-        """Train a stage; reuses a cached babbling run with the same config, otherwise babbles first."""
+        """Train a stage, running or reusing the stages before it; a finished run of the same stage,
+        config and inputs is reused (--force STAGE redoes it)."""
         from .cli import _fail, interrupted_status
         from .protocols.pipeline import cb_stage, dm_stage
 
@@ -114,7 +116,7 @@ def register(app: typer.Typer) -> None:
         if stage not in stages:
             _fail(f"--stage: expected one of {', '.join(stages)}, got {stage!r}")
         with _progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force or [stage], bar, overlay)
+            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
             run_dir = _guard(lambda: stages[stage](p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
         if stage == "dm":

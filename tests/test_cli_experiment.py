@@ -22,6 +22,10 @@ def test_babble_with_an_overlay_then_reuse(tmp_path):
     assert result.exit_code == 0, result.output
     (run_dir,) = (tmp_path / "runs" / "radial").glob("*-babble")
     assert json.loads((run_dir / "metrics.json").read_text())["targets"] == 3
+    twice = runner.invoke(app, args)
+    assert twice.exit_code == 0 and "babble: reusing" in twice.output, twice.output
+    forced = runner.invoke(app, [*args, "--force", "babble"])
+    assert forced.exit_code == 0 and len(list((tmp_path / "runs" / "radial").glob("*-babble*"))) == 2
     again = runner.invoke(app, ["train", *args[1:], "--stage", "dm"])
     assert again.exit_code == 0, again.output
     assert "babble: reusing" in again.output
@@ -52,7 +56,7 @@ def test_a_sweep_runs_each_point_through_the_cached_pipeline_and_tabulates_it(tm
     assert [r["value"] for r in rows] == [1, 3] and rows[0]["run"] != rows[1]["run"]
     assert [r["latency_cycles"] for r in rows] == [4, 6]
     for row in rows:
-        config = (Path(row["run"]) / "config.yaml").read_text()
+        config = (sweep_dir.parent / row["run"] / "config.yaml").read_text()
         assert f"dead_time_cycles: {row['value']}" in config
     table = (sweep_dir / "sweep.md").read_text()
     assert table.startswith("| robot.sensors.dead_time_cycles | DM | DM+CB |") and len(table.splitlines()) == 4

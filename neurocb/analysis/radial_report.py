@@ -22,6 +22,18 @@ def _paths(data, prefix: str, directions: int, repetition: int) -> list[np.ndarr
     return [data[f"{prefix}{k}/{repetition}/x_true"] for k in range(directions)]
 
 
+def _upstream(run_dir: Path, stage: str, key: str) -> Path:
+    """The completed run of `stage` with `key` beside `run_dir` (same runs root and experiment):
+    references by key, not by path, hold when a runs folder is moved or copied."""
+    from ..runs import find_completed
+
+    found = find_completed(run_dir.parents[1], run_dir.parent.name, stage, key)
+    if found is None:
+        raise FileNotFoundError(f"{run_dir}: the {stage} run it was made from (key {key}) is not in "
+                                f"{run_dir.parent}: copy or move a runs folder whole")
+    return found
+
+
 def write_radial_figures(run_dir: str | Path) -> list[Path]:
     """Write `figures/radial_training.png`, `radial_test.png`, `e_pred.png`, `rates.png` and (where a
     forward model ran) `predictions.png` of a radial run."""
@@ -32,7 +44,7 @@ def write_radial_figures(run_dir: str | Path) -> list[Path]:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     centre, targets = np.asarray(metrics["centre_m"]), np.asarray(metrics["targets_m"])
     n = len(targets)
-    cb_dir = Path(metrics["cb_run"])
+    cb_dir = _upstream(run_dir, "cb", metrics["cb_key"])
     reps = len(metrics["e_pred_by_training_repetition_deg"])
     out = run_dir / "figures"
     out.mkdir(exist_ok=True)

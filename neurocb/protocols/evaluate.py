@@ -28,8 +28,10 @@ PAPER = {"max_deviation_improvement_pct": 310.0, "execution_time_improvement_pct
 
 
 def radial_key(p: Pipeline) -> str:
+    """The test's key: its config, and the trained networks it runs (config and content)."""
     exp = p.experiment
-    return stage_key("radial", pl.cb_key(p), exp.seed, exp.radial, exp.reach, exp.cb.learn_in_test)
+    trained = [p.digest(pl.cb_stage(p, lesion)) for lesion in (None, *exp.radial.cell_lesions)]
+    return stage_key("radial", pl.cb_key(p), *trained, exp.seed, exp.radial, exp.reach, exp.cb.learn_in_test)
 
 
 def improvement(before: dict, after: dict, key: str, names: tuple[str, str] = ("dm", "dmcb")) -> dict:
@@ -134,7 +136,7 @@ def radial_stage(p: Pipeline):
         training = json.loads((cb_dir / "metrics.json").read_text())
         intact = summaries["DM+CB"]
         metrics = {
-            "centre_m": centre.tolist(), "targets_m": targets.tolist(), "cb_run": str(cb_dir), "conditions": summaries,
+            "centre_m": centre.tolist(), "targets_m": targets.tolist(), "cb_key": pl.cb_key(p), "conditions": summaries,
             "control_law": pl.law_gains(exp), "prediction_delay_cycles": pl.prediction_delay(exp),
             "improvement": _compare(summaries["DM"], intact),
             "paper": PAPER,

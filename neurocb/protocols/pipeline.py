@@ -57,8 +57,9 @@ def babble_stage(p: Pipeline) -> Path:
 
 
 def dm_key(p: Pipeline) -> str:
+    """The DM stage's key: its config, and the babbling it learns from (config and content)."""
     exp = p.experiment
-    return stage_key("dm", babble_key(p), exp.seed, exp.dm)
+    return stage_key("dm", babble_key(p), p.digest(babble_stage(p)), exp.seed, exp.dm)
 
 
 def new_dm(p: Pipeline) -> DM:
@@ -92,7 +93,7 @@ def dm_stage(p: Pipeline) -> Path:
         check = map_error(dm, world)
         world.close()
         check.pop("errors_deg")
-        return {"babble_run": str(babble_dir), "samples": len(samples), "map_check": check}
+        return {"babble_key": babble_key(p), "samples": len(samples), "map_check": check}
 
     return p.stage("dm", dm_key(p), compute)
 
@@ -109,8 +110,10 @@ CB_TRAINING_FILE = "cb_training.npz"
 
 
 def cb_key(p: Pipeline, lesion: str | None = None) -> str:
+    """The CB stage's key: its config, and the trained DM it runs with (config and content; DM's
+    key holds the babbling the mossy centres are fitted to)."""
     exp = p.experiment
-    return stage_key("cb", dm_key(p), exp.seed, exp.cerebellum, exp.cb.model_dump(mode="json", exclude={"learn_in_test"}),
+    return stage_key("cb", dm_key(p), p.digest(dm_stage(p)), exp.seed, exp.cerebellum, exp.cb.model_dump(mode="json", exclude={"learn_in_test"}),
                      exp.radial.train_repetitions, exp.radial.radius_m, exp.radial.directions, exp.reach,
                      *(() if lesion is None else (lesion,)))
 

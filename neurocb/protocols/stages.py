@@ -2,8 +2,11 @@
 everything it depends on (its config sections, the experiment seed, its inputs' keys).
 
 `neurocb eval radial` asks for the stages it needs; a stage whose key matches a completed run is
-reused, anything else runs and is recorded. An interrupted stage leaves its run directory marked
-interrupted and is simply run again next time: finished stages are never lost.
+reused if every file that run recorded at completion still has its content hash (else it runs
+again, and says why); anything else runs and is recorded. A stage's key includes the content
+digest of the stages it reads (`Pipeline.digest`), so a stage is redone when its input is. An
+interrupted stage leaves its run directory marked interrupted and is simply run again next time:
+finished stages are never lost.
 """
 
 from __future__ import annotations
@@ -19,9 +22,9 @@ from pydantic import BaseModel
 
 from .. import __version__
 from ..config import ExperimentConfig, dump_yaml
-from ..runs import Run, find_completed, start_run
+from ..runs import Run, artefact_digest, find_completed, start_run, verify_artefacts
 
-FORMAT = 6
+FORMAT = 7
 """Version of the stages' artefacts and metrics: bump it when their layout changes, so runs
 cached by an older layout are not reused."""
 
@@ -64,6 +67,7 @@ class Pipeline:
     reused: list[str] = field(default_factory=list)
     ran: list[str] = field(default_factory=list)
     _known: dict[tuple[str, str], Path] = field(default_factory=dict, repr=False)
+    _digests: dict[Path, str] = field(default_factory=dict, repr=False)
 
     def stage(self, name: str, key: str, compute: Callable[[Run], dict], *, mcap: bool = True) -> Path:
         """The run directory of stage `name` with key `key`: reused if completed, else computed.
@@ -75,11 +79,14 @@ class Pipeline:
             return self._known[(name, key)]
         if name not in self.force:
             cached = find_completed(self.root, self.experiment.name, name, key)
-            if cached is not None:
+            problems = verify_artefacts(cached) if cached is not None else []
+            if cached is not None and not problems:
                 self.reused.append(name)
                 self.log(f"{name}: reusing {cached}")
                 self._known[(name, key)] = cached
                 return cached
+            if problems:
+                self.log(f"{name}: not reusing {cached}: {'; '.join(problems)} since it completed; running it again")
         exp = self.experiment
         with start_run(exp.name, name, config_yaml=dump_yaml(exp), config_hash=key,
                        seeds={"experiment": exp.seed}, root=self.root, mcap=mcap, stage=name,
@@ -89,3 +96,10 @@ class Pipeline:
         self.ran.append(name)
         self._known[(name, key)] = run.path
         return run.path
+
+    def digest(self, run_dir: Path) -> str:
+        """Content digest of what a completed stage produced (`runs.artefact_digest`), for the
+        keys of the stages that read it."""
+        if run_dir not in self._digests:
+            self._digests[run_dir] = artefact_digest(run_dir)
+        return self._digests[run_dir]

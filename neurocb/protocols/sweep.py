@@ -36,12 +36,13 @@ def point_row(value, metrics: dict) -> dict:
 
 def run_sweep(field: str, values: list[str], radial_for: Callable[[str], Path]) -> list[dict]:
     """`radial_for(override)` runs (or reuses) the radial stage with `field=value` set and returns
-    its run directory; one row per value, in the order given."""
+    its run directory; one row per value, in the order given, naming its run (a folder beside the
+    sweep's own, so that the runs folder can move)."""
     rows = []
     for text in values:
         run_dir = radial_for(f"{field}={text}")
         metrics = json.loads((run_dir / "metrics.json").read_text())
         row = point_row(yaml.safe_load(text), metrics)
-        row["run"] = str(run_dir)
+        row["run"] = run_dir.name
         rows.append(row)
     return rows

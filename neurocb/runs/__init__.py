@@ -6,11 +6,13 @@ no other neurocb subpackage.
 
 from .mcaplog import McapLogger, SpikeBatcher, sim_time_ns
 from .mcapread import read_attachment, read_metadata, read_topic, spike_raster, summarize
-from .rundir import Run, default_runs_root, find_completed, load_run, observed_status, start_run
+from .rundir import (Run, artefact_digest, default_runs_root, find_completed, load_run, observed_status,
+                     start_run, verify_artefacts)
 
 __all__ = [
     "McapLogger",
     "Run",
+    "artefact_digest",
     "SpikeBatcher",
     "default_runs_root",
     "find_completed",
@@ -23,4 +25,5 @@ __all__ = [
     "spike_raster",
     "start_run",
     "summarize",
+    "verify_artefacts",
 ]

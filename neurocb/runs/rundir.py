@@ -21,6 +21,7 @@ so it can never collide with the fields above.
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import json
 import os
 import re
@@ -47,7 +48,7 @@ RESERVED_FIELDS = frozenset(
     {
         "status", "experiment", "name", "config_hash", "seeds", "argv", "start_time",
         "end_time", "duration_s", "host", "python", "platform", "versions", "git", "error",
-        "metadata", "path", "log_error", "pid",
+        "metadata", "path", "log_error", "pid", "artefacts",
     }
 )
 _SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
@@ -189,6 +190,8 @@ class Run:
             raise close_error
 
     def _record(self, status: str, error: dict[str, str] | None) -> None:
+        if status == "completed":
+            self._info["artefacts"] = _file_hashes(self.path)
         self._info["status"] = status
         self._info["end_time"] = _iso(_utc_now())
         self._info["duration_s"] = time.monotonic() - self._t0
@@ -309,6 +312,52 @@ def start_run(
         run._finish("failed", _describe(exc))
         raise
     run._finish("completed", None)
+
+
+def _file_hashes(path: Path) -> dict[str, str]:
+    """SHA-256 of every file of a run directory but ``run.json``, by relative path (POSIX)."""
+    return {f.relative_to(path).as_posix(): _sha256(f)
+            for f in sorted(path.rglob("*")) if f.is_file() and f.name != RUN_JSON}
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def verify_artefacts(path: str | Path) -> list[str]:
+    """What no longer matches in a completed run: each file it recorded at completion (config,
+    metrics, artefacts, log) that is missing or whose content hash changed; empty if all match.
+
+    A run that recorded no hashes (an older version's) cannot be vouched for and says so.
+    """
+    path = Path(path)
+    try:
+        recorded = json.loads((path / RUN_JSON).read_text(encoding="utf-8")).get("artefacts")
+    except (OSError, ValueError) as exc:
+        return [f"{RUN_JSON} unreadable ({exc})"]
+    if not isinstance(recorded, dict):
+        return ["it recorded no content hashes"]
+    problems = []
+    for name, digest in recorded.items():
+        target = path / name
+        if not target.is_file():
+            problems.append(f"{name} is missing")
+        elif _sha256(target) != digest:
+            problems.append(f"{name} has changed")
+    return problems
+
+
+def artefact_digest(path: str | Path) -> str:
+    """One hash of what a completed run produced (its recorded artefacts and metrics; not its
+    config, which the stage key covers, nor its log, which holds wall-clock times): what a
+    downstream stage's key includes, so that it is redone when its input changes."""
+    recorded = json.loads((Path(path) / RUN_JSON).read_text(encoding="utf-8")).get("artefacts") or {}
+    produced = {k: v for k, v in recorded.items() if k not in (CONFIG_YAML, LOG_MCAP)}
+    return hashlib.sha256(json.dumps(produced, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def load_run(path: str | Path) -> dict[str, Any]:
