@@ -28,6 +28,8 @@ import numpy as np
 
 try:
     import numba
+    from numba.core import types as nb_types
+    from numba.experimental import structref
     from numba.typed import List as TypedList
 except ImportError:  # pragma: no cover - exercised where numba is absent
     numba = None
@@ -120,17 +122,27 @@ def neurons_2003(v, u, a, b, c, d, I, fired):
     return bad
 
 @njit
-def run_chunk(n_steps, t0, numerics, v, u, a, a4, b, c, d,
-              ext_idx, ext_val, noisy, noise_sigma, noise,
-              delays, del_meta, del_ptr, del_syn, del_post, w, ring, ring_n,
-              syn, syn_decay, syn_span,
-              plastic, out_step, out_idx, I, part, kicks, fired):
-    """Run `n_steps` steps from step `t0`; returns (spikes written to out_step/out_idx, the step
-    whose state was non-finite or −1). Delivery group g has delay `delays[g]` and
-    `del_meta[g]` = (channel, first group of its channel, lo, hi: the neuron range it reaches);
-    `syn` (channels × N) holds the decaying currents, `syn_span` their (lo, hi). `I` (the
-    network's input vector), `part` (float, N), `kicks` (zero, like `syn`) and `fired` (bool, N)
-    are written as scratch."""
+def run_chunk(bound, n_steps, t0, noise, plastic):
+    """Run `n_steps` steps from step `t0` on the arrays held by `bound` (a `Bound`), with `noise`
+    (steps × noisy neurons) pre-drawn, pairing for STDP if `plastic`; returns (spikes written to
+    out_step/out_idx, the step whose state was non-finite or −1).
+
+    Delivery group g has delay `delays[g]` and `del_meta[g]` = (channel, first group of its
+    channel, lo, hi: the neuron range it reaches); `syn` (channels × N) holds the decaying
+    currents, `syn_span` their (lo, hi). `I` (the network's input vector), `part` (float, N),
+    `kicks` (zero, like `syn`) and `fired` (bool, N) are written as scratch. The fields are
+    unpacked once here: each one used is a reference counted on the way in and out.
+    """
+    numerics, v, u, a, a4, b, c, d = (bound.numerics, bound.v, bound.u, bound.a, bound.a4, bound.b,
+                                      bound.c, bound.d)
+    ext_idx, ext_val, noisy, noise_sigma = bound.ext_idx, bound.ext_val, bound.noisy, bound.noise_sigma
+    delays, del_meta, del_ptr, del_syn, del_post = (bound.delays, bound.del_meta, bound.del_ptr, bound.del_syn,
+                                                    bound.del_post)
+    w, ring, ring_n, syn, syn_decay, syn_span = (bound.w, bound.ring, bound.ring_n, bound.syn, bound.syn_decay,
+                                                 bound.syn_span)
+    pairing = bound.plastic if plastic else bound.frozen
+    out_step, out_idx, I, part, kicks, fired = (bound.out_step, bound.out_idx, bound.I, bound.part, bound.kicks,
+                                                bound.fired)
     N = v.size
     H = ring_n.size
     n_out = 0
@@ -180,7 +192,7 @@ def run_chunk(n_steps, t0, numerics, v, u, a, a4, b, c, d,
             out_step[n_out] = t
             out_idx[n_out] = ring[slot, f]
             n_out += 1
-        for p in plastic:
+        for p in pairing:
             stdp_step(p, t, ring, ring_n, slot, n_fired, w)
     return n_out, -1
 
@@ -253,13 +265,47 @@ def pack_plastic(projections, pops) -> "TypedList":
     return out
 
 
+# What `run_chunk` reads and writes that stays the same for a network's lifetime: one `Bound`
+# record, so that a call passes one object instead of thirty arrays.
+BOUND_FIELDS = ("numerics", "v", "u", "a", "a4", "b", "c", "d", "ext_idx", "ext_val", "noisy", "noise_sigma",
+                "delays", "del_meta", "del_ptr", "del_syn", "del_post", "w", "ring", "ring_n",
+                "syn", "syn_decay", "syn_span", "plastic", "frozen",
+                "out_step", "out_idx", "I", "part", "kicks", "fired")
+
+if AVAILABLE:
+    @structref.register
+    class BoundType(nb_types.StructRef):
+        """The Numba type of a `Bound` record (one per combination of its fields' types)."""
+
+        def preprocess_fields(self, fields):
+            return tuple((name, nb_types.unliteral(typ)) for name, typ in fields)
+
+    class Bound(structref.StructRefProxy):
+        """A kernel's fixed arguments as one record of references to the network's own arrays
+        (written in place by the kernel, seen at once from Python).
+
+        Numba's dispatch costs about 75 ns per array argument (its type is looked up, then it is
+        unboxed): with thirty of them a one-step call spent more time getting in than stepping.
+        A record is one argument whatever it holds.
+        """
+
+        def __new__(cls, *fields):
+            return _new_bound(*fields)
+
+    structref.define_proxy(Bound, BoundType, list(BOUND_FIELDS))
+
+    @njit
+    def _new_bound(*fields):
+        return Bound(*fields)
+
+
 class ChunkRunner:
     """Runs a `Network` in compiled chunks; built once per network, reusing its buffers.
 
     The kernel's arguments that never change (state, parameters, synapses, buffers: the same
-    array objects for the network's lifetime, all written in place) are bound once, so a call
-    costs Numba's dispatch and little else: with one call per step (an input that changes every
-    step) the fixed cost is what limits speed.
+    array objects for the network's lifetime, all written in place) are bound once into a
+    `Bound` record, so a call costs Numba's dispatch of five arguments and little else: with one
+    call per step (an input that changes every step) the fixed cost is what limits speed.
     """
 
     def __init__(self, net, max_spikes: int = 2_000_000):
@@ -279,26 +325,25 @@ class ChunkRunner:
             offset += csr.items.size
         self.del_items = np.concatenate(items).astype(np.int64) if items else np.zeros(0, np.int64)
         self.del_post = net.syn_post[self.del_items]
-        self.plastic = pack_plastic(net._plastic, net.pops)
-        self.frozen = pack_plastic([], net.pops)
         self.max_steps = max(1, min(1000, max_spikes // max(net.N, 1)))
         self.out_step = np.empty(self.max_steps * net.N, dtype=np.int64)
         self.out_idx = np.empty(self.max_steps * net.N, dtype=np.int64)
         self.numerics = 0 if net.numerics == "nemo" else 1
         nrn = net.neurons
         ext_idx, ext_val = net._external()
-        self._state = (self.numerics, nrn.v, nrn.u, nrn.a, nrn._quarter_a, nrn.b, nrn.c, nrn.d,
-                       ext_idx, ext_val, net._noisy, net._noise_sigma)
-        self._synapses = (self.delays, self.del_meta, self.del_ptr, self.del_items, self.del_post, net.w, net._ring,
-                          net._ring_n, net._syn, net._syn_decay, self.syn_span)
-        self._buffers = (self.out_step, self.out_idx, net._I, np.empty(net.N), np.zeros_like(net._syn),
-                         np.empty(net.N, dtype=np.bool_))
+        self.bound = Bound(
+            self.numerics, nrn.v, nrn.u, nrn.a, nrn._quarter_a, nrn.b, nrn.c, nrn.d,
+            ext_idx, ext_val, net._noisy, net._noise_sigma,
+            self.delays, self.del_meta, self.del_ptr, self.del_items, self.del_post, net.w, net._ring,
+            net._ring_n, net._syn, net._syn_decay, self.syn_span,
+            pack_plastic(net._plastic, net.pops), pack_plastic([], net.pops),
+            self.out_step, self.out_idx, net._I, np.empty(net.N), np.zeros_like(net._syn),
+            np.empty(net.N, dtype=np.bool_))
 
     def run(self, n_steps: int, noise: np.ndarray):
         """Advance `n_steps` (≤ `max_steps`) steps from `net.t` with the drives' current values;
         returns (steps, neurons) of all spikes and the step at which the state became
         non-finite (−1 if none)."""
         net = self.net
-        n_out, bad = run_chunk(n_steps, net.t, *self._state, noise, *self._synapses,
-                               self.plastic if net.plastic else self.frozen, *self._buffers)
+        n_out, bad = run_chunk(self.bound, n_steps, net.t, noise, net.plastic)
         return self.out_step[:n_out], self.out_idx[:n_out], bad
