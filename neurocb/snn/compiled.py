@@ -18,6 +18,12 @@ compiled chunk as after a NumPy step.
 
 A chunk holds external currents constant (drives change only at chunk boundaries) and takes
 its noise pre-drawn from the network's generator, so the random stream is the one NumPy uses.
+
+A protocol may set the drives before every one-step chunk, so their encoding is compiled too
+(`gaussian_exponent`, `error_current`, used by drives bound to a compiled network): the same
+operations in the same order as `GaussianDrive` and `ErrorDrive`'s NumPy code, except the
+exponential, which stays NumPy's (its SIMD exp and the libm exp Numba calls differ in the last
+bit for some arguments).
 """
 
 from __future__ import annotations
@@ -263,6 +269,38 @@ def pack_plastic(projections, pops) -> "TypedList":
                     stdp.by_post.items.astype(np.int64), stdp.pre.astype(np.int64), stdp.post.astype(np.int64),
                     stdp.acc, pt.m, pt.t, pt.decay, qt.m, qt.t, qt.decay))
     return out
+
+
+@njit
+def gaussian_exponent(value, lo, hi, saturate, owner, centre, den, out):
+    """out[i] = −(ψ − ψ_c,i)² / (2σ_i²) for every neuron i of a Gaussian code, ψ = value[owner[i]]
+    (clipped to [lo, hi] of its variable if `saturate`): `GaussianDrive.set`'s arithmetic, in its
+    order, so the result is bit-identical. The exponential itself stays NumPy's (its SIMD exp
+    and the libm exp Numba calls differ in the last bit for some arguments)."""
+    for i in range(out.size):
+        k = owner[i]
+        psi = value[k]
+        if saturate:  # np.clip: max with lo, then min with hi; NaN stays NaN
+            if psi < lo[k]:
+                psi = lo[k]
+            if psi > hi[k]:
+                psi = hi[k]
+        x = psi - centre[i]
+        out[i] = -(x * x) / den[i]
+
+
+@njit
+def error_current(value, threshold, i_max, positive, negative, current):
+    """`ErrorDrive.set`'s rule: no current, then i_max into the positive (negative) assembly of
+    every DOF whose error is above `threshold` (below −`threshold`); `positive` and `negative`
+    hold each DOF's (start, stop)."""
+    current[:] = 0.0
+    for j in range(value.size):
+        e = value[j]
+        if e > threshold:
+            current[positive[j, 0]:positive[j, 1]] = i_max
+        elif e < -threshold:
+            current[negative[j, 0]:negative[j, 1]] = i_max
 
 
 # What `run_chunk` reads and writes that stays the same for a network's lifetime: one `Bound`

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config.schema import ErrorInput, GaussianInput, ListSchedule, Population, TonicInput
-from . import coding
+from . import coding, compiled
 
 
 class Schedule:
@@ -33,7 +33,7 @@ class Drive:
     """Base: a current vector added to neurons `sl` of the network at every step.
 
     `set` writes `current` in place: the compiled backend reads it through a view (see
-    `Network._bind_drives`), so rebinding `current` to a new array would go unseen.
+    `bind`), so rebinding `current` to a new array would go unseen.
     """
 
     def __init__(self, sl: slice, schedule: Schedule | None = None):
@@ -41,6 +41,16 @@ class Drive:
         self.current = np.zeros(sl.stop - sl.start)
         self.schedule = schedule
         self.value: np.ndarray | None = None
+        self.bound = False
+        """Whether `current` is a view into the compiled backend's input vector; a bound drive
+        encodes with compiled code where it has any (same arithmetic, same bits)."""
+
+    def bind(self, current: np.ndarray) -> None:
+        """Write into `current` (a view of the compiled kernel's external-current vector, see
+        `Network._bind_drives`) from now on, starting from the value held now."""
+        current[:] = self.current
+        self.current = current
+        self.bound = True
 
     def advance(self, t: int) -> None:
         """Move to the schedule's value for step t (no-op without a schedule)."""
@@ -81,6 +91,10 @@ class GaussianDrive(Drive):
         self._den = np.concatenate([2.0 * np.asarray(s) ** 2 for s in self.sigmas])
         self._lo = np.array([c.min() for c in self.centres])
         self._hi = np.array([c.max() for c in self.centres])
+        self._exponent = np.empty(self._c.size)
+        start = int(self._where[0]) if self._where.size else 0
+        contiguous = np.array_equal(self._where, np.arange(start, start + self._where.size))
+        self._span = slice(start, start + self._where.size) if contiguous else None
 
     def set_coding(self, assembly: str, centres: np.ndarray, sigma: np.ndarray) -> None:
         """Replace one assembly's tuning (e.g. with SOA centres from babbling data)."""
@@ -89,6 +103,12 @@ class GaussianDrive(Drive):
         self._pack()
         if self.value is not None:
             self.set(self.value)
+
+    def bind(self, current: np.ndarray) -> None:
+        super().bind(current)
+        # Load the compiled encoder now (from Numba's cache: milliseconds), not on the first `set`.
+        compiled.gaussian_exponent(self._lo, self._lo, self._hi, self.saturate, self._owner, self._c, self._den,
+                                   self._exponent)
 
     def set(self, value) -> None:
         """Encode one value per variable, in the order of `variables`.
@@ -101,9 +121,27 @@ class GaussianDrive(Drive):
         code's range rather than teach the end value at full strength.
         """
         self.value = np.asarray(value, dtype=float).reshape(len(self.names))
-        psi = np.clip(self.value, self._lo, self._hi) if self.saturate else self.value
+        if self.bound:
+            self._encode_compiled(self.value)
+        else:
+            self._encode(self.value)
+
+    def _encode(self, value: np.ndarray) -> None:
+        """The reference encoding: I = i_max·exp(−(ψ − ψ_c)² / (2σ²)), ψ clipped if `saturate`."""
+        psi = np.clip(value, self._lo, self._hi) if self.saturate else value
         x = psi[self._owner] - self._c
         self.current[self._where] = self.i_max * np.exp(-(x * x) / self._den)
+
+    def _encode_compiled(self, value: np.ndarray) -> None:
+        """`_encode` in three calls instead of nine (a bound drive may be set every 1 ms step):
+        the exponent compiled, then NumPy's exp and the scaling in place."""
+        e = self._exponent
+        compiled.gaussian_exponent(value, self._lo, self._hi, self.saturate, self._owner, self._c, self._den, e)
+        np.exp(e, out=e)
+        if self._span is not None:
+            np.multiply(self.i_max, e, out=self.current[self._span])
+        else:
+            self.current[self._where] = np.multiply(self.i_max, e, out=e)
 
 
 class TonicDrive(Drive):
@@ -127,15 +165,26 @@ class ErrorDrive(Drive):
         self.positive = [slices[d.positive] for d in spec.dofs]
         self.negative = [slices[d.negative] for d in spec.dofs]
         self.threshold, self.i_max = spec.threshold, spec.i_max
+        self._pos, self._neg = (np.array([(s.start, s.stop) for s in sides], dtype=np.int64).reshape(-1, 2)
+                                for sides in (self.positive, self.negative))
         n = len(spec.dofs)
         schedule = None
         if spec.schedule is not None:
             schedule = Schedule(spec.schedule, np.full(n, spec.range[0]), np.full(n, spec.range[1]), rng)
         super().__init__(slice(offset, offset + pop.N), schedule)
 
+    def bind(self, current: np.ndarray) -> None:
+        super().bind(current)
+        # Load the compiled encoder now (from Numba's cache: milliseconds), not on the first `set`.
+        compiled.error_current(np.zeros(len(self.positive)), self.threshold, self.i_max, self._pos, self._neg,
+                               np.empty_like(current))
+
     def set(self, value) -> None:
         """Set the signed error of every DOF."""
         self.value = np.asarray(value, dtype=float).reshape(len(self.positive))
+        if self.bound:  # the same rule, compiled: one call instead of a few per DOF
+            compiled.error_current(self.value, self.threshold, self.i_max, self._pos, self._neg, self.current)
+            return
         self.current[:] = 0.0
         for e, pos, neg in zip(self.value, self.positive, self.negative):
             if e > self.threshold:

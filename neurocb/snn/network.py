@@ -312,7 +312,7 @@ class Network:
         offset = 0
         for d in self.drives.values():
             n = d.current.size
-            d.current = val[offset:offset + n]
+            d.bind(val[offset:offset + n])
             offset += n
         self._bound_external = (idx, val)
 

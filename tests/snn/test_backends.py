@@ -2,7 +2,8 @@
 
 The NumPy engine is the readable reference (and is itself tested against independent
 integrations elsewhere); the compiled kernel must reproduce it exactly, including noise,
-scheduled inputs, delays, both STDP rules with their apply schedules, and mixed `step`/`run` use.
+scheduled inputs, delays, both STDP rules with their apply schedules, mixed `step`/`run` use, and
+drives set before every one-step run (the compiled backend's encoders against NumPy's).
 """
 
 from __future__ import annotations
@@ -160,3 +161,89 @@ def test_plasticity_off_pairs_nothing_and_spikes_the_same(backend):
     off.run(500)
     assert not any(p.stdp.acc.any() for p in off._plastic)
     np.testing.assert_array_equal(off.w, Network(spec, backend=backend).w)
+
+
+def _inputs_per_step(net, rng, steps):
+    """Random values for every drive of `net`, one row per step: Gaussian values spread 20 %
+    past their range (saturation), signed errors across the olive's threshold."""
+    out = {}
+    for name, inp in net.spec.inputs.items():
+        if inp.kind == "gaussian":
+            lo, hi = np.array([v.range for v in inp.variables.values()]).T
+            out[name] = rng.uniform(lo - 0.2 * (hi - lo), hi + 0.2 * (hi - lo), size=(steps, lo.size))
+        else:
+            out[name] = rng.uniform(-1, 1, size=(steps, len(inp.dofs)))
+    return out
+
+
+@pytest.mark.parametrize("config", ["cerebellum.yaml", "cerebellum_efference.yaml"])
+@pytest.mark.parametrize("plastic", [False, True])
+def test_inputs_set_every_step_are_identical(config, plastic):
+    """A protocol that sets every drive before each one-step run: the compiled backend's bound
+    drives encode with compiled code and the kernel takes one call per step; spikes, state,
+    weights and the drives' currents must be the NumPy engine's, bit for bit."""
+    spec = load_config(CEREBELLUM.parent / config).without_schedules()
+    spec.populations["GC"].noise_sigma = 1.0
+    values = _inputs_per_step(Network(spec, backend="numpy"), np.random.default_rng(3), 400)
+    nets = {}
+    for backend in ("numpy", "numba"):
+        net = Network(spec, backend=backend)
+        net.plastic = plastic
+        spikes = SpikeMonitor(net)
+        for k in range(400):
+            for name, drive in net.drives.items():
+                drive.set(values[name][k])
+            net.run(1, (spikes,))
+        nets[backend] = (net, spikes)
+    (a, sa), (b, sb) = nets["numpy"], nets["numba"]
+    assert b.drives["mossy"].bound and not a.drives["mossy"].bound
+    assert sum(sa.spikes(p)[0].size for p in a.pops) > 1000
+    for pop in a.pops:
+        for x, y in zip(sa.spikes(pop), sb.spikes(pop)):
+            np.testing.assert_array_equal(x, y, err_msg=pop)
+    for x, y in [(a.neurons.v, b.neurons.v), (a.neurons.u, b.neurons.u), (a.w, b.w), (a._syn, b._syn),
+                 (a.input_current, b.input_current)]:
+        np.testing.assert_array_equal(x.view(np.int64), y.view(np.int64))
+    for name in a.drives:
+        np.testing.assert_array_equal(a.drives[name].current.view(np.int64), b.drives[name].current.view(np.int64))
+
+
+def _drive_pair(kind):
+    """The same drive twice, one left with the NumPy encoding and one bound (compiled encoding).
+    The Gaussian one encodes its variables out of assembly order, one assembly not at all, so the
+    compiled path writes through a scatter; the error one has overlapping DOFs."""
+    if kind == "gaussian":
+        pops = {"MF": {"a": 0.2, "b": 0.17, "c": -59, "d": 14, "N": 15, "assemblies": {"q": 5, "v": 7, "w": 3}}}
+        inputs = {"mossy": {"kind": "gaussian", "target": "MF", "i_max": 12.0, "saturate": True, "variables": {
+            "v": {"range": [-1.0, 1.0], "centres": [-1.0, -0.6, -0.3, 0.0, 0.2, 0.5, 1.0], "sigma": 0.25},
+            "q": {"range": [-170.0, -135.0]}}}}
+    else:
+        pops = {"IO": {"a": 0.02, "b": 0.25, "c": -65, "d": 6, "N": 9, "assemblies": {"a": 3, "b": 3, "c": 3}}}
+        inputs = {"olive": {"kind": "error", "target": "IO", "threshold": 0.3, "i_max": 8.0,
+                            "dofs": [{"positive": "a", "negative": "b"}, {"positive": "b", "negative": "c"}]}}
+    spec = NetworkConfig.model_validate({"populations": pops, "inputs": inputs})
+    ref, fast = (next(iter(Network(spec, backend="numba").drives.values())) for _ in range(2))
+    fast.bind(np.zeros_like(fast.current))
+    return ref, fast
+
+
+def _bits(x: np.ndarray) -> np.ndarray:
+    """The bit patterns of x, every NaN as one: a NaN's sign is not arithmetic (LLVM may move a
+    negation across a division), and a NaN current stops the run anyway (SimulationError)."""
+    return np.where(np.isnan(x), np.nan, x).view(np.int64)
+
+
+@pytest.mark.parametrize("kind", ["gaussian", "error"])
+def test_compiled_encoding_is_the_reference_bit_for_bit(kind):
+    ref, fast = _drive_pair(kind)
+    n = len(ref.names) if kind == "gaussian" else len(ref.positive)
+    rng = np.random.default_rng(7)
+    rows = [rng.uniform(-200, 20, n) if kind == "gaussian" else rng.uniform(-1, 1, n) for _ in range(2000)]
+    rows += [np.full(n, x) for x in (0.0, -0.0, 0.3, -0.3, 1e300, -1e300, np.inf, -np.inf, np.nan)]
+    for saturate in ((True, False) if kind == "gaussian" else (None,)):
+        if saturate is not None:
+            ref.saturate = fast.saturate = saturate
+        for row in rows:
+            ref.set(row)
+            fast.set(row)
+            np.testing.assert_array_equal(_bits(ref.current), _bits(fast.current), err_msg=f"{row}")
