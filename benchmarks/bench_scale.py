@@ -12,9 +12,10 @@ static (no STDP) and with STDP, with the inputs
 "static" runs with `Network.plastic` off (no pairing), "stdp" with it on, on the same network.
 A SpikeCounter is the monitor (what the controllers keep). `--src DIR` runs the children on
 another checkout (e.g. the commit before a change) at scale 1 only when it has no `scale`,
-so before/after come from one run on one machine.
+so before/after come from one run on one machine. `--repeats N` runs each child N times,
+the sources taking turns, and reports the median of each figure (a shared machine is noisy).
 
-    python benchmarks/bench_scale.py [--scales 1,10,100] [--duration 2] [--src DIR ...]
+    python benchmarks/bench_scale.py [--scales 1,10,100] [--duration 2] [--src DIR ...] [--repeats N]
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import json
 import os
 import platform
 import resource
+import statistics
 import subprocess
 import sys
 import time
@@ -99,6 +101,7 @@ def main() -> None:
     parser.add_argument("--min-duration", type=float, default=0.2, help="shortest simulated seconds (large scales)")
     parser.add_argument("--modes", default=",".join(MODES))
     parser.add_argument("--src", action="append", default=[], help="also run on this checkout (repeatable)")
+    parser.add_argument("--repeats", type=int, default=1, help="runs per child; the median of each figure")
     parser.add_argument("--child", type=float, help=argparse.SUPPRESS)
     parser.add_argument("--child-ms", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -113,20 +116,26 @@ def main() -> None:
     header = (f"{'source':<12} {'scale':>5} {'N':>7} {'synapses':>9} {'build s':>7} {'RSS MB':>7} "
               + " ".join(f"{k + ' ' + m:>12}" for k in ("static", "stdp") for m in modes) + f" {'end RSS':>8}")
     print(header)
-    for src in sources:
-        has_scale = "scale:" in Path(src, "neurocb", "config", "schema.py").read_text()
-        for scale in (float(s) for s in args.scales.split(",")):
-            if scale != 1 and not has_scale:
+    for scale in (float(s) for s in args.scales.split(",")):
+        ms = max(int(args.min_duration * 1000), int(args.duration * 1000 / scale))
+        ms -= ms % 10
+        runs: dict[str, list[dict]] = {src: [] for src in sources}
+        for _ in range(args.repeats):
+            for src in sources:
+                has_scale = "scale:" in Path(src, "neurocb", "config", "schema.py").read_text()
+                if scale != 1 and not has_scale:
+                    continue
+                env = {**os.environ, "PYTHONPATH": src}
+                done = subprocess.run([sys.executable, __file__, "--child", str(scale), "--child-ms", str(ms),
+                                       "--modes", args.modes], env=env, cwd=src, capture_output=True, text=True)
+                if done.returncode:
+                    print(f"{Path(src).name:<12} {scale:5g} failed:\n{done.stderr[-2000:]}")
+                    continue
+                runs[src].append(json.loads(done.stdout.strip().splitlines()[-1]))
+        for src, rs in runs.items():
+            if not rs:
                 continue
-            ms = max(int(args.min_duration * 1000), int(args.duration * 1000 / scale))
-            ms -= ms % 10
-            env = {**os.environ, "PYTHONPATH": src}
-            done = subprocess.run([sys.executable, __file__, "--child", str(scale), "--child-ms", str(ms),
-                                   "--modes", args.modes], env=env, cwd=src, capture_output=True, text=True)
-            if done.returncode:
-                print(f"{Path(src).name:<12} {scale:5g} failed:\n{done.stderr[-2000:]}")
-                continue
-            r = json.loads(done.stdout.strip().splitlines()[-1])
+            r = {k: statistics.median(x[k] for x in rs) if isinstance(rs[0][k], float) else rs[0][k] for k in rs[0]}
             cells = " ".join(f"{r[f'{k}_{m}_us']:12.1f}" for k in ("static", "stdp") for m in modes)
             print(f"{Path(src).name:<12} {scale:5g} {r['N']:7d} {r['synapses']:9d} {r['build_s']:7.2f} "
                   f"{r['rss_build_mb']:7.0f} {cells} {r['rss_end_mb']:8.0f}", flush=True)
