@@ -8,6 +8,8 @@ imported by the commands that need them, so `neurocb validate` starts fast.
 
 from __future__ import annotations
 
+import errno
+import os
 import re
 import signal
 import sys
@@ -49,6 +51,39 @@ def _main() -> None:
 def interrupted_status(exc: KeyboardInterrupt) -> int:
     """Exit status of an interrupted command: 143 after SIGTERM, 130 after Ctrl-C."""
     return 143 if isinstance(exc, Terminated) else 130
+
+
+_OS_HINTS = {
+    errno.ENOSPC: "the disk is full: finished stages are kept; free some space and run again",
+    errno.EDQUOT: "the disk quota is used up: finished stages are kept; free some space and run again",
+    errno.EACCES: "not writable here: choose another --runs-dir (or $NEUROCB_RUNS_DIR) or --out",
+    errno.EPERM: "not writable here: choose another --runs-dir (or $NEUROCB_RUNS_DIR) or --out",
+    errno.EROFS: "a read-only file system: choose another --runs-dir (or $NEUROCB_RUNS_DIR) or --out",
+    errno.ENOTDIR: "a part of that path is a file, not a folder",
+    errno.EEXIST: "a file is in the way of a folder",
+    errno.ENOENT: "it cannot be created there",
+}
+
+
+def describe_os_error(exc: OSError) -> str:
+    """One line for a failure of the machine rather than of the input: what, where, and what to do."""
+    where = f"{exc.filename}: " if exc.filename else ""
+    what = exc.strerror or str(exc)
+    hint = _OS_HINTS.get(exc.errno)
+    return f"{where}{what}" + (f" ({hint})" if hint else "")
+
+
+def main() -> None:
+    """The `neurocb` console script: the commands of `app`, with a failure of the environment (a
+    folder that cannot be written, a full disk, a path under /proc) as one line and exit status
+    1 instead of a traceback; NEUROCB_DEBUG=1 shows the traceback."""
+    try:
+        app()
+    except OSError as exc:
+        if os.environ.get("NEUROCB_DEBUG"):
+            raise
+        typer.echo(f"error: {describe_os_error(exc)}", err=True)
+        sys.exit(1)
 
 
 def _fail(message: str, code: int = 2) -> None:
@@ -107,14 +142,22 @@ def simulate(config: Path = typer.Argument(..., help="A network config (kind: ne
              mcap: bool = typer.Option(True, help="Write spikes and rates to log.mcap.")) -> None:
     """Run a network on its own inputs; print per-population firing rates; write a run directory."""
     from .protocols.simulate import simulate as run_simulation
-    from .runs import start_run
-    from .snn import SimulationError
+    from .runs import RUN_NAME, start_run
+    from .snn import NetworkTooLarge, SimulationError
+    from .snn.size import check_size
 
     duration_ms = parse_duration_ms(duration)
+    if not RUN_NAME.fullmatch(name):
+        _fail(f"--name {name!r}: expected one path component of letters, digits, '.', '_' or '-' "
+              "(not starting with '.', '_' or '-')")
     cfg: NetworkConfig = _load(config, (overrides or []) + ([f"seed={seed}"] if seed is not None else []),
                                expect=NetworkConfig)
     if backend not in ("auto", "numpy", "numba"):
         _fail(f"--backend: expected auto, numpy or numba, got {backend!r}")
+    try:
+        check_size(cfg.scaled() if cfg.scale != 1 else cfg)
+    except NetworkTooLarge as exc:
+        _fail(f"{config}: {exc}")
     try:
         with start_run(cfg.name, name, config_yaml=dump_yaml(cfg), config_hash=config_hash(cfg),
                        seeds={"network": cfg.seed}, root=runs_dir, mcap=mcap, stage="simulate",
@@ -203,10 +246,6 @@ from .cli_plot import register as _register_plot  # noqa: E402
 _register_experiment(app)
 _register_optimise(app)
 _register_plot(app)
-
-
-def main() -> None:  # pragma: no cover - console entry point
-    app()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -69,13 +69,15 @@ def _guard(body):
     from .models.ideal import IdealFitError
     from .models.smith import LoopDesignError
     from .robot import MarkerNotSeen, UnreachableError
-    from .snn import SimulationError
+    from .snn import NetworkTooLarge, SimulationError
 
     try:
         return body()
     except KeyboardInterrupt as exc:
         _fail("interrupted: the running stage is marked interrupted; finished stages are kept and "
               "the next run resumes from them", interrupted_status(exc))
+    except NetworkTooLarge as exc:
+        _fail(str(exc))
     except (SimulationError, MarkerNotSeen, UnreachableError, LoopDesignError, IdealFitError) as exc:
         _fail(f"failed: {type(exc).__name__}: {exc}", 1)
 
@@ -109,7 +111,7 @@ def register(app: typer.Typer) -> None:
               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
         """Train a stage, running or reusing the stages before it; a finished run of the same stage,
         config and inputs is reused (--force STAGE redoes it)."""
-        from .cli import _fail, interrupted_status
+        from .cli import _fail
         from .protocols.pipeline import cb_stage, dm_stage
 
         stages = {"dm": dm_stage, "cb": cb_stage}
@@ -278,13 +280,16 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
 def _check_sweep_points(experiment, overrides, overlay, field: str, values: list[str]) -> None:
     """Every point's config and control-law design, checked before any point runs: a bad value
     must not surface after the earlier points have spent minutes."""
-    from .cli import _fail, interrupted_status
+    from .cli import _fail
     from .models.smith import LoopDesignError
-    from .protocols.pipeline import law_gains
+    from .protocols.pipeline import check_task, law_gains
+    from .protocols.stages import Pipeline
+    from .robot import UnreachableError
 
     for text in values:
         cfg = _experiment_config(experiment, [*(overrides or ()), f"{field}={text}"], overlay)
         try:
             law_gains(cfg)
-        except LoopDesignError as exc:
+            check_task(Pipeline(cfg))
+        except (LoopDesignError, UnreachableError) as exc:
             _fail(f"--sweep point {field}={text}: {exc}")

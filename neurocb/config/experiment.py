@@ -68,7 +68,9 @@ class ExperimentConfig(Strict):
     optimise: OptimiseConfig = Field(default_factory=OptimiseConfig)
 
     def reference_issues(self):
-        """Cross-reference problems of the embedded networks, located under their section."""
+        """Cross-reference problems of the embedded robot and networks, located under their section."""
+        for loc, message in self.robot.reference_issues():
+            yield ("robot", *loc), message
         for loc, message in self.cerebellum.reference_issues():
             yield ("cerebellum", *loc), message
         for loc, message in self.dm.reference_issues():

@@ -144,6 +144,12 @@ def _display(path: Path) -> str:
     return text
 
 
+MAX_VALUES = 200_000
+"""Most values (mappings, lists, scalars) a config may hold once its aliases and includes are
+expanded. The shipped experiment holds about 700; the limit stops a YAML alias bomb (a few
+lines that expand to billions of values) with one error instead of a hang and a MemoryError."""
+
+
 class _Reader:
     """Builds :class:`_Node` trees from YAML files, collecting issues instead of stopping."""
 
@@ -152,6 +158,7 @@ class _Reader:
         self._open: list[Path] = []
         self._active: set[int] = set()
         self._constructor = yaml.SafeLoader("")
+        self._values = 0
 
     def issue(self, file: str, line: int | None, path: DataPath, message: str) -> None:
         self.issues.append(ConfigIssue(file, line, _dotted(path), message))
@@ -247,6 +254,12 @@ class _Reader:
              line: int | None = None) -> _Node:
         """Convert a composed YAML node; `line` overrides its own (a mapping key's line)."""
         line = line if line is not None else ynode.start_mark.line + 1
+        self._values += 1
+        if self._values > MAX_VALUES:
+            if self._values == MAX_VALUES + 1:
+                self.issue(file, line, path[:1], f"more than {MAX_VALUES:,} values once aliases and includes are "
+                           "expanded (an alias nested in aliases?); no config needs that many")
+            return _Node(None, file, line)
         if ynode.tag == _INCLUDE_TAG:
             return self._include(ynode, file, base, path, line)
         if ynode.tag == _REPLACE_TAG:

@@ -12,6 +12,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from .scenes import scene_names
+
 __all__ = [
     "ARM_JOINTS",
     "PLANAR_JOINTS",
@@ -35,7 +37,7 @@ JointName = Literal["shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class PhysicsConfig(_Strict):
@@ -228,6 +230,27 @@ class RobotConfig(_Strict):
     def cycle_ms(self) -> int:
         """Control cycle (= camera frame period) in whole milliseconds."""
         return max(1, round(1000.0 / self.camera.fps_hz))
+
+    def reference_issues(self):
+        """Names the scene must define: the camera, the controlled and posed joints, the tracked
+        site or flex (read from the MJCF, `config.scenes`)."""
+        names = scene_names(self.scene)
+
+        def missing(kind: str, name: str) -> str:
+            plural = "flexes" if kind == "flex" else f"{kind}s"
+            return (f"scene '{self.scene}' has no {kind} '{name}' (its {plural}: "
+                    f"{', '.join(sorted(names[kind])) or 'none'})")
+
+        if self.camera.name not in names["camera"]:
+            yield ("camera", "name"), missing("camera", self.camera.name)
+        for i, joint in enumerate(self.joints.controlled):
+            if joint not in names["joint"]:
+                yield ("joints", "controlled", i), missing("joint", joint)
+        for joint in self.joints.pose_deg:
+            if joint not in names["joint"]:
+                yield ("joints", "pose_deg", joint), missing("joint", joint)
+        if self.tracking.name not in names[self.tracking.target]:
+            yield ("tracking", "name"), missing(self.tracking.target, self.tracking.name)
 
     @model_validator(mode="after")
     def _check(self) -> RobotConfig:

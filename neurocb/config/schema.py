@@ -20,9 +20,11 @@ Loc = tuple[Union[str, int], ...]
 
 
 class Strict(BaseModel):
-    """Base of every config model: unknown fields are errors, values are validated on assignment."""
+    """Base of every config model: unknown fields are errors, values are validated on assignment,
+    and every number is finite (no quantity of the model is infinite or NaN; `.inf` in a YAML
+    file is a mistake, not a wish)."""
 
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
 
 
 class Population(Strict):

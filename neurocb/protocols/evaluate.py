@@ -116,6 +116,7 @@ def radial_stage(p: Pipeline):
     from ..models.lesions import LABELS
 
     exp = p.experiment
+    pl.check_task(p)
     pl.dm_stage(p)
     cb_dir = pl.cb_stage(p)
     for name in exp.radial.cell_lesions:

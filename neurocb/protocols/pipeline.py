@@ -30,6 +30,24 @@ def make_world(p: Pipeline, *names: str) -> World:
     return World.from_config(p.experiment.robot, rng_for(p.experiment.seed, "world", *names))
 
 
+def check_task(p: Pipeline) -> None:
+    """What must hold before any stage runs: both networks fit this machine's memory
+    (`snn.size.check_size`), and the radial star lies in the robot's reach (`radial.check_star`,
+    on the kinematics alone: no renderer)."""
+    from ..snn.size import check_size
+    from .radial import check_star
+
+    exp = p.experiment
+    for net in (exp.dm.network, exp.cerebellum):
+        check_size(net.scaled() if net.scale != 1 else net)
+    robot = exp.robot.model_copy(update={"camera": exp.robot.camera.model_copy(update={"mode": "ideal"})})
+    world = World.from_config(robot)
+    try:
+        check_star(world, np.asarray(exp.robot.workspace.centre_m, float), exp.radial.radius_m, exp.radial.directions)
+    finally:
+        world.close()
+
+
 def babble_key(p: Pipeline) -> str:
     exp = p.experiment
     return stage_key("babble", exp.seed, exp.robot, exp.babble)

@@ -22,7 +22,8 @@ from pydantic import BaseModel
 
 from .. import __version__
 from ..config import ExperimentConfig, dump_yaml
-from ..runs import Run, artefact_digest, find_completed, start_run, verify_artefacts
+from ..runs import Run, artefact_digest, default_runs_root, find_completed, start_run, verify_artefacts
+from ..runs.locks import stage_lock
 
 FORMAT = 7
 """Version of the stages' artefacts and metrics: bump it when their layout changes, so runs
@@ -77,16 +78,29 @@ class Pipeline:
         """
         if (name, key) in self._known:
             return self._known[(name, key)]
-        if name not in self.force:
-            cached = find_completed(self.root, self.experiment.name, name, key)
-            problems = verify_artefacts(cached) if cached is not None else []
-            if cached is not None and not problems:
-                self.reused.append(name)
-                self.log(f"{name}: reusing {cached}")
-                self._known[(name, key)] = cached
-                return cached
-            if problems:
-                self.log(f"{name}: not reusing {cached}: {'; '.join(problems)} since it completed; running it again")
+        root = Path(self.root) if self.root is not None else default_runs_root()
+        with stage_lock(root, self.experiment.name, name, key, on_wait=lambda: self.log(f"{name}: waiting for another neurocb "
+                                                                     f"process computing this stage ({key})")):
+            path = self._reuse(name, key) if name not in self.force else None
+            if path is None:
+                path = self._compute(name, key, compute, mcap)
+        self._known[(name, key)] = path
+        return path
+
+    def _reuse(self, name: str, key: str) -> Path | None:
+        """The completed run of (`name`, `key`) whose files all match what it recorded, or None."""
+        cached = find_completed(self.root, self.experiment.name, name, key)
+        if cached is None:
+            return None
+        problems = verify_artefacts(cached)
+        if problems:
+            self.log(f"{name}: not reusing {cached}: {'; '.join(problems)} since it completed; running it again")
+            return None
+        self.reused.append(name)
+        self.log(f"{name}: reusing {cached}")
+        return cached
+
+    def _compute(self, name: str, key: str, compute: Callable[[Run], dict], mcap: bool) -> Path:
         exp = self.experiment
         with start_run(exp.name, name, config_yaml=dump_yaml(exp), config_hash=key,
                        seeds={"experiment": exp.seed}, root=self.root, mcap=mcap, stage=name,
@@ -94,7 +108,6 @@ class Pipeline:
             self.log(f"{name}: running in {run.path}")
             run.write_metrics(compute(run))
         self.ran.append(name)
-        self._known[(name, key)] = run.path
         return run.path
 
     def digest(self, run_dir: Path) -> str:

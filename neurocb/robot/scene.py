@@ -8,16 +8,17 @@ grip by a ``connect`` constraint (``cable_grip``).
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..config.scenes import SCENE_DIR  # noqa: E402
+
 __all__ = ["ASSETS", "Cable", "load_model"]
 
-ASSETS = Path(__file__).resolve().parent / "assets" / "ur3"
+ASSETS = SCENE_DIR
 
 
 def load_model(scene: str, timestep_s: float) -> mujoco.MjModel:

@@ -6,11 +6,12 @@ no other neurocb subpackage.
 
 from .mcaplog import McapLogger, SpikeBatcher, sim_time_ns
 from .mcapread import read_attachment, read_metadata, read_topic, spike_raster, summarize
-from .rundir import (Run, artefact_digest, default_runs_root, find_completed, load_run, observed_status,
+from .rundir import (RUN_NAME, Run, artefact_digest, default_runs_root, find_completed, load_run, observed_status,
                      start_run, verify_artefacts)
 
 __all__ = [
     "McapLogger",
+    "RUN_NAME",
     "Run",
     "artefact_digest",
     "SpikeBatcher",

@@ -51,7 +51,7 @@ RESERVED_FIELDS = frozenset(
         "metadata", "path", "log_error", "pid", "artefacts",
     }
 )
-_SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 
 
 def default_runs_root() -> Path:
@@ -69,8 +69,8 @@ def _iso(moment: _dt.datetime) -> str:
 
 
 def _check_component(value: str, what: str) -> str:
-    if not _SAFE_NAME.fullmatch(value):
-        raise ValueError(f"{what} {value!r} must match {_SAFE_NAME.pattern} (a path component)")
+    if not RUN_NAME.fullmatch(value):
+        raise ValueError(f"{what} {value!r} must match {RUN_NAME.pattern} (a path component)")
     return value
 
 

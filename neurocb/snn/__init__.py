@@ -6,5 +6,6 @@ Knows nothing of robots, cerebella or files (DESIGN.md). `Network(spec)` builds 
 
 from .monitors import RateMonitor, SpikeCounter, SpikeMonitor
 from .network import Network, SimulationError
+from .size import NetworkTooLarge
 
-__all__ = ["Network", "SimulationError", "SpikeMonitor", "RateMonitor", "SpikeCounter"]
+__all__ = ["Network", "NetworkTooLarge", "SimulationError", "SpikeMonitor", "RateMonitor", "SpikeCounter"]

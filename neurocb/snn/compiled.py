@@ -32,6 +32,10 @@ import math
 
 import numpy as np
 
+from .numba_cache import ensure_writable_cache
+
+ensure_writable_cache()
+
 try:
     import numba
     from numba.core import types as nb_types

@@ -32,6 +32,7 @@ from . import compiled, connect
 from .inputs import Drive, build_drive
 from .neurons import IzhikevichState
 from .plasticity import STDP
+from .size import check_size
 
 
 BACKENDS = ("auto", "numpy", "numba")
@@ -94,6 +95,7 @@ class Network:
             problems = [f"{'.'.join(map(str, loc))}: {msg}" for loc, msg in spec.reference_issues()]
             if problems:
                 raise ValueError(f"inconsistent network config at scale {self.scale:g}: " + "; ".join(problems))
+        check_size(spec)
         self.spec = spec
         """The config as built: `NetworkConfig.scaled` of the one given (`scale` is kept in `scale`)."""
         self.seed = spec.seed if seed is None else seed

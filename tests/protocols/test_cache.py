@@ -119,3 +119,41 @@ def test_the_same_config_and_seed_give_byte_identical_metrics_and_artefacts(fini
     first, second = _stage_dirs(finished), _stage_dirs(tmp_path)
     for stage in STAGES:
         assert _outputs(second[stage]) == _outputs(first[stage]), stage
+
+
+def test_two_invocations_needing_one_stage_compute_it_once(tmp_path):
+    """Two pipelines on one runs folder ask for the same babbling at once (threads stand in for
+    processes: a `flock` is held per open file): one computes it, the other waits and reuses it."""
+    import threading
+
+    (a, said_a), (b, said_b) = _pipeline(tmp_path), _pipeline(tmp_path)
+    done = {}
+    threads = [threading.Thread(target=lambda p=p, k=k: done.__setitem__(k, pl.babble_stage(p)))
+               for k, p in (("a", a), ("b", b))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert done["a"] == done["b"]
+    assert sorted(a.ran + b.ran) == ["babble"] and sorted(a.reused + b.reused) == ["babble"]
+    assert len([d for d in (tmp_path / "radial").iterdir() if (d / "run.json").is_file()]) == 1
+
+
+def test_a_held_stage_lock_makes_the_next_one_wait(tmp_path):
+    import threading
+
+    from neurocb.runs.locks import stage_lock
+
+    waited = []
+
+    def second() -> None:
+        with stage_lock(tmp_path, "radial", "babble", "k", on_wait=lambda: waited.append(1)):
+            pass
+
+    with stage_lock(tmp_path, "radial", "babble", "k"):
+        t = threading.Thread(target=second)
+        t.start()
+        t.join(timeout=1.0)
+        assert waited == [1] and t.is_alive()
+    t.join(timeout=10)
+    assert not t.is_alive()

@@ -247,3 +247,14 @@ def test_compiled_encoding_is_the_reference_bit_for_bit(kind):
             ref.set(row)
             fast.set(row)
             np.testing.assert_array_equal(_bits(ref.current), _bits(fast.current), err_msg=f"{row}")
+
+
+def test_numba_cache_falls_back_to_a_temporary_folder_only_where_nothing_else_is_writable(tmp_path):
+    from neurocb.snn.numba_cache import fallback_cache_dir
+
+    package, home = tmp_path / "site-packages" / "neurocb" / "snn", tmp_path / "home"
+    assert fallback_cache_dir(package, home, can_write=lambda p: True) is None
+    assert fallback_cache_dir(package, home, can_write=lambda p: p == home / ".cache") is None
+    assert fallback_cache_dir(package, home, can_write=lambda p: p == package) is None
+    folder = fallback_cache_dir(package, home, can_write=lambda p: False)
+    assert folder is not None and folder.name.startswith("neurocb-numba")

@@ -1,0 +1,75 @@
+"""How big a network config is before it is built: neurons, synapses, and the memory they will
+take, checked against what this machine can give (a typo of `N: 1000000000` must be a clear
+error, not minutes of swapping and a `MemoryError`).
+"""
+
+from __future__ import annotations
+
+import os
+
+from ..config.schema import NetworkConfig
+
+BYTES_PER_NEURON = 400
+"""State, parameters, drive and monitor vectors of one neuron, with building's temporaries."""
+BYTES_PER_SYNAPSE = 140
+"""Weight, indices, delay, plasticity accumulator and CSR layout of one synapse, with building's
+temporaries (measured: the ×100 network, 12 M synapses, peaks at ≈ 1.8 GB)."""
+LIMIT_ENV = "NEUROCB_MEMORY_LIMIT_GB"
+"""Environment variable overriding the default limit (80 % of this machine's memory), in GiB."""
+
+
+class NetworkTooLarge(ValueError):
+    """A network config whose estimated memory exceeds the limit (see :func:`check_size`)."""
+
+
+def synapse_count(spec: NetworkConfig) -> dict[str, int]:
+    """The expected number of synapses of each projection (the `prob` rule's mean)."""
+    counts = {}
+    for name, proj in spec.projections.items():
+        n_pre, n_post = spec.populations[proj.pre].N, spec.populations[proj.post].N
+        if proj.kind == "rnd":
+            counts[name] = int(proj.value) * n_post
+        elif proj.kind == "prob":
+            counts[name] = round(float(proj.value) * n_pre * n_post)
+        elif proj.kind == "a2a":
+            counts[name] = n_pre * n_post
+        else:
+            counts[name] = n_post
+    return counts
+
+
+def memory_bytes(spec: NetworkConfig) -> int:
+    """Estimated peak memory of building and running `spec` (as built: scale applied)."""
+    neurons = sum(p.N for p in spec.populations.values())
+    return neurons * BYTES_PER_NEURON + sum(synapse_count(spec).values()) * BYTES_PER_SYNAPSE
+
+
+def memory_limit_bytes() -> int:
+    """`$NEUROCB_MEMORY_LIMIT_GB` GiB if set, else 80 % of this machine's physical memory."""
+    text = os.environ.get(LIMIT_ENV)
+    if text:
+        try:
+            return int(float(text) * 2 ** 30)
+        except ValueError:
+            raise NetworkTooLarge(f"${LIMIT_ENV} = {text!r}: expected a number of GiB") from None
+    try:
+        return int(0.8 * os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return 2 ** 62
+
+
+def check_size(spec: NetworkConfig) -> None:
+    """Raise `NetworkTooLarge`, naming the largest parts, if `spec` would not fit the limit."""
+    need, limit = memory_bytes(spec), memory_limit_bytes()
+    if need <= limit:
+        return
+    pops = sorted(spec.populations.items(), key=lambda kv: -kv[1].N)[:2]
+    projs = sorted(synapse_count(spec).items(), key=lambda kv: -kv[1])[:2]
+    parts = ", ".join([f"{name}: N = {p.N:,}" for name, p in pops] + [f"{name}: {n:,} synapses" for name, n in projs])
+    source = f"${LIMIT_ENV}" if os.environ.get(LIMIT_ENV) else f"80 % of this machine's memory; ${LIMIT_ENV} sets another"
+    raise NetworkTooLarge(f"network {spec.name!r} would need ≈ {_size(need)} ({parts}), more than the "
+                          f"{_size(limit)} allowed ({source})")
+
+
+def _size(n: int) -> str:
+    return f"{n / 2 ** 30:.1f} GiB" if n >= 2 ** 30 else f"{n / 2 ** 20:.1f} MiB"
