@@ -188,9 +188,12 @@ def _rates_table(populations: dict, title: str) -> Table:
 
 
 @app.command()
-def inspect(run_dir: Path = typer.Argument(..., help="A run directory.")) -> None:
+def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
+            repair: bool = typer.Option(False, "--repair", help="Rewrite a log cut short (its process killed) "
+                                        "into a complete one, keeping the cut file as log.mcap.truncated.")) -> None:
     """Summarise a run: status, provenance, MCAP topics with message counts, firing rates."""
     from .runs import load_run, observed_status, summarize
+    from .runs.mcapread import repair as repair_log
 
     if not (run_dir / "run.json").is_file():
         _fail(f"{run_dir}: not a run directory (no run.json)")
@@ -208,6 +211,11 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory.")) -> Non
     if info.get("error"):
         out.print(f"[red]error:[/] {info['error'].get('type')}: {info['error'].get('message')}")
     log = run_dir / "log.mcap"
+    if repair and log.is_file():
+        fixed = repair_log(log)
+        out.print(f"log.mcap: {'repaired, ' if fixed['repaired'] else 'complete, nothing to repair; '}"
+                  f"{fixed['messages']} messages" + (f" (the cut file kept as {fixed['kept_as']})" if fixed["kept_as"] else ""),
+                  markup=False, highlight=False)
     if log.is_file():
         summary = summarize(log)
         table = Table(title=f"log.mcap{' (truncated)' if summary.get('truncated') else ''}")

@@ -160,6 +160,19 @@ def test_a_killed_run_shows_as_crashed(tmp_path):
     result = runner.invoke(app, ["inspect", str(run_dir)])
     assert result.exit_code == 0, result.output
     assert "status: crashed" in result.output and f"process {proc.pid}" in result.output
+    from neurocb.runs import summarize
+
+    cut = summarize(run_dir / "log.mcap")
+    assert cut["truncated"] and cut["message_count"] > 0
+    repaired = runner.invoke(app, ["inspect", str(run_dir), "--repair"])
+    assert repaired.exit_code == 0 and f"repaired, {cut['message_count']} messages" in repaired.output, repaired.output
+    with open(run_dir / "log.mcap", "rb") as fh:
+        reader = make_reader(fh)
+        assert reader.get_summary().statistics.message_count == cut["message_count"]
+        assert [a.name for a in reader.iter_attachments()] == ["config.yaml"]
+    assert (run_dir / "log.mcap.truncated").is_file()
+    again = runner.invoke(app, ["inspect", str(run_dir), "--repair"])
+    assert "complete, nothing to repair" in again.output
 
 
 def test_observed_status_trusts_other_hosts_and_finished_runs():

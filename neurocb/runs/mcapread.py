@@ -288,3 +288,51 @@ def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:
         else:
             records = (r for r in _scan(fh, {}) if isinstance(r, Metadata))
         return {m.name: dict(m.metadata) for m in records}
+
+
+def repair(path: str | Path) -> dict[str, Any]:
+    """Rewrite an MCAP file cut short (its process killed) into a complete, indexed one.
+
+    Every record up to the last complete one is kept: schemas, channels, messages, attachments,
+    metadata, in their order. The cut file is kept beside it as ``<name>.truncated``; the
+    repaired file takes its name. A file that is already complete is left alone.
+
+    Returns
+    -------
+    dict
+        ``repaired`` (whether anything was rewritten), ``messages`` (how many the file now
+        holds), ``kept_as`` (the cut file's new path, or None).
+    """
+    from mcap.writer import CompressionType, Writer
+
+    path = Path(path)
+    with open(path, "rb") as fh:
+        reader = _indexed_reader(fh)
+        if reader is not None:
+            return {"repaired": False, "messages": reader.get_summary().statistics.message_count, "kept_as": None}
+    fixed = path.with_name(path.name + ".repairing")
+    schemas: dict[int, int] = {}
+    channels: dict[int, int] = {}
+    count = 0
+    with open(path, "rb") as src, open(fixed, "wb") as dst:
+        writer = Writer(dst, compression=CompressionType.ZSTD)
+        writer.start(profile="", library="neurocb repair")
+        for record in _scan(src, {}):
+            if isinstance(record, Schema) and record.id not in schemas:
+                schemas[record.id] = writer.register_schema(record.name, record.encoding, record.data)
+            elif isinstance(record, Channel) and record.id not in channels:
+                channels[record.id] = writer.register_channel(record.topic, record.message_encoding,
+                                                              schemas.get(record.schema_id, 0), dict(record.metadata))
+            elif isinstance(record, Message) and record.channel_id in channels:
+                writer.add_message(channels[record.channel_id], record.log_time, record.data, record.publish_time,
+                                   record.sequence)
+                count += 1
+            elif isinstance(record, Attachment):
+                writer.add_attachment(record.create_time, record.log_time, record.name, record.media_type, record.data)
+            elif isinstance(record, Metadata):
+                writer.add_metadata(record.name, dict(record.metadata))
+        writer.finish()
+    kept = path.with_name(path.name + ".truncated")
+    path.replace(kept)
+    fixed.replace(path)
+    return {"repaired": True, "messages": count, "kept_as": str(kept)}
