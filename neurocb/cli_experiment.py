@@ -69,6 +69,7 @@ def _guard(body):
     from .models.ideal import IdealFitError
     from .models.smith import LoopDesignError
     from .robot import MarkerNotSeen, UnreachableError
+    from .robot import SimulationError as PhysicsError
     from .snn import NetworkTooLarge, SimulationError
 
     try:
@@ -78,7 +79,7 @@ def _guard(body):
               "the next run resumes from them", interrupted_status(exc))
     except NetworkTooLarge as exc:
         _fail(str(exc))
-    except (SimulationError, MarkerNotSeen, UnreachableError, LoopDesignError, IdealFitError) as exc:
+    except (SimulationError, PhysicsError, MarkerNotSeen, UnreachableError, LoopDesignError, IdealFitError) as exc:
         _fail(f"failed: {type(exc).__name__}: {exc}", 1)
 
 
