@@ -3,7 +3,10 @@
 A drive owns a slice of the network's neurons and a current vector for it that changes only
 when its encoded value changes (`set`), so adding it every step costs one vector add. A
 `schedule` makes a drive change value on its own, for networks run standalone; a protocol
-instead calls `set` every control cycle.
+instead calls `set` every control cycle. An input stream known in advance (a recorded stimulus,
+an optimiser's protocol) can instead be given to `Network.run` as a block of values, one row per
+step, which the drive turns into a block of currents in one vectorised pass (`encode`) with the
+same arithmetic as `set`, so the currents are the same bits.
 """
 
 from __future__ import annotations
@@ -36,6 +39,9 @@ class Drive:
     `bind`), so rebinding `current` to a new array would go unseen.
     """
 
+    n_values: int
+    """How many numbers one value has (what `set` takes, and a row of an input block)."""
+
     def __init__(self, sl: slice, schedule: Schedule | None = None):
         self.sl = sl
         self.current = np.zeros(sl.stop - sl.start)
@@ -60,6 +66,26 @@ class Drive:
     def set(self, value) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def encode(self, values: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
+        """The currents `set` would write for each row of `values` (steps × `n_values`), as a
+        steps × `current.size` block, bit for bit; changes nothing."""
+        raise NotImplementedError
+
+    def check_block(self, name: str, values, steps: int) -> np.ndarray:
+        """`values` as a float (steps, `n_values`) block of per-step values for this drive (one
+        value per row, as `set` takes it; a 1-D array of `steps` values where a value is one
+        number), or a ValueError saying what was expected. `name` is the drive's, for the message."""
+        block = np.asarray(values, dtype=float)
+        if block.ndim == 1 and self.n_values == 1:
+            block = block[:, None]
+        if block.shape != (steps, self.n_values):
+            raise ValueError(f"inputs[{name!r}] has shape {np.shape(values)}; expected ({steps}, {self.n_values}): "
+                             f"one row of {self.n_values} value{'s' if self.n_values > 1 else ''} per step of the run")
+        if self.schedule is not None:
+            raise ValueError(f"drive {name!r} has a schedule of its own; a run cannot also be given its values "
+                             "(build the network from `spec.without_schedules()`)")
+        return block
+
 
 class GaussianDrive(Drive):
     """Gaussian population code of one variable per assembly (SPEC §5)."""
@@ -78,6 +104,7 @@ class GaussianDrive(Drive):
             self.centres.append(c)
             self.sigmas.append(np.full(n, var.sigma) if var.sigma is not None else coding.spacing_sigma(c))
         self.i_max, self.saturate = spec.i_max, spec.saturate
+        self.n_values = len(self.names)
         schedule = Schedule(spec.schedule, lo, hi, rng) if spec.schedule is not None else None
         super().__init__(slice(offset, offset + pop.N), schedule)
         self._pack()
@@ -126,11 +153,23 @@ class GaussianDrive(Drive):
         else:
             self._encode(self.value)
 
+    def _code(self, values: np.ndarray) -> np.ndarray:
+        """The reference encoding, I = i_max·exp(−(ψ − ψ_c)² / (2σ²)) with ψ clipped if
+        `saturate`, of one value (n_values,) or of a block (steps, n_values): the currents of the
+        coded neurons (`_where`), elementwise the same float operations either way."""
+        psi = np.clip(values, self._lo, self._hi) if self.saturate else values
+        x = psi[..., self._owner] - self._c
+        return self.i_max * np.exp(-(x * x) / self._den)
+
     def _encode(self, value: np.ndarray) -> None:
-        """The reference encoding: I = i_max·exp(−(ψ − ψ_c)² / (2σ²)), ψ clipped if `saturate`."""
-        psi = np.clip(value, self._lo, self._hi) if self.saturate else value
-        x = psi[self._owner] - self._c
-        self.current[self._where] = self.i_max * np.exp(-(x * x) / self._den)
+        self.current[self._where] = self._code(value)
+
+    def encode(self, values: np.ndarray) -> np.ndarray:
+        """`set`'s currents for each row of `values`, with one exp over the whole block. Neurons
+        of the target no variable codes keep the current they hold (zero)."""
+        block = np.repeat(self.current[None], len(values), axis=0)
+        block[:, self._where] = self._code(values)
+        return block
 
     def _encode_compiled(self, value: np.ndarray) -> None:
         """`_encode` in three calls instead of nine (a bound drive may be set every 1 ms step):
@@ -150,11 +189,17 @@ class TonicDrive(Drive):
     def __init__(self, spec: TonicInput, pop: Population, offset: int):
         sl = pop.assembly_slices()[spec.assembly] if spec.assembly else slice(0, pop.N)
         super().__init__(slice(offset + sl.start, offset + sl.stop))
+        self.n_values = 1
         self.set(spec.current)
 
     def set(self, value) -> None:
-        self.value = np.asarray(float(value))
+        """Set the current (one number, or a one-element array such as a row of an input block)."""
+        self.value = np.asarray(value, dtype=float).reshape(())
         self.current[:] = self.value
+
+    def encode(self, values: np.ndarray) -> np.ndarray:
+        """Each row's one value on every neuron of the drive."""
+        return np.repeat(values[:, :1], self.current.size, axis=1)
 
 
 class ErrorDrive(Drive):
@@ -167,7 +212,7 @@ class ErrorDrive(Drive):
         self.threshold, self.i_max = spec.threshold, spec.i_max
         self._pos, self._neg = (np.array([(s.start, s.stop) for s in sides], dtype=np.int64).reshape(-1, 2)
                                 for sides in (self.positive, self.negative))
-        n = len(spec.dofs)
+        n = self.n_values = len(spec.dofs)
         schedule = None
         if spec.schedule is not None:
             schedule = Schedule(spec.schedule, np.full(n, spec.range[0]), np.full(n, spec.range[1]), rng)
@@ -185,12 +230,18 @@ class ErrorDrive(Drive):
         if self.bound:  # the same rule, compiled: one call instead of a few per DOF
             compiled.error_current(self.value, self.threshold, self.i_max, self._pos, self._neg, self.current)
             return
-        self.current[:] = 0.0
-        for e, pos, neg in zip(self.value, self.positive, self.negative):
-            if e > self.threshold:
-                self.current[pos] = self.i_max
-            elif e < -self.threshold:
-                self.current[neg] = self.i_max
+        self.current[:] = self.encode(self.value[None])[0]
+
+    def encode(self, values: np.ndarray) -> np.ndarray:
+        """The SPEC §7 rule for each row of `values` (steps × DOFs): no current, then i_max into
+        the positive assembly of every DOF whose error is above `threshold`, else into the
+        negative one if it is below −`threshold` (a NaN error drives neither)."""
+        block = np.zeros((len(values), self.current.size))
+        for e, pos, neg in zip(values.T, self.positive, self.negative):
+            up = e > self.threshold
+            block[up, pos] = self.i_max
+            block[~up & (e < -self.threshold), neg] = self.i_max
+        return block
 
 
 def build_drive(spec, pop: Population, offset: int, rng: np.random.Generator) -> Drive:

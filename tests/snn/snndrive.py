@@ -69,3 +69,19 @@ def record(monitors, t: int, fired: np.ndarray) -> None:
     """Hand one step's spikes to monitors, as `Network.run` does (record_chunk of one step)."""
     for m in monitors if isinstance(monitors, (list, tuple)) else (monitors,):
         m.record_chunk(t, 1, np.full(fired.size, t, dtype=np.int64), np.asarray(fired, dtype=np.int64))
+
+
+def inputs_per_step(net, rng, steps):
+    """Random values for every drive of `net`, one row per step: Gaussian values spread 20 %
+    past their range (saturation), signed errors across the olive's threshold, tonic currents
+    in [0, 8]."""
+    out = {}
+    for name, inp in net.spec.inputs.items():
+        if inp.kind == "gaussian":
+            lo, hi = np.array([v.range for v in inp.variables.values()]).T
+            out[name] = rng.uniform(lo - 0.2 * (hi - lo), hi + 0.2 * (hi - lo), size=(steps, lo.size))
+        elif inp.kind == "tonic":
+            out[name] = rng.uniform(0, 8, size=(steps, 1))
+        else:
+            out[name] = rng.uniform(-1, 1, size=(steps, len(inp.dofs)))
+    return out

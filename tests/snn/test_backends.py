@@ -18,6 +18,8 @@ from neurocb.config.schema import NetworkConfig
 from neurocb.snn import Network, RateMonitor, SimulationError, SpikeMonitor
 from neurocb.snn import compiled
 
+from snndrive import inputs_per_step
+
 pytestmark = pytest.mark.skipif(not compiled.AVAILABLE, reason="numba not installed")
 
 CEREBELLUM = Path(__file__).resolve().parents[2] / "configs" / "network" / "cerebellum.yaml"
@@ -163,19 +165,6 @@ def test_plasticity_off_pairs_nothing_and_spikes_the_same(backend):
     np.testing.assert_array_equal(off.w, Network(spec, backend=backend).w)
 
 
-def _inputs_per_step(net, rng, steps):
-    """Random values for every drive of `net`, one row per step: Gaussian values spread 20 %
-    past their range (saturation), signed errors across the olive's threshold."""
-    out = {}
-    for name, inp in net.spec.inputs.items():
-        if inp.kind == "gaussian":
-            lo, hi = np.array([v.range for v in inp.variables.values()]).T
-            out[name] = rng.uniform(lo - 0.2 * (hi - lo), hi + 0.2 * (hi - lo), size=(steps, lo.size))
-        else:
-            out[name] = rng.uniform(-1, 1, size=(steps, len(inp.dofs)))
-    return out
-
-
 @pytest.mark.parametrize("config", ["cerebellum.yaml", "cerebellum_efference.yaml"])
 @pytest.mark.parametrize("plastic", [False, True])
 def test_inputs_set_every_step_are_identical(config, plastic):
@@ -184,7 +173,7 @@ def test_inputs_set_every_step_are_identical(config, plastic):
     weights and the drives' currents must be the NumPy engine's, bit for bit."""
     spec = load_config(CEREBELLUM.parent / config).without_schedules()
     spec.populations["GC"].noise_sigma = 1.0
-    values = _inputs_per_step(Network(spec, backend="numpy"), np.random.default_rng(3), 400)
+    values = inputs_per_step(Network(spec, backend="numpy"), np.random.default_rng(3), 400)
     nets = {}
     for backend in ("numpy", "numba"):
         net = Network(spec, backend=backend)
@@ -247,3 +236,25 @@ def test_compiled_encoding_is_the_reference_bit_for_bit(kind):
             ref.set(row)
             fast.set(row)
             np.testing.assert_array_equal(_bits(ref.current), _bits(fast.current), err_msg=f"{row}")
+
+
+@pytest.mark.parametrize("kind", ["gaussian", "error"])
+def test_encoding_a_block_is_setting_row_by_row_bit_for_bit(kind):
+    """`Drive.encode` (a run's input block, one exp over all rows) against `set` one row at a
+    time, NumPy and compiled encodings alike, over the same hard rows as above."""
+    ref, fast = _drive_pair(kind)
+    n = ref.n_values
+    rng = np.random.default_rng(8)
+    rows = [rng.uniform(-200, 20, n) if kind == "gaussian" else rng.uniform(-1, 1, n) for _ in range(500)]
+    rows = np.array(rows + [np.full(n, x) for x in (0.0, -0.0, 0.3, -0.3, 1e300, -1e300, np.inf, -np.inf, np.nan)])
+    for saturate in ((True, False) if kind == "gaussian" else (None,)):
+        if saturate is not None:
+            ref.saturate = fast.saturate = saturate
+        with np.errstate(over="ignore", invalid="ignore"):
+            block = ref.encode(rows)
+        assert block.shape == (len(rows), ref.current.size)
+        for k, row in enumerate(rows):
+            for drive in (ref, fast):
+                with np.errstate(over="ignore", invalid="ignore"):
+                    drive.set(row)
+                np.testing.assert_array_equal(_bits(drive.current), _bits(block[k]), err_msg=f"{row}")
