@@ -16,8 +16,10 @@ takes its kicks and is added to I over the span of its target populations only; 
 writes each step's input into `Network._I`, so `Network.input_current` reads the same after a
 compiled chunk as after a NumPy step.
 
-A chunk holds external currents constant (drives change only at chunk boundaries) and takes
-its noise pre-drawn from the network's generator, so the random stream is the one NumPy uses.
+A chunk holds external currents constant (drives change only at chunk boundaries), or, given a
+block of them (a run given its inputs in advance: one row of every drive's currents per step,
+encoded by the drives beforehand), reads one row per step; it takes its noise pre-drawn from the
+network's generator, so the random stream is the one NumPy uses.
 
 A protocol may set the drives before every one-step chunk, so their encoding is compiled too
 (`gaussian_exponent`, `error_current`, used by drives bound to a compiled network): the same
@@ -128,10 +130,13 @@ def neurons_2003(v, u, a, b, c, d, I, fired):
     return bad
 
 @njit
-def run_chunk(bound, n_steps, t0, noise, plastic):
+def run_chunk(bound, n_steps, t0, noise, plastic, inputs):
     """Run `n_steps` steps from step `t0` on the arrays held by `bound` (a `Bound`), with `noise`
     (steps × noisy neurons) pre-drawn, pairing for STDP if `plastic`; returns (spikes written to
     out_step/out_idx, the step whose state was non-finite or −1).
+
+    External currents are the held `ext_val` if `inputs` has no rows, else row k of `inputs`
+    (steps × `ext_val.size`, the same layout) at step t0 + k.
 
     Delivery group g has delay `delays[g]` and `del_meta[g]` = (channel, first group of its
     channel, lo, hi: the neuron range it reaches); `syn` (channels × N) holds the decaying
@@ -178,8 +183,9 @@ def run_chunk(bound, n_steps, t0, noise, plastic):
                 syn[ch, i] = x
                 kicks[ch, i] = 0.0
                 I[i] += x
+        ext = inputs[k] if inputs.shape[0] else ext_val
         for e in range(ext_idx.size):
-            I[ext_idx[e]] += ext_val[e]
+            I[ext_idx[e]] += ext[e]
         for e in range(noisy.size):
             I[noisy[e]] += noise_sigma[e] * noise[k, e]
         if numerics == 0:
@@ -378,10 +384,11 @@ class ChunkRunner:
             self.out_step, self.out_idx, net._I, np.empty(net.N), np.zeros_like(net._syn),
             np.empty(net.N, dtype=np.bool_))
 
-    def run(self, n_steps: int, noise: np.ndarray):
-        """Advance `n_steps` (≤ `max_steps`) steps from `net.t` with the drives' current values;
-        returns (steps, neurons) of all spikes and the step at which the state became
-        non-finite (−1 if none)."""
+    def run(self, n_steps: int, noise: np.ndarray, inputs: np.ndarray):
+        """Advance `n_steps` (≤ `max_steps`) steps from `net.t` with the drives' current values,
+        or, if `inputs` has rows, with row k of it as the external currents of step k (C-ordered,
+        steps × external currents, as `Network._external`); returns (steps, neurons) of all
+        spikes and the step at which the state became non-finite (−1 if none)."""
         net = self.net
-        n_out, bad = run_chunk(self.bound, n_steps, net.t, noise, net.plastic)
+        n_out, bad = run_chunk(self.bound, n_steps, net.t, noise, net.plastic, inputs)
         return self.out_step[:n_out], self.out_idx[:n_out], bad

@@ -119,6 +119,9 @@ class Network:
         self._bound_external = None
         self._scheduled = [d for d in self.drives.values() if d.schedule is not None]
         self._no_noise = np.zeros((0, 0))
+        self._no_inputs = np.zeros((0, 0))
+        self._columns: dict[str, slice] = {}
+        """Each bound drive's columns in the compiled kernel's external-current vector."""
         self.plastic = True
         """Whether STDP pairs spikes; off, a run changes no trace or accumulator (e.g. a trained
         network used as a controller, whose changes would never be applied)."""
@@ -273,19 +276,32 @@ class Network:
                                             if self.numerics == "izhikevich2003" else "")
         )
 
-    def run(self, steps: int, monitors: tuple = (), progress=None) -> None:
-        """Run `steps` steps, handing the spikes to every monitor's `record_chunk(steps, neurons)`.
+    def run(self, steps: int, monitors: tuple = (), progress=None, inputs: dict | None = None) -> None:
+        """Run `steps` steps, handing the spikes to every monitor's `record_chunk(t0, n, steps, neurons)`.
 
         `progress`, if given, is called with the number of steps done as the run goes.
         The NumPy backend steps one by one; the Numba backend runs compiled chunks that end
         where a scheduled drive changes value, with identical results.
+
+        `inputs` gives drives their values for every step in advance, as Brian2's TimedArray or
+        NEST's step_current_generator do: drive name → a (steps, n_values) array (one value per
+        row, as `Drive.set` takes it) whose row k is applied at the start of step `t + k` exactly
+        as `set(row)` before a one-step run would be. The spikes and state are those of that
+        per-step loop, bit for bit, and afterwards each drive's `value` and `current` are those
+        of its last row; but the Numba backend runs long chunks with the drives encoding their
+        rows a chunk at a time (`Drive.encode`) instead of one kernel call per step. Drives not
+        named hold their values (or follow their schedules); a drive with a schedule of its own
+        cannot be named.
         """
+        blocks = self._check_inputs(inputs, steps) if inputs else {}
         if self.backend == "numba":
-            self._run_compiled(steps, monitors, progress)
+            self._run_compiled(steps, monitors, progress, blocks)
             return
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(steps):
                 t = self.t
+                for name, block in blocks.items():
+                    self.drives[name].set(block[k])
                 fired = self.step()
                 if monitors:
                     when = np.full(fired.size, t, dtype=np.int64)
@@ -296,12 +312,21 @@ class Network:
         if progress is not None and steps % 100:
             progress(steps % 100)
 
+    def _check_inputs(self, inputs: dict, steps: int) -> dict[str, np.ndarray]:
+        """`run`'s `inputs` as float (steps, n_values) blocks, or a clear error (unknown drive,
+        wrong shape, a drive with its own schedule) before anything has run."""
+        unknown = [name for name in inputs if name not in self.drives]
+        if unknown:
+            raise KeyError(f"inputs for unknown drive{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))}; "
+                           f"this network's drives: {', '.join(self.drives) or 'none'}")
+        return {name: self.drives[name].check_block(name, values, steps) for name, values in inputs.items()}
+
     def prepare(self) -> None:
         """Compile (or load from Numba's cache) the kernel now rather than on the first `run`."""
         if self.backend == "numba" and self._runner is None:
             self._bind_drives()
             self._runner = compiled.ChunkRunner(self)
-            self._runner.run(0, self._no_noise)
+            self._runner.run(0, self._no_noise, self._no_inputs)
 
     def _bind_drives(self) -> None:
         """Make every drive's `current` a view into one vector, so the compiled kernel reads the
@@ -310,34 +335,52 @@ class Network:
             return
         idx, val = self._external()
         offset = 0
-        for d in self.drives.values():
+        for name, d in self.drives.items():
             n = d.current.size
             d.bind(val[offset:offset + n])
+            self._columns[name] = slice(offset, offset + n)
             offset += n
         self._bound_external = (idx, val)
 
-    def _run_compiled(self, steps: int, monitors: tuple, progress) -> None:
+    def _run_compiled(self, steps: int, monitors: tuple, progress, blocks: dict[str, np.ndarray]) -> None:
         if self._runner is None:
             self.prepare()
         runner, scheduled, noisy = self._runner, self._scheduled, self._noisy.size
-        t0 = self.t
+        start = t0 = self.t
         end = t0 + steps
-        while t0 < end:
-            n = min(end - t0, runner.max_steps)
-            for drive in scheduled:
-                drive.advance(t0)
-                n = min(n, drive.schedule.hold - t0 % drive.schedule.hold)
-            noise = self._noise_rng.standard_normal((n, noisy)) if noisy else self._no_noise
-            steps_, neurons_, bad = runner.run(n, noise)
-            if bad >= 0:
-                self.t = int(bad)
-                self._raise_non_finite()
-            self.t = t0 + n
-            for m in monitors:
-                m.record_chunk(t0, n, steps_, neurons_)
-            if progress is not None:
-                progress(n)
-            t0 += n
+        applied = -1  # the last row of `blocks` a step has run with
+        try:
+            while t0 < end:
+                n = min(end - t0, runner.max_steps)
+                for drive in scheduled:
+                    drive.advance(t0)
+                    n = min(n, drive.schedule.hold - t0 % drive.schedule.hold)
+                noise = self._noise_rng.standard_normal((n, noisy)) if noisy else self._no_noise
+                inputs = self._input_block(blocks, t0 - start, n) if blocks else self._no_inputs
+                steps_, neurons_, bad = runner.run(n, noise, inputs)
+                applied = (int(bad) if bad >= 0 else t0 + n - 1) - start
+                if bad >= 0:
+                    self.t = int(bad)
+                    self._raise_non_finite()
+                self.t = t0 + n
+                for m in monitors:
+                    m.record_chunk(t0, n, steps_, neurons_)
+                if progress is not None:
+                    progress(n)
+                t0 += n
+        finally:
+            if applied >= 0:  # leave each drive as the per-step loop would: set to its last row run
+                for name, block in blocks.items():
+                    self.drives[name].set(block[applied])
+
+    def _input_block(self, blocks: dict[str, np.ndarray], k: int, n: int) -> np.ndarray:
+        """The kernel's external currents for rows k … k+n−1 of a run's input `blocks`, one row
+        per step: the drives given values encode those rows, the others repeat what they hold.
+        Encoded a chunk at a time, so memory stays bounded whatever the run's length."""
+        out = np.empty((n, self._bound_external[1].size))
+        for name, drive in self.drives.items():
+            out[:, self._columns[name]] = drive.encode(blocks[name][k:k + n]) if name in blocks else drive.current
+        return out
 
     def _external(self) -> tuple[np.ndarray, np.ndarray]:
         """Every drive's current as (global index, value) pairs, in the order `step` adds them
