@@ -16,10 +16,11 @@ takes its kicks and is added to I over the span of its target populations only; 
 writes each step's input into `Network._I`, so `Network.input_current` reads the same after a
 compiled chunk as after a NumPy step.
 
-A chunk holds external currents constant (drives change only at chunk boundaries), or, given a
-block of them (a run given its inputs in advance: one row of every drive's currents per step,
-encoded by the drives beforehand), reads one row per step; it takes its noise pre-drawn from the
-network's generator, so the random stream is the one NumPy uses.
+A chunk reads its external currents from a block, row k at step k: a one-row view of the bound
+drives' currents, held for the chunk (drives then change only at chunk boundaries), or, for a run
+given its inputs in advance, one row of every drive's currents per step, encoded by the drives
+beforehand. It takes its noise pre-drawn from the network's generator, so the random stream is
+the one NumPy uses.
 
 A protocol may set the drives before every one-step chunk, so their encoding is compiled too
 (`gaussian_exponent`, `error_current`, used by drives bound to a compiled network): the same
@@ -135,8 +136,8 @@ def run_chunk(bound, n_steps, t0, noise, plastic, inputs):
     (steps × noisy neurons) pre-drawn, pairing for STDP if `plastic`; returns (spikes written to
     out_step/out_idx, the step whose state was non-finite or −1).
 
-    External currents are the held `ext_val` if `inputs` has no rows, else row k of `inputs`
-    (steps × `ext_val.size`, the same layout) at step t0 + k.
+    The external currents of step t0 + k are row k of `inputs` (one value per entry of `ext_idx`),
+    row k mod its rows: a one-row `inputs` holds them for the chunk.
 
     Delivery group g has delay `delays[g]` and `del_meta[g]` = (channel, first group of its
     channel, lo, hi: the neuron range it reaches); `syn` (channels × N) holds the decaying
@@ -146,7 +147,7 @@ def run_chunk(bound, n_steps, t0, noise, plastic, inputs):
     """
     numerics, v, u, a, a4, b, c, d = (bound.numerics, bound.v, bound.u, bound.a, bound.a4, bound.b,
                                       bound.c, bound.d)
-    ext_idx, ext_val, noisy, noise_sigma = bound.ext_idx, bound.ext_val, bound.noisy, bound.noise_sigma
+    ext_idx, noisy, noise_sigma = bound.ext_idx, bound.noisy, bound.noise_sigma
     delays, del_meta, del_ptr, del_syn, del_post = (bound.delays, bound.del_meta, bound.del_ptr, bound.del_syn,
                                                     bound.del_post)
     w, ring, ring_n, syn, syn_decay, syn_span = (bound.w, bound.ring, bound.ring_n, bound.syn, bound.syn_decay,
@@ -183,9 +184,9 @@ def run_chunk(bound, n_steps, t0, noise, plastic, inputs):
                 syn[ch, i] = x
                 kicks[ch, i] = 0.0
                 I[i] += x
-        ext = inputs[k] if inputs.shape[0] else ext_val
+        row = k % inputs.shape[0]
         for e in range(ext_idx.size):
-            I[ext_idx[e]] += ext[e]
+            I[ext_idx[e]] += inputs[row, e]
         for e in range(noisy.size):
             I[noisy[e]] += noise_sigma[e] * noise[k, e]
         if numerics == 0:
@@ -311,7 +312,7 @@ def error_current(value, threshold, i_max, positive, negative, current):
 
 # What `run_chunk` reads and writes that stays the same for a network's lifetime: one `Bound`
 # record, so that a call passes one object instead of thirty arrays.
-BOUND_FIELDS = ("numerics", "v", "u", "a", "a4", "b", "c", "d", "ext_idx", "ext_val", "noisy", "noise_sigma",
+BOUND_FIELDS = ("numerics", "v", "u", "a", "a4", "b", "c", "d", "ext_idx", "noisy", "noise_sigma",
                 "delays", "del_meta", "del_ptr", "del_syn", "del_post", "w", "ring", "ring_n",
                 "syn", "syn_decay", "syn_span", "plastic", "frozen",
                 "out_step", "out_idx", "I", "part", "kicks", "fired")
@@ -375,20 +376,23 @@ class ChunkRunner:
         self.numerics = 0 if net.numerics == "nemo" else 1
         nrn = net.neurons
         ext_idx, ext_val = net._external()
+        self.held = ext_val[None]
+        """The drives' currents as a one-row block: a view, so what `Drive.set` writes is read."""
         self.bound = Bound(
             self.numerics, nrn.v, nrn.u, nrn.a, nrn._quarter_a, nrn.b, nrn.c, nrn.d,
-            ext_idx, ext_val, net._noisy, net._noise_sigma,
+            ext_idx, net._noisy, net._noise_sigma,
             self.delays, self.del_meta, self.del_ptr, self.del_items, self.del_post, net.w, net._ring,
             net._ring_n, net._syn, net._syn_decay, self.syn_span,
             pack_plastic(net._plastic, net.pops), pack_plastic([], net.pops),
             self.out_step, self.out_idx, net._I, np.empty(net.N), np.zeros_like(net._syn),
             np.empty(net.N, dtype=np.bool_))
 
-    def run(self, n_steps: int, noise: np.ndarray, inputs: np.ndarray):
+    def run(self, n_steps: int, noise: np.ndarray, inputs: np.ndarray | None = None):
         """Advance `n_steps` (≤ `max_steps`) steps from `net.t` with the drives' current values,
-        or, if `inputs` has rows, with row k of it as the external currents of step k (C-ordered,
-        steps × external currents, as `Network._external`); returns (steps, neurons) of all
+        or with row k of `inputs` (C-ordered float, n_steps × external currents in the order of
+        `Network._external`) as the external currents of step k; returns (steps, neurons) of all
         spikes and the step at which the state became non-finite (−1 if none)."""
         net = self.net
-        n_out, bad = run_chunk(self.bound, n_steps, net.t, noise, net.plastic, inputs)
+        n_out, bad = run_chunk(self.bound, n_steps, net.t, noise, net.plastic,
+                               self.held if inputs is None else inputs)
         return self.out_step[:n_out], self.out_idx[:n_out], bad

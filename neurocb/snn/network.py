@@ -119,7 +119,6 @@ class Network:
         self._bound_external = None
         self._scheduled = [d for d in self.drives.values() if d.schedule is not None]
         self._no_noise = np.zeros((0, 0))
-        self._no_inputs = np.zeros((0, 0))
         self._columns: dict[str, slice] = {}
         """Each bound drive's columns in the compiled kernel's external-current vector."""
         self.plastic = True
@@ -326,7 +325,7 @@ class Network:
         if self.backend == "numba" and self._runner is None:
             self._bind_drives()
             self._runner = compiled.ChunkRunner(self)
-            self._runner.run(0, self._no_noise, self._no_inputs)
+            self._runner.run(0, self._no_noise)
 
     def _bind_drives(self) -> None:
         """Make every drive's `current` a view into one vector, so the compiled kernel reads the
@@ -356,7 +355,7 @@ class Network:
                     drive.advance(t0)
                     n = min(n, drive.schedule.hold - t0 % drive.schedule.hold)
                 noise = self._noise_rng.standard_normal((n, noisy)) if noisy else self._no_noise
-                inputs = self._input_block(blocks, t0 - start, n) if blocks else self._no_inputs
+                inputs = self._input_block(blocks, t0 - start, n) if blocks else None
                 steps_, neurons_, bad = runner.run(n, noise, inputs)
                 applied = (int(bad) if bad >= 0 else t0 + n - 1) - start
                 if bad >= 0:
