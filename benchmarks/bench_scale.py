@@ -7,12 +7,15 @@ static (no STDP) and with STDP, with the inputs
 - ``chunk``: the config's own schedules (values held 200 / 500 ms: long compiled chunks);
 - ``10ms``: a protocol sets new MF and IO values every 10 ms (the controller's cycle);
 - ``1ms``: a protocol sets new values every step (one kernel call per step, `Drive.set` included);
+- ``1ms-block``: the same new values every step, given to one `run` in advance as a block
+  (`Network.run(..., inputs=...)`: long chunks, the drives encoding a chunk's rows at once);
 - ``1ms-run``: one `run(1)` per step, values unchanged: the fixed cost of a kernel call.
 
 "static" runs with `Network.plastic` off (no pairing), "stdp" with it on, on the same network.
 A SpikeCounter is the monitor (what the controllers keep). `--src DIR` runs the children on
 another checkout (e.g. the commit before a change) at scale 1 only when it has no `scale`,
-so before/after come from one run on one machine. `--repeats N` runs each child N times,
+so before/after come from one run on one machine; a mode the other checkout cannot run
+(``1ms-block`` before `inputs`) shows as "-". `--repeats N` runs each child N times,
 the sources taking turns, and reports the median of each figure (a shared machine is noisy).
 
     python benchmarks/bench_scale.py [--scales 1,10,100] [--duration 2] [--src DIR ...] [--repeats N]
@@ -33,14 +36,21 @@ import time
 from pathlib import Path
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "network" / "cerebellum_tuned.yaml"
-MODES = ("chunk", "10ms", "1ms", "1ms-run")
+MODES = ("chunk", "10ms", "1ms", "1ms-block", "1ms-run")
 
 
 def _rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def _width(mode: str) -> int:
+    """The table's column width for a mode (its header is "static <mode>" or "stdp <mode>")."""
+    return max(12, len("static " + mode))
+
+
 def child(scale: float, duration_ms: int, modes: list[str]) -> dict:
+    import inspect
+
     import numpy as np
 
     from neurocb.config import load_config
@@ -58,6 +68,9 @@ def child(scale: float, duration_ms: int, modes: list[str]) -> dict:
     rss_build = _rss_mb()
     out = {"scale": scale, "N": net.N, "synapses": int(net.w.size), "build_s": build_s,
            "rss_start_mb": rss_start, "rss_build_mb": rss_build}
+    if "inputs" not in inspect.signature(Network.run).parameters:  # a checkout from before blocks
+        out.update({f"{k}_1ms-block_us": float("nan") for k in ("static", "stdp")})
+        modes = [m for m in modes if m != "1ms-block"]
     rng = np.random.default_rng(0)
     net.prepare()
     del net
@@ -68,7 +81,7 @@ def child(scale: float, duration_ms: int, modes: list[str]) -> dict:
         mossy, olive = net.drives["mossy"], net.drives["olive"]
         lo = np.array([v.range[0] for v in cfg.inputs["mossy"].variables.values()])
         hi = np.array([v.range[1] for v in cfg.inputs["mossy"].variables.values()])
-        hold = {"10ms": 10, "1ms": 1, "1ms-run": 1}.get(mode)
+        hold = {"10ms": 10, "1ms": 1, "1ms-block": 1, "1ms-run": 1}.get(mode)
         for stdp in (False, True):
             net.plastic = stdp
             counter = SpikeCounter(net)
@@ -81,6 +94,8 @@ def child(scale: float, duration_ms: int, modes: list[str]) -> dict:
             elif mode == "1ms-run":
                 for k in range(duration_ms):
                     net.run(1, (counter,))
+            elif mode == "1ms-block":
+                net.run(duration_ms, (counter,), inputs={"mossy": values[:duration_ms], "olive": errors[:duration_ms]})
             else:
                 for k in range(duration_ms // hold):
                     mossy.set(values[k])
@@ -114,7 +129,7 @@ def main() -> None:
     print(f"{CONFIG.name}; {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"python {platform.python_version()}; µs per 1 ms step, compiled backend")
     header = (f"{'source':<12} {'scale':>5} {'N':>7} {'synapses':>9} {'build s':>7} {'RSS MB':>7} "
-              + " ".join(f"{k + ' ' + m:>12}" for k in ("static", "stdp") for m in modes) + f" {'end RSS':>8}")
+              + " ".join(f"{k + ' ' + m:>{_width(m)}}" for k in ("static", "stdp") for m in modes) + f" {'end RSS':>8}")
     print(header)
     for scale in (float(s) for s in args.scales.split(",")):
         ms = max(int(args.min_duration * 1000), int(args.duration * 1000 / scale))
@@ -136,7 +151,8 @@ def main() -> None:
             if not rs:
                 continue
             r = {k: statistics.median(x[k] for x in rs) if isinstance(rs[0][k], float) else rs[0][k] for k in rs[0]}
-            cells = " ".join(f"{r[f'{k}_{m}_us']:12.1f}" for k in ("static", "stdp") for m in modes)
+            cells = " ".join(f"{r[f'{k}_{m}_us']:{_width(m)}.1f}" if r[f"{k}_{m}_us"] == r[f"{k}_{m}_us"]
+                             else f"{'-':>{_width(m)}}" for k in ("static", "stdp") for m in modes)
             print(f"{Path(src).name:<12} {scale:5g} {r['N']:7d} {r['synapses']:9d} {r['build_s']:7.2f} "
                   f"{r['rss_build_mb']:7.0f} {cells} {r['rss_end_mb']:8.0f}", flush=True)
 
