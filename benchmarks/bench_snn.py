@@ -1,4 +1,4 @@
-"""Simulator benchmark: the cerebellar network of SPEC §2–§3, 10 s of network time.
+"""Simulator benchmark: the cerebellar network of docs/model.md §2–§3, 10 s of network time.
 
 Prints the real-time factor (simulated s per wall s) of each backend with and without STDP, and
 the compiled backend's speed-up over the NumPy engine measured in the same run. Kernel loading

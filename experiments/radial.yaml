@@ -1,4 +1,4 @@
-# Radial (8-target star) reaching with the UR3 (SPEC §10): DM alone vs DM + cerebellum, with the
+# Radial (8-target star) reaching with the UR3 (docs/model.md §10): DM alone vs DM + cerebellum, with the
 # controls that say what the cerebellum itself adds (lesioned, ideal model, lesions by cell type).
 # The cerebellum is a forward model of the command in flight (mossy fibres: q and v̂) inside a
 # classical Smith predictor; experiments/radial_paper.yaml is the paper's layout and law.

@@ -1,4 +1,4 @@
-"""`neurocb optimise EXPERIMENT --layer mf|gc|pc|dcn | --all`: layer-by-layer hyperopt (SPEC §8).
+"""`neurocb optimise EXPERIMENT --layer mf|gc|pc|dcn | --all`: layer-by-layer hyperopt (docs/model.md §8).
 
 Registered on the main typer app by `register(app)`; the work is `neurocb.optimise.optimise_layer`.
 """

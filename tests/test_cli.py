@@ -104,7 +104,7 @@ def test_simulate_writes_a_complete_run(tmp_path):
         attachments = [a.name for a in reader.iter_attachments()]
     assert counts["/snn/GgC/spikes"] == 1 and counts["/snn/PC/rate"] == 1  # one batch: 300 ms < 1 s
     assert "config.yaml" in attachments
-    # the GgC fire tonically (SPEC §2): the logged spikes must say so
+    # the GgC fire tonically (docs/model.md §2): the logged spikes must say so
     spikes = sum(len(json.loads(m.data)["neuron"]) for _s, c, m in make_reader(open(run_dir / "log.mcap", "rb")).iter_messages(topics=["/snn/GgC/spikes"]))
     assert spikes > 7 * 0.3 * 150
     shown = runner.invoke(app, ["inspect", str(run_dir)])

@@ -1,7 +1,7 @@
-# The cellular-level cerebellar network of SPEC §2–§3 (the paper's "CB Network Parameters").
+# The cellular-level cerebellar network of docs/model.md §2–§3 (the paper's "CB Network Parameters").
 # Neuron parameters a, b, c, d and sizes N; projections with the table's type, V, w_init, w_max.
 # Weights are instantaneous current kicks (≈ mV) delivered 1 ms after the presynaptic spike.
-# The STDP constants and input amplitudes are not given by the paper (SPEC §4): the values
+# The STDP constants and input amplitudes are not given by the paper (docs/model.md §4): the values
 # here are starting points, to be tuned by `neurocb optimise`.
 kind: network
 name: cerebellum
@@ -59,7 +59,7 @@ inputs:
       vy: {range: [-1, 1]}
     schedule: {kind: random, hold_ms: 200}
   # Inferior olive: a signed per-DOF error, redrawn every 500 ms; IO±j receives i_max while
-  # ±e_j exceeds the threshold Υ (SPEC §7).
+  # ±e_j exceeds the threshold Υ (docs/model.md §7).
   olive:
     kind: error
     target: IO

@@ -1,7 +1,7 @@
 # The cerebellar network of cerebellum.yaml with the changes it needs to work under our
 # numerics (docs/cerebellum.md): hand-set starting points that `neurocb optimise` tunes further.
 #  - mossy.i_max 10: the MF's busiest neuron at ≈ 67 Hz (paper: 62 Hz).
-#  - GgC→GC −0.5 (table −9.8): the Golgi cells fire tonically (≈ 227 Hz, SPEC §2); at −9.8 mV
+#  - GgC→GC −0.5 (table −9.8): the Golgi cells fire tonically (≈ 227 Hz, docs/model.md §2); at −9.8 mV
 #    × ~3.5 GgC per GC they silence every granule cell. At −0.5, ≈ 5 GC are active per input
 #    (paper: 6 ± 3).
 #  - GC→BC 0.3 (table 3.2): with ~450 GC per BC, 3.2 drives the PC into the quadratic runaway

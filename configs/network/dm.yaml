@@ -1,4 +1,4 @@
-# The differential-mapping SNN (DM) of SPEC §6: input assemblies for the joint angles q and the
+# The differential-mapping SNN (DM) of docs/model.md §6: input assemblies for the joint angles q and the
 # unit Cartesian direction v, output assemblies for the joint velocities q̇, all-to-all plastic
 # excitatory and inhibitory synapses input → output (symmetric STDP), lateral inhibition in the
 # output layer. Neurons are Izhikevich fast-spiking cells (a = 0.1, d = 2: near-linear f–I curve,

@@ -1,4 +1,4 @@
-# Stage 2 (SPEC §8): f2, sparse and unique granule-cell codes, shaped by Golgi inhibition.
+# Stage 2 (docs/model.md §8): f2, sparse and unique granule-cell codes, shaped by Golgi inhibition.
 # H2 = the weights of the MF–GC–GgC loop and the GC reset/recovery parameters; MF is frozen
 # at the winners of stage 1.
 kind: optimise-gc
@@ -9,9 +9,9 @@ space:
   cerebellum.projections.GgC_GC.w_init: [uniform, -15, -0.5]
   cerebellum.populations.GC.c:          [uniform, -65, -50]
   cerebellum.populations.GC.d:          [uniform, 2, 10]
-gc_desired_hz: 86          # SPEC §10: GC maximum ≈ 86 Hz
+gc_desired_hz: 86          # docs/model.md §10: GC maximum ≈ 86 Hz
 # The paper gives no GgC target. Its own GgC parameters (b = 1.15) fire tonically at ≈ 227 Hz
-# with no input under NeMo numerics (SPEC §2), so no rate below that is reachable here; the
+# with no input under NeMo numerics (docs/model.md §2), so no rate below that is reachable here; the
 # target asks GgC to stay near its tonic rate rather than be driven far above it.
 ggc_desired_hz: 230
 active_fraction: 0.33      # active GC: rate > 0.33 · gc_desired_hz

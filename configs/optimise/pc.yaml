@@ -1,4 +1,4 @@
-# Stage 3 (SPEC §8): f3, Purkinje simple spikes (GC → PC, shaped by BC inhibition), complex
+# Stage 3 (docs/model.md §8): f3, Purkinje simple spikes (GC → PC, shaped by BC inhibition), complex
 # spikes (IO → PC climbing fibres) and alternating +/− groups. MF and GC are frozen.
 kind: optimise-pc
 space:
@@ -7,8 +7,8 @@ space:
   cerebellum.projections.PC_BC.w_init: [loguniform, 0.3, 10]
   cerebellum.projections.IO_PC.w_init: [uniform, 10, 60]
   cerebellum.inputs.olive.i_max:       [uniform, 2, 20]
-ss_desired_hz: 70          # SPEC §10: simple spikes ≈ 70 Hz
-cs_desired_hz: 160         # SPEC §10: complex spikes ≈ 160 Hz
+ss_desired_hz: 70          # docs/model.md §10: simple spikes ≈ 70 Hz
+cs_desired_hz: 160         # docs/model.md §10: complex spikes ≈ 160 Hz
 error_magnitude: [0.5, 1.0]  # |e_j| of the IO-driven windows (above the olive threshold Υ = 0.3)
 weights: [0.2, 0.2, 0.6]
 n_trials: 60

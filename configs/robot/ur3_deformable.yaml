@@ -1,5 +1,5 @@
 kind: robot
-# Deformable task (SPEC §9): elbow and wrist 1 move; the camera tracks the blue cable's centroid.
+# Deformable task (docs/model.md §9): elbow and wrist 1 move; the camera tracks the blue cable's centroid.
 scene: deformable
 physics:
   timestep_ms: 1.0

@@ -1,5 +1,5 @@
 kind: robot
-# End-effector task (SPEC §9): shoulder and elbow move, the marker on the tool is tracked.
+# End-effector task (docs/model.md §9): shoulder and elbow move, the marker on the tool is tracked.
 scene: reach
 physics:
   timestep_ms: 1.0

@@ -1,7 +1,7 @@
-"""Figures and reports of run data (DESIGN.md: ``analysis`` reads results, nothing imports it).
+"""Figures and reports of run data (docs/architecture.md: ``analysis`` reads results, nothing imports it).
 
 ``plots`` holds pure figure functions (arrays in, matplotlib Figure out); ``report`` reads a run
-directory through :mod:`neurocb.runs` and writes PNGs; ``reference`` is SPEC §10's table of the
+directory through :mod:`neurocb.runs` and writes PNGs; ``reference`` is the table (docs/model.md §10) of the
 paper's and biology's firing rates. matplotlib is imported with the submodules, not here, so
 ``import neurocb.analysis`` stays cheap.
 """

@@ -1,4 +1,4 @@
-"""Figures of what the cerebellum did: rasters, rates, trajectories (SPEC §10).
+"""Figures of what the cerebellum did: rasters, rates, trajectories (docs/model.md §10).
 
 Every function here is pure: arrays in, a :class:`matplotlib.figure.Figure` out. Nothing reads
 or writes files, and nothing touches ``pyplot`` or selects a backend: figures are built from
@@ -226,10 +226,10 @@ def population_rates(
         ``{pop: mean rate (Hz) per window}``, e.g. ``mean_hz`` of ``/snn/<pop>/rate``.
     max_rates
         Optional ``{pop: (times_s, rate_hz)}``: the largest single-neuron rate over time
-        (e.g. each neuron's rate averaged over ``smooth_s``, then the maximum over neurons). The paper's "max" values (SPEC §10) are per-neuron maxima, so they compare with
+        (e.g. each neuron's rate averaged over ``smooth_s``, then the maximum over neurons). The paper's "max" values (docs/model.md §10) are per-neuron maxima, so they compare with
         this line, not with the population mean.
     reference
-        Draw SPEC §10's values (:data:`~neurocb.analysis.reference.PAPER_RATES`): the paper's
+        Draw the paper's values (docs/model.md §10; :data:`~neurocb.analysis.reference.PAPER_RATES`): the paper's
         model as dashed lines, the biology it cites as a shaded band (a range) or dotted line.
     smooth_s
         If given, draw the mean rate faintly as given and, bold on top, its centred moving
@@ -317,7 +317,7 @@ def population_rates(
     if have_max:
         handles.append(Line2D([], [], color="0.3", lw=1.0, ls=":", label="busiest neuron"))
     if have_paper:
-        handles.append(Line2D([], [], label="paper's model (SPEC §10)", **_PAPER_STYLE))
+        handles.append(Line2D([], [], label="paper's model (docs/model.md §10)", **_PAPER_STYLE))
     if have_bio:
         handles.append(Patch(color=_BIOLOGY_COLOUR, alpha=0.25, label="biology cited"))
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8,
@@ -338,7 +338,7 @@ class RateRow(NamedTuple):
 
 
 def rate_table_vs_paper(measured: Mapping[str, Mapping[str, Any]]) -> list[RateRow]:
-    """Our measured rates next to the paper's model and the biology it cites (SPEC §10).
+    """Our measured rates next to the paper's model and the biology it cites (docs/model.md §10).
 
     Parameters
     ----------
@@ -375,7 +375,7 @@ def rate_table_vs_paper(measured: Mapping[str, Mapping[str, Any]]) -> list[RateR
 
 
 def rates_vs_paper(measured: Mapping[str, Mapping[str, Any]], *, title: str | None = None) -> Figure:
-    """Each population's mean and busiest-neuron rate beside the paper's values (SPEC §10).
+    """Each population's mean and busiest-neuron rate beside the paper's values (docs/model.md §10).
 
     Parameters
     ----------
@@ -469,7 +469,7 @@ def radial_star(
     *,
     title: str | None = "Radial reaching",
 ) -> Figure:
-    """The paper's radial-reaching star (SPEC §10): 8 reaches from a common centre.
+    """The paper's radial-reaching star (docs/model.md §10): 8 reaches from a common centre.
 
     Parameters
     ----------
@@ -609,7 +609,7 @@ def phase_portrait(
     title: str | None = "PC phase portrait",
     reset_jump_mv: float = 40.0,
 ) -> Figure:
-    """Izhikevich phase plane ``(v, u)`` (SPEC §2), e.g. of Purkinje cells.
+    """Izhikevich phase plane ``(v, u)`` (docs/model.md §2), e.g. of Purkinje cells.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Figures of a radial run (SPEC §10), read back from its run directories.
+"""Figures of a radial run (docs/model.md §10), read back from its run directories.
 
 The star at the start, middle and end of cerebellar training (desired paths blue, DM alone
 black, DM + CB red, like the paper's figure), the star of the test (with the lesioned

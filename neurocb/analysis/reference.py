@@ -1,4 +1,4 @@
-"""The paper's firing rates after optimisation, and the biological values it cites (SPEC §10).
+"""The paper's firing rates after optimisation, and the biological values it cites (docs/model.md §10).
 
 One small table so that every figure and report compares against the same numbers. Each
 population has one or more :class:`RateReference` entries: a statistic of the paper's *model*
@@ -47,7 +47,7 @@ class RateReference:
 
 @dataclass(frozen=True)
 class PopulationReference:
-    """The paper's and biology's rates for one population, with SPEC §10's wording."""
+    """The paper's and biology's rates for one population, worded as in docs/model.md §10."""
 
     pop: str
     paper: str
@@ -59,7 +59,7 @@ def _pm(mean: float, sd: float) -> tuple[float, float]:
     return (max(0.0, mean - sd), mean + sd)
 
 
-#: SPEC §10, "Firing rates after optimisation (model vs biology cited)".
+#: docs/model.md §10, "Firing rates after optimisation" (the paper's model and the biology it cites).
 PAPER_RATES: dict[str, PopulationReference] = {
     "MF": PopulationReference(
         "MF", "max 62 Hz; mean of active 40 Hz", "60 ± 35 Hz; 20 ± 21 Hz",
@@ -88,7 +88,7 @@ PAPER_RATES: dict[str, PopulationReference] = {
     ),
 }
 
-#: The paper's number of co-active granule cells per input (SPEC §10): 6 ± 3.
+#: The paper's number of co-active granule cells per input (docs/model.md §10): 6 ± 3.
 GC_ACTIVE_PER_INPUT = (6.0, 3.0)
 
 

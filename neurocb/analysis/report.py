@@ -12,7 +12,7 @@ Files written (``RUN_DIR/figures/``):
 ``raster.png``      stacked population rasters, assemblies shaded
 ``rates.png``       population mean rate and busiest neuron's rate, both averaged over a
                     window that grows with the span (50 ms for 2 s, 200 ms for 10 s; see
-                    :func:`smoothing_for`), against the paper's values (SPEC §10)
+                    :func:`smoothing_for`), against the paper's values (docs/model.md §10)
 ``trajectory.png``  only if ``/arm/ee`` poses were logged: path in the motion plane (world x, y)
                     and distance to ``/target``
 """

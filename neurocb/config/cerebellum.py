@@ -1,4 +1,4 @@
-"""How the cerebellar network is used as a forward model (SPEC §7): decoding and teaching."""
+"""How the cerebellar network is used as a forward model (docs/model.md §7): decoding and teaching."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from .schema import Strict
 
 
 class CBConfig(Strict):
-    """Decoding of the deep nuclei and the teaching of the cerebellum (SPEC §7).
+    """Decoding of the deep nuclei and the teaching of the cerebellum (docs/model.md §7).
 
     Velocities are in units of DM's reference speed, so v_max = 1.2 allows predictions up to 1.2 times
     the speed DM asks for.

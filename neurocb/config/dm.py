@@ -1,4 +1,4 @@
-"""The differential-mapping SNN (DM, SPEC §6): its network and how values are coded.
+"""The differential-mapping SNN (DM, docs/model.md §6): its network and how values are coded.
 
 The network must have populations `q` (assemblies q1, q2: joint angles), `v` (vx, vy: the unit
 Cartesian direction) and `qdot` (qd1, qd2: joint velocities), and Gaussian inputs
@@ -19,7 +19,7 @@ INPUTS = {"joint_angles": "q", "velocity": "v", "teacher": "qdot"}
 
 
 class SOAConfig(Strict):
-    """Self-organising centres of the input assemblies from babbling data (SPEC §5)."""
+    """Self-organising centres of the input assemblies from babbling data (docs/model.md §5)."""
 
     enabled: bool = True
     iterations: int = Field(3000, gt=0)
@@ -28,7 +28,7 @@ class SOAConfig(Strict):
 
 
 class DMTraining(Strict):
-    """Teacher-driven training on babbling samples (SPEC §6).
+    """Teacher-driven training on babbling samples (docs/model.md §6).
 
     Each sample (q, v, q̇) is held for `window_ms`: the input layer encodes q and v/‖v‖, the
     output layer is driven by the teacher encoding q̇ scaled to `reference_speed_m_s`, and STDP
@@ -43,7 +43,7 @@ class DMTraining(Strict):
     teacher + the network's own drive: `teacher_surround` (a negative current on every output
     neuron while teaching) silences the neurons the teacher does not drive, so the free window's
     wrong spikes are unlearnt. Without `contrastive`, training is the purely Hebbian
-    association of SPEC §6.
+    association of docs/model.md §6.
     """
 
     epochs: int = Field(1, gt=0)
@@ -69,12 +69,12 @@ class DMConfig(Strict):
     window_ms: int | None = Field(None, gt=0, description="SNN time per sample / command; null: one control cycle")
     reference_speed_m_s: float = Field(0.05, gt=0, description="Cartesian speed the decoded q̇ produces")
     sigma_spacings: float = Field(1.0, gt=0, description="tuning width σ_i of every code, in units of the "
-                                  "spacing to the neighbouring centre (SPEC §5: 1)")
+                                  "spacing to the neighbouring centre (docs/model.md §5: 1)")
     teacher_sigma_spacings: float | None = Field(None, gt=0, description="tuning width of the teacher "
                                                  "(output) code in spacings; null: `sigma_spacings`")
     decode_threshold: float = Field(0.0, ge=0, lt=1, description="central-neuron decoding: before the "
                                     "centre of mass, each output assembly's rates are lowered by this fraction "
-                                    "of its peak rate and clipped at 0 (0: plain centre of mass, SPEC §5)")
+                                    "of its peak rate and clipped at 0 (0: plain centre of mass, docs/model.md §5)")
     soa: SOAConfig = Field(default_factory=SOAConfig)
     training: DMTraining = Field(default_factory=DMTraining)
 

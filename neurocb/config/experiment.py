@@ -1,4 +1,4 @@
-"""A complete experiment: the robot, the networks, and the protocols that use them (SPEC §1, §10).
+"""A complete experiment: the robot, the networks, and the protocols that use them (docs/model.md §1, §10).
 
 An experiment file composes building blocks with `!include` (`configs/robot/*.yaml`,
 `configs/network/*.yaml`, `configs/optimise/*.yaml`) and adds what is specific to it. Its
@@ -19,7 +19,7 @@ from .schema import NetworkConfig, Strict
 
 
 class BabbleProtocol(Strict):
-    """Motor babbling (SPEC §6): random joint targets reached by straight joint-space moves."""
+    """Motor babbling (docs/model.md §6): random joint targets reached by straight joint-space moves."""
 
     n_targets: int = Field(100, gt=0, description="100 for the reaching task, 300 for the deformable one")
     joint_speed_deg_s: float = Field(30.0, gt=0)
@@ -35,7 +35,7 @@ class ReachProtocol(Strict):
 
 
 class RadialProtocol(Strict):
-    """The radial (8-target star) experiment of SPEC §10 (Fortier 2002)."""
+    """The radial (8-target star) experiment of docs/model.md §10 (Fortier 2002)."""
 
     radius_m: float = Field(0.07, gt=0)
     directions: int = Field(8, gt=0)

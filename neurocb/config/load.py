@@ -775,7 +775,7 @@ def config_hash(obj: BaseModel) -> str:
     """Content hash of a resolved config: first 16 hex digits of SHA-256 of canonical JSON.
 
     Key order and formatting of the source files do not matter, only the validated values, so
-    the hash can key caches of stage outputs (DESIGN.md, run dirs).
+    the hash can key caches of stage outputs (docs/architecture.md, "Run directories and the stage cache").
     """
     canonical = json.dumps(obj.model_dump(mode="json"), sort_keys=True,
                            separators=(",", ":"), ensure_ascii=False, allow_nan=True)

@@ -1,4 +1,4 @@
-"""Layer-by-layer optimisation settings (SPEC §8): one stage per layer, in order MF, GC, PC, DCN.
+"""Layer-by-layer optimisation settings (docs/model.md §8): one stage per layer, in order MF, GC, PC, DCN.
 
 Each stage declares its hyperparameter subset H_i as a search space whose keys are dotted paths
 of the experiment (the same paths `--set` takes, e.g. ``cerebellum.inputs.mossy.i_max``), and
@@ -71,7 +71,7 @@ class Stage(Strict):
 
 
 class MFStage(Stage):
-    """f1 (SPEC §8): MF maximum rate and Gaussian firing pattern; w = [0.5, 0.5]."""
+    """f1 (docs/model.md §8): MF maximum rate and Gaussian firing pattern; w = [0.5, 0.5]."""
 
     kind: Literal["optimise-mf"] = "optimise-mf"
 
@@ -80,7 +80,7 @@ class MFStage(Stage):
 
 
 class GCStage(Stage):
-    """f2 (SPEC §8): GC/GgC maximum rates, GC sparsity and uniqueness; w = [0.1, 0.1, 0.2, 0.6].
+    """f2 (docs/model.md §8): GC/GgC maximum rates, GC sparsity and uniqueness; w = [0.1, 0.1, 0.2, 0.6].
 
     A GC is active for an input when its rate exceeds `active_fraction` · `gc_desired_hz`; `phi`
     is Λ_n when no GC is active.
@@ -96,7 +96,7 @@ class GCStage(Stage):
 
 
 class PCStage(Stage):
-    """f3 (SPEC §8): PC simple- and complex-spike rates and alternating groups; w = [0.2, 0.2, 0.6].
+    """f3 (docs/model.md §8): PC simple- and complex-spike rates and alternating groups; w = [0.2, 0.2, 0.6].
 
     Each test input is scored twice: with the IO silent (simple spikes, from GC/BC input) and
     with a per-DOF error of random sign and magnitude in `error_magnitude` driving IO (complex
@@ -118,7 +118,7 @@ class PCStage(Stage):
 
 
 class DCNStage(Stage):
-    """f4 (SPEC §8): DCN output during `repeats` simulated reaches; w = [0.3, 0.1, 0.1, 0.1, 0.2, 0.2].
+    """f4 (docs/model.md §8): DCN output during `repeats` simulated reaches; w = [0.3, 0.1, 0.1, 0.1, 0.2, 0.2].
 
     O4² and O4³ start at 1 and lose `decrement` for every reach in which mean e_pred
     (resp. execution time) fell.

@@ -1,4 +1,4 @@
-"""Robot configuration: which scene, which joints move, the camera and the sensors (SPEC §1, §9).
+"""Robot configuration: which scene, which joints move, the camera and the sensors (docs/model.md §1, §9).
 
 Degrees, milliseconds and pixels live here, at the config boundary; :mod:`neurocb.robot`
 converts them to SI once.  One control cycle is one camera frame period rounded to whole
@@ -57,7 +57,7 @@ class PhysicsConfig(_Strict):
 
 
 class JointsConfig(_Strict):
-    """The controlled joint pair, its task ranges and the pose of the held joints (SPEC §9).
+    """The controlled joint pair, its task ranges and the pose of the held joints (docs/model.md §9).
 
     Attributes
     ----------
@@ -112,7 +112,7 @@ class HsvRange(_Strict):
 
 
 class CameraConfig(_Strict):
-    """The overhead camera and its colour filter (SPEC §9).
+    """The overhead camera and its colour filter (docs/model.md §9).
 
     Attributes
     ----------
@@ -162,7 +162,7 @@ class CameraConfig(_Strict):
 
 
 class SensorsConfig(_Strict):
-    """Latency and noise of the loop (SPEC §1).
+    """Latency and noise of the loop (docs/model.md §1).
 
     Attributes
     ----------
@@ -203,7 +203,7 @@ class TrackingConfig(_Strict):
 
 
 class WorkspaceConfig(_Strict):
-    """Task geometry in the motion plane (world x, y in metres, SPEC §10).
+    """Task geometry in the motion plane (world x, y in metres, docs/model.md §10).
 
     Attributes
     ----------

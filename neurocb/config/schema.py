@@ -1,6 +1,6 @@
 """Pydantic schemas of a spiking network: populations, projections, plasticity, inputs.
 
-A network config says *what* the network is (SPEC §2–§5); `neurocb.snn.build` turns it into
+A network config says *what* the network is (docs/model.md §2–§5); `neurocb.snn.build` turns it into
 arrays and `neurocb.snn.Network` runs it. Nothing here knows how it is simulated. Every model
 forbids unknown fields so that a typo is an error with a file and line (see `config.load`), and
 units live in field names (`delay_ms`, `tau_ms`, `hold_ms`).
@@ -28,7 +28,7 @@ class Strict(BaseModel):
 
 
 class Population(Strict):
-    """An Izhikevich (2003) population (SPEC §2).
+    """An Izhikevich (2003) population (docs/model.md §2).
 
     `assemblies` names consecutive blocks of neurons (e.g. MF: q1, q2, vx, vy × 10); their sizes
     must add up to `N`. `noise_sigma` is NeMo's per-neuron current noise σ·N(0, 1) added to I
@@ -63,7 +63,7 @@ class Population(Strict):
 
 
 class Projection(Strict):
-    """Synapses from population `pre` to `post` (SPEC §3).
+    """Synapses from population `pre` to `post` (docs/model.md §3).
 
     `kind` and `value`: `rnd` — each post neuron receives exactly `value` distinct pre neurons
     (with `per_pre_assembly`, `value / n_assemblies` from each pre assembly, as MF→GC takes one
@@ -95,7 +95,7 @@ class Projection(Strict):
     plasticity: str | None = Field(None, description="name of a rule in the network's `plasticity`")
     per_pre_assembly: bool = False
     lateral_sigma_neurons: float | None = Field(
-        None, gt=0, description="lateral inhibition within each assembly (SPEC §6): pre = post, kind a2a; "
+        None, gt=0, description="lateral inhibition within each assembly (docs/model.md §6): pre = post, kind a2a; "
         "the weight between neurons d apart is w_init·(1 − exp(−d²/2σ²)), weak to near, strong to far; no self-synapse")
 
     @model_validator(mode="after")
@@ -137,7 +137,7 @@ class _Rule(Strict):
 
 
 class AntisymmetricSTDP(_Rule):
-    """Antisymmetric STDP of the cerebellum (SPEC §4, corrected).
+    """Antisymmetric STDP of the cerebellum (docs/model.md §4, corrected).
 
     Δt = t_post − t_arrival:  Δw = +S_b·exp(−Δt/τ_b) for Δt ≥ 0,  −S_a·exp(−|Δt|/τ_a) for Δt < 0.
     A spike arriving in the step its target fires counts as causal (Δt = 0 potentiates), as in NeMo.
@@ -151,7 +151,7 @@ class AntisymmetricSTDP(_Rule):
 
 
 class SymmetricSTDP(_Rule):
-    """Symmetric ("Mexican hat") STDP of the DM (SPEC §4, corrected).
+    """Symmetric ("Mexican hat") STDP of the DM (docs/model.md §4, corrected).
 
     Δw = S·(1 − (Δt/τ1)²)·exp(−|Δt|/τ2): potentiation for |Δt| < τ1, depression beyond.
     """
@@ -187,7 +187,7 @@ class EncodedVariable(Strict):
     """One population-coded variable: its range and, optionally, tuning centres and widths.
 
     Without `centres` they are equally spaced over `range`; without `sigma` each neuron's width is
-    the spacing to its neighbour (SPEC §5, the SOA's convention).
+    the spacing to its neighbour (docs/model.md §5, the SOA's convention).
     """
 
     range: tuple[float, float]
@@ -203,7 +203,7 @@ class EncodedVariable(Strict):
 
 
 class GaussianInput(Strict):
-    """Gaussian population-coded current into named assemblies (SPEC §5).
+    """Gaussian population-coded current into named assemblies (docs/model.md §5).
 
     Neuron i of the assembly encoding ψ gets I_i = i_max·exp(−(ψ − ψ_c,i)² / (2σ_i²)) on every
     step. `variables` maps assembly name → variable; ψ follows `schedule`, or a protocol sets it.
@@ -233,7 +233,7 @@ class ErrorDOF(Strict):
 
 
 class ErrorInput(Strict):
-    """Inferior-olive teaching current (SPEC §7): per DOF j, IO+_j receives `i_max` while the signed
+    """Inferior-olive teaching current (docs/model.md §7): per DOF j, IO+_j receives `i_max` while the signed
     error e_j > `threshold` (Υ), IO−_j while e_j < −Υ, nothing otherwise. Standalone, e follows
     `schedule` over `range`; in the cerebellar model the protocol sets it every control cycle.
     """

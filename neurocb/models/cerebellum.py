@@ -1,4 +1,4 @@
-"""The forward cerebellar model (CB): ṽ = g̃(q, v*, v̂, u), learnt from the inferior olive (SPEC §7).
+"""The forward cerebellar model (CB): ṽ = g̃(q, v*, v̂, u), learnt from the inferior olive (docs/model.md §7).
 
 Mossy fibres encode, assembly by assembly, the signals their config names (`MOSSY_SIGNALS`): the
 joint angles q and the desired direction v* (the paper's layout, centres from the SOA on babbling
@@ -11,7 +11,7 @@ e_j = v_j − ṽ_j beyond the threshold Υ; the deep nuclei are decoded as
 Velocities are in units of DM's reference speed (v / s_ref), so that a perfect DM makes the
 sensed velocity equal v* and the Smith predictor's v̂ = 2v* − v̌ mixes like with like.
 
-The sign chain (SPEC §4 leaves it open; docs/cerebellum.md):
+The sign chain (the paper leaves it open; docs/model.md §4, docs/cerebellum.md):
   e_j > Υ ─► IO+_j fires ─► climbing fibre ─► PC+_j complex spikes, which open PC+_j's parallel
   fibres to STDP (a per-cell reward: PF are modulated only when the cell's IO is active) ─►
   potentiation of the PF of the granule cells active in this state ─► PC+_j fires more here ─►
@@ -71,7 +71,7 @@ class Cerebellum:
     window_ms : int
         SNN steps per control cycle; rates are read over this window.
     dcn_max_hz, v_max : float
-        Θ_DCN,max and v_max,j of the decoding (SPEC §7), v_max in units of s_ref.
+        Θ_DCN,max and v_max,j of the decoding (docs/model.md §7), v_max in units of s_ref.
     gated : list of str
         Plastic projections whose changes are applied per postsynaptic cell, gated by that cell's
         olivary partner (PC: IO of the same assembly name; DCN: IO of the same name).
@@ -143,7 +143,7 @@ class Cerebellum:
     # -- coding -------------------------------------------------------------------------------
 
     def fit_mossy(self, q: np.ndarray, v_dir: np.ndarray, rng: np.random.Generator, *, iterations: int = 3000) -> None:
-        """MF centres of the q and v* assemblies from the SOA on babbling data (SPEC §5, §7): q (rad)
+        """MF centres of the q and v* assemblies from the SOA on babbling data (docs/model.md §5, §7): q (rad)
         and directions v (unit). Efference-copy assemblies keep their even centres over the range."""
         data = {"q": np.asarray(q, float), "v_star": np.asarray(v_dir, float)}
         for k, (name, (signal, j)) in enumerate(zip(self.mossy.names, self.encode.reads)):
@@ -190,7 +190,7 @@ class Cerebellum:
             self.net.apply_plasticity(1.0, self._ungated)
 
     def decode(self) -> np.ndarray:
-        """ṽ_j = (Σ Θ_DCN+,j − Σ Θ_DCN−,j) / (Θ_max · n_DCN) · v_max (SPEC §7).
+        """ṽ_j = (Σ Θ_DCN+,j − Σ Θ_DCN−,j) / (Θ_max · n_DCN) · v_max (docs/model.md §7).
 
         Θ is the DCN rate over the last cycle, or with `smoothing_cycles` > 1 an exponential
         average over about that many cycles: three DCN per assembly fire only a few spikes in one

@@ -1,4 +1,4 @@
-"""The controller of SPEC §1: the target generator's direction v*, then u = f(q, ·) by DM.
+"""The controller of docs/model.md §1: the target generator's direction v*, then u = f(q, ·) by DM.
 
 DM alone feeds DM with v* itself; with the cerebellum (a Smith predictor, `models.smith`) DM is
 fed the corrected v̂. Both are this one controller, the cerebellum switched off or on.
@@ -10,7 +10,7 @@ import numpy as np
 
 
 def desired_direction(x: np.ndarray, x_target: np.ndarray) -> np.ndarray:
-    """v* = (x* − x)/‖x* − x‖ (SPEC §1); zero at the target."""
+    """v* = (x* − x)/‖x* − x‖ (docs/model.md §1); zero at the target."""
     d = np.asarray(x_target, float) - np.asarray(x, float)
     n = float(np.linalg.norm(d))
     return d / n if n > 0 else np.zeros_like(d)

@@ -1,11 +1,11 @@
-"""The differential-mapping SNN (DM): a motor-cortex-like map u = f(q, v) (SPEC §6).
+"""The differential-mapping SNN (DM): a motor-cortex-like map u = f(q, v) (docs/model.md §6).
 
 Input assemblies encode the joint angles q and the unit Cartesian direction v; output assemblies
 encode joint velocities q̇. During training a teacher current drives the output layer with the
 q̇ the arm actually had, and symmetric STDP on the all-to-all input → output synapses associates
 the two layers; nothing else (no least squares, no Jacobian) enters the model. In control the
 teacher is silent, q and v* are encoded, and q̇ is decoded as the centre of mass of the output
-rates over one window (SPEC §5), optionally after lowering each assembly's rates by a fraction of
+rates over one window (docs/model.md §5), optionally after lowering each assembly's rates by a fraction of
 its peak (`decode_threshold`, the "central neuron" reading).
 
 Units: the map is learnt per unit Cartesian speed. A babbling sample with camera velocity v and
@@ -110,7 +110,7 @@ class DM:
 
     def train(self, samples: Samples, rng: np.random.Generator,
               progress: Callable[[int], None] | None = None) -> None:
-        """Teacher-driven STDP over the samples, `epochs` times (SPEC §6), contrastive if configured.
+        """Teacher-driven STDP over the samples, `epochs` times (docs/model.md §6), contrastive if configured.
 
         Rewards are signed per synapse type: a taught window strengthens excitation and weakens
         inhibition where input and output fire together; a free window does the reverse. During

@@ -55,7 +55,7 @@ class LoopDesignError(ValueError):
 
 
 def e_pred_deg(predicted: np.ndarray, sensed: np.ndarray) -> float:
-    """e_pred = |arccos(ṽ·v / (‖ṽ‖‖v‖))| in degrees (SPEC §8); NaN if either is zero."""
+    """e_pred = |arccos(ṽ·v / (‖ṽ‖‖v‖))| in degrees (docs/model.md §8); NaN if either is zero."""
     n = np.linalg.norm(predicted) * np.linalg.norm(sensed)
     if n == 0:
         return float("nan")

@@ -1,4 +1,4 @@
-"""Layer-by-layer hyperparameter optimisation of the cerebellum (SPEC §8).
+"""Layer-by-layer hyperparameter optimisation of the cerebellum (docs/model.md §8).
 
 `objectives` holds the terms of f1–f4 as pure functions of recorded spikes, `layers` the
 harness that builds and drives a candidate network for one layer (`reach_layer`: the simulated

@@ -8,7 +8,7 @@ the hyperparameters change; the network is built with the cerebellum's own seed 
 connectivity and noise for every candidate), restricted to the populations that can reach the
 scored ones (`scored_network`: the MF stage simulates the mossy fibres alone) where that leaves
 their spikes exactly as in the whole network. For each test input the mossy fibres carry the
-Gaussian code of one (q1, q2, v*) (SPEC §5, §7) for `settle_ms`, unscored, then for `window_ms`,
+Gaussian code of one (q1, q2, v*) (docs/model.md §5, §7) for `settle_ms`, unscored, then for `window_ms`,
 in which every neuron's spikes are counted. PC (f3) scores each input twice: IO silent (simple
 spikes), then IO driven by a signed per-DOF error (complex spikes). The network runs on through
 all inputs without reset, as it would in the loop.
@@ -52,7 +52,7 @@ def draw_tests(experiment: ExperimentConfig, layer: str, seed: int | None = None
     """Draw a stage's test inputs from `seed` (default: the experiment's) and the layer.
 
     Each MF variable is uniform in its range, except the `velocity` pair, which is a unit
-    vector at a uniform angle (v* is a unit desired velocity, SPEC §1). For PC each DOF gets an
+    vector at a uniform angle (v* is a unit desired velocity, docs/model.md §1). For PC each DOF gets an
     error of random sign and magnitude uniform in `error_magnitude`. For DCN each test is one
     direction of the radial star, distinct ones while there are enough (`reach_layer`).
     """
@@ -161,7 +161,7 @@ def _groups(net_cfg: NetworkConfig, pop: str, olive: ErrorInput) -> list[tuple[s
 
 def evaluate_layer(experiment: ExperimentConfig, layer: str, tests: TestInputs, backend: str = "auto",
                    runs_dir=None) -> Objective:
-    """Score one candidate experiment on `layer` (f1, f2, f3 or f4 of SPEC §8).
+    """Score one candidate experiment on `layer` (f1, f2, f3 or f4 of docs/model.md §8).
 
     `runs_dir` (DCN only) is the runs root holding the cached babbling and DM stages; DCN runs
     the cerebellum on its own (the reach loop's) backend, `backend` is not used.

@@ -1,4 +1,4 @@
-"""The objective terms O_i of the layer-by-layer optimisation (SPEC §8), from recorded spikes.
+"""The objective terms O_i of the layer-by-layer optimisation (docs/model.md §8), from recorded spikes.
 
 Every function here is pure: it takes spike counts (or rates, errors, times) already recorded
 per test input and returns an :class:`Objective`, whose `terms` are reported one by one beside
@@ -49,7 +49,7 @@ class Objective:
     weights : dict
         Term key → weight; the loss is Σ w·O over `terms`.
     stats : dict
-        Measured firing statistics (Hz, counts) to compare with the paper (SPEC §10).
+        Measured firing statistics (Hz, counts) to compare with the paper (docs/model.md §10).
     """
 
     terms: dict[str, float]
@@ -58,7 +58,7 @@ class Objective:
 
     @property
     def loss(self) -> float:
-        """f_i = O_i · w_i (SPEC §8)."""
+        """f_i = O_i · w_i (docs/model.md §8)."""
         return float(sum(self.weights[k] * v for k, v in self.terms.items()))
 
 
@@ -75,7 +75,7 @@ def _rates(counts: np.ndarray, window_ms: float) -> np.ndarray:
 
 
 def gaussian_mle(counts: np.ndarray) -> tuple[float, float]:
-    """Maximum-likelihood Gaussian fitted to spike counts over neuron index (SPEC §8, O1²).
+    """Maximum-likelihood Gaussian fitted to spike counts over neuron index (docs/model.md §8, O1²).
 
     Each spike of neuron i is one observation of the value i, so the MLE is the count-weighted
     mean and (biased, 1/N) standard deviation of the index.
@@ -96,7 +96,7 @@ def gaussian_mle(counts: np.ndarray) -> tuple[float, float]:
 
 def f1_mf(counts: np.ndarray, assemblies: Mapping[str, slice], nearest: np.ndarray, window_ms: float,
           desired_max_hz: float, weights: Sequence[float] = (0.5, 0.5)) -> Objective:
-    """f1, uniform firing in MF (SPEC §8).
+    """f1, uniform firing in MF (docs/model.md §8).
 
     O1¹ = mean |fr_max − fr_desired| and O1² = mean |G_mean − MF_nearest|, the means taken over
     test inputs and assemblies (each assembly codes one variable of the input). G_mean is the
@@ -137,7 +137,7 @@ def f1_mf(counts: np.ndarray, assemblies: Mapping[str, slice], nearest: np.ndarr
 def f2_gc(gc_counts: np.ndarray, ggc_counts: np.ndarray, window_ms: float, gc_desired_hz: float,
           ggc_desired_hz: float, phi: float, active_fraction: float = 0.33,
           weights: Sequence[float] = (0.1, 0.1, 0.2, 0.6)) -> Objective:
-    """f2, sparsity and uniqueness in GC (SPEC §8).
+    """f2, sparsity and uniqueness in GC (docs/model.md §8).
 
     - O2¹, O2²: mean over test inputs n of |max rate − desired| for GC and GgC.
     - λ_n: GC with rate > `active_fraction` · fr^GC_desired; Λ_n = φ if λ_n = 0 else |λ_n − 1|;
@@ -178,7 +178,7 @@ def f3_pc(ss_counts: np.ndarray, cs_counts: np.ndarray, io_driven: np.ndarray,
           groups: Sequence[tuple[slice, slice]], window_ms: float, ss_desired_hz: float,
           cs_desired_hz: float, threshold_hz: float, weights: Sequence[float] = (0.2, 0.2, 0.6),
           io_counts: np.ndarray | None = None) -> Objective:
-    """f3, PC simple/complex spike rates and alternating groups (SPEC §8).
+    """f3, PC simple/complex spike rates and alternating groups (docs/model.md §8).
 
     - O3¹ = mean_n |fr_SS(n) − fr^SS|, fr_SS(n) the mean PC rate with the IO silent.
     - O3² = mean_n |fr_CS(n) − fr^CS|, fr_CS(n) the mean rate of the PCs whose IO is driven.
@@ -211,7 +211,7 @@ def f3_pc(ss_counts: np.ndarray, cs_counts: np.ndarray, io_driven: np.ndarray,
 
 
 def e_pred(v_tilde: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Prediction error e_pred = |arccos(ṽ·v / (‖ṽ‖‖v‖))| in radians (SPEC §8), per row.
+    """Prediction error e_pred = |arccos(ṽ·v / (‖ṽ‖‖v‖))| in radians (docs/model.md §8), per row.
 
     Rows where either vector is zero have no angle: NaN.
     """
@@ -223,7 +223,7 @@ def e_pred(v_tilde: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def improvement_score(per_repeat: Sequence[float], decrement: float = 0.33) -> float:
-    """O4² / O4³ (SPEC §8): 1, less `decrement` for every repeat whose value fell from the one before.
+    """O4² / O4³ (docs/model.md §8): 1, less `decrement` for every repeat whose value fell from the one before.
 
     With 4 repeats that all improve: 1 − 3·0.33 = 0.01. Never below 0.
     """
@@ -237,13 +237,13 @@ def f4_dcn(e_pred_per_repeat: Sequence[np.ndarray], execution_time_s: Sequence[f
            pc_groups: Sequence[tuple[slice, slice]], window_ms: float, desired_max_hz: float,
            pc_threshold_hz: float, decrement: float = 0.33,
            weights: Sequence[float] = (0.3, 0.1, 0.1, 0.1, 0.2, 0.2), rate_unit_hz: float = 1.0) -> Objective:
-    """f4, the DCN output during repeated simulated reaches (SPEC §8).
+    """f4, the DCN output during repeated simulated reaches (docs/model.md §8).
 
     - O4¹: mean e_pred over all samples of all repeats (radians). The paper folds "an inverted
       firing pattern" into O4¹ as well; that requirement is scored by O4⁵ and O4⁶ only.
     - O4², O4³: :func:`improvement_score` of the per-repeat mean e_pred and execution time Δ.
     - O4⁴ = mean over windows n of |max DCN rate − fr^DCN_desired|, in units of `rate_unit_hz`
-      (1 Hz as SPEC §8 writes it; fr^DCN_desired makes it dimensionless like the other terms).
+      (1 Hz as the paper writes it, docs/model.md §8; fr^DCN_desired makes it dimensionless like the other terms).
     - O4⁵ = mean over n and DOF j of XNOR(A(DCN+j), A(DCN−j)), A = assembly mean rate above the
       mean DCN rate of that window.
     - O4⁶ = mean over n, j and sign of XNOR(A(DCN±j), A(PC±j)), A(PC) = rate > `pc_threshold_hz`

@@ -1,4 +1,4 @@
-"""The DCN stage (f4, SPEC §8): score a candidate cerebellum on repeated simulated reaches.
+"""The DCN stage (f4, docs/model.md §8): score a candidate cerebellum on repeated simulated reaches.
 
 For one candidate experiment (the frozen winners of MF, GC, PC with this trial's hyperparameters
 set through the ordinary ``--set`` overrides):

@@ -6,7 +6,7 @@ The history of a study is a list of plain trial records (``tid``, ``params``, ``
 finished records, so a study resumed from its log sees exactly the history an uninterrupted
 one saw, and the suggestion for trial k is seeded from (study seed, k) alone. ATPE
 (`hyperopt.atpe.suggest`) also draws from the global `random` and `numpy.random`; both are
-seeded before every call (DESIGN.md); its first use in a process imports lightgbm and
+seeded before every call (docs/architecture.md, "Randomness"); its first use in a process imports lightgbm and
 scikit-learn, which draw from them too, so its optimizer is built once up front (and reused by
 every suggestion, `atpe_suggest`). ATPE cannot start from a history without any successful
 trial, so until one exists suggestions are random (`hyperopt.rand`), as ATPE's own

@@ -1,4 +1,4 @@
-"""One stage of the layer-by-layer optimisation (SPEC §8): a persistent, resumable hyperopt study.
+"""One stage of the layer-by-layer optimisation (docs/model.md §8): a persistent, resumable hyperopt study.
 
 `optimise_layer(experiment, "gc")`:
 

@@ -1,4 +1,4 @@
-"""Motor babbling (SPEC §6): random joint targets, linear joint-space moves, every cycle sensed.
+"""Motor babbling (docs/model.md §6): random joint targets, linear joint-space moves, every cycle sensed.
 
 The arm starts at the config pose and moves toward each target q_d in turn at a constant joint
 speed along the straight line in joint space, until within `tolerance` or `max_cycles` control

@@ -1,4 +1,4 @@
-"""`neurocb eval radial`: the whole radial experiment from one command (SPEC §10).
+"""`neurocb eval radial`: the whole radial experiment from one command (docs/model.md §10).
 
 Stages: babbling → DM → CB training → the test: `test_repetitions` reaches per direction with DM
 alone, with DM + CB, and the controls that say what the cerebellum itself adds, each inside the
@@ -35,7 +35,7 @@ def radial_key(p: Pipeline) -> str:
 
 
 def improvement(before: dict, after: dict, key: str, names: tuple[str, str] = ("dm", "dmcb")) -> dict:
-    """SPEC §10's "reduced by X %" read as (DM − DMCB)/DMCB × 100, and the plain ratio DM/DMCB, of the
+    """The paper's "reduced by X %" (docs/model.md §10) read as (DM − DMCB)/DMCB × 100, and the plain ratio DM/DMCB, of the
     mean over directions of `key`; `before` and `after` are stored under `names`.
 
     `directions_better` counts the directions where `after` is smaller; a direction never reached
@@ -53,7 +53,7 @@ def _or_inf(x) -> float:
 
 
 def _compare(before: dict, after: dict, names: tuple[str, str] = ("dm", "dmcb")) -> dict:
-    """`improvement` of both of SPEC §10's figures."""
+    """`improvement` of both of the paper's figures (docs/model.md §10)."""
     return {"max_deviation": improvement(before, after, "max_deviation_m", names),
             "execution_time": improvement(before, after, "execution_time_s", names)}
 

@@ -54,7 +54,7 @@ def babble_key(p: Pipeline) -> str:
 
 
 def babble_stage(p: Pipeline) -> Path:
-    """Motor babbling (SPEC §6); artefact `babble.npz` (see `BabbleData`)."""
+    """Motor babbling (docs/model.md §6); artefact `babble.npz` (see `BabbleData`)."""
     exp = p.experiment
 
     def compute(run) -> dict:
@@ -88,7 +88,7 @@ def new_dm(p: Pipeline) -> DM:
 
 
 def dm_stage(p: Pipeline) -> Path:
-    """DM trained on the babbling data (SPEC §6); artefact `dm.npz`; metrics include the
+    """DM trained on the babbling data (docs/model.md §6); artefact `dm.npz`; metrics include the
     independent map check (`dm_map.map_error`)."""
     exp = p.experiment
     babble_dir = babble_stage(p)
@@ -138,7 +138,7 @@ def cb_key(p: Pipeline, lesion: str | None = None) -> str:
 
 def new_cerebellum(p: Pipeline, lesion: str | None = None):
     """An untrained cerebellum (with lesion `lesion` of `models.lesions`, if given) with MF centres
-    from the SOA on the babbling data (SPEC §7)."""
+    from the SOA on the babbling data (docs/model.md §7)."""
     from ..models.cerebellum import Cerebellum
     from ..models.lesions import lesion as lesioned
 
@@ -246,7 +246,7 @@ def stage_names() -> tuple[str, ...]:
 
 
 def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
-    """CB training (SPEC §10): `train_repetitions` reaches per direction, direction by direction,
+    """CB training (docs/model.md §10): `train_repetitions` reaches per direction, direction by direction,
     with DM + CB learning; artefacts `cerebellum.npz`, the training reaches (with every cycle's
     signals and sensed velocity, what the forward model learnt from), and (intact network only)
     the ideal forward model fitted to the same cycles (`models.ideal`)."""

@@ -1,4 +1,4 @@
-"""The radial (8-target star) experiment of SPEC §10 (Fortier 2002): reaches from rest at a common
+"""The radial (8-target star) experiment of docs/model.md §10 (Fortier 2002): reaches from rest at a common
 centre to targets 45° apart at `radius_m`, several repetitions per direction.
 """
 

@@ -1,4 +1,4 @@
-"""One reach (SPEC §10): from rest at a start pose, servo the tracked point to a target.
+"""One reach (docs/model.md §10): from rest at a start pose, servo the tracked point to a target.
 
 The reach ends when the camera's (delayed, noisy) estimate is within `tolerance_m` of the target
 or at `timeout_s`. What the simulator knows (the true point) is recorded beside what the

@@ -1,4 +1,4 @@
-"""The robot world: a MuJoCo UR3 seen through a camera pipeline, late and noisy (SPEC §1, §9).
+"""The robot world: a MuJoCo UR3 seen through a camera pipeline, late and noisy (docs/model.md §1, §9).
 
 Public surface::
 

@@ -1,4 +1,4 @@
-"""The UR3 arm in a MuJoCo scene: joints by name, pose, integrated-velocity servos (SPEC §9)."""
+"""The UR3 arm in a MuJoCo scene: joints by name, pose, integrated-velocity servos (docs/model.md §9)."""
 
 from __future__ import annotations
 

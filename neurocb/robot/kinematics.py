@@ -1,4 +1,4 @@
-"""Analytic kinematics of the tracked point for the controlled joint pair (SPEC §9, §10).
+"""Analytic kinematics of the tracked point for the controlled joint pair (docs/model.md §9, §10).
 
 The two controlled joints have parallel vertical axes, so the tracked point moves in a
 horizontal plane as the tip of a two-link arm: joint a at ``o``, joint b at ``o + R(s·Δa)·u1``,

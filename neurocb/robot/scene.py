@@ -1,4 +1,4 @@
-"""Scene files and the deformable object (SPEC §9, DESIGN "Deformable").
+"""Scene files and the deformable object (docs/model.md §9; docs/robot.md, "Geometry").
 
 Scenes live in ``assets/ur3/scene_<name>.xml``; each includes the arm (``ur3.xml``).  The
 deformable scene's cable is a 1-D ``flexcomp`` pinned to a post at point 0 and held at the tool's

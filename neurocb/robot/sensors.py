@@ -1,4 +1,4 @@
-"""Dead time as a delay line over control cycles (SPEC §1: τ, command delay)."""
+"""Dead time as a delay line over control cycles (docs/model.md §1: τ, command delay)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The robot world of the control loop: one call = one control cycle (SPEC §1, §9).
+"""The robot world of the control loop: one call = one control cycle (docs/model.md §1, §9).
 
 ``World.step(u)`` applies a joint-velocity command for one cycle and returns what the sensors
 report.  Timing, in simulated time only (cycle k spans ``[k·T, (k+1)·T)``, T = one camera frame

@@ -1,4 +1,4 @@
-"""MCAP logging of one run (DESIGN.md, "MCAP").
+"""MCAP logging of one run (docs/architecture.md, "MCAP logs").
 
 Every channel is JSON-encoded with a ``jsonschema`` schema and written in zstd-compressed chunks.
 Time stamps are *simulated* time: ``log_time = publish_time = round(t_s * 1e9)`` ns, so a log
@@ -367,7 +367,7 @@ class SpikeBatcher:
     """Collect per-step spikes and write one message per population per window.
 
     Logging every 1 ms step as its own message would cost a record header per step per
-    population; batching into windows (10 ms by default, DESIGN.md "MCAP") keeps logs small and
+    population; batching into windows (10 ms by default, docs/architecture.md "MCAP logs") keeps logs small and
     still exact. A window is written when a later window's step arrives for that population, or
     on :meth:`flush`. A window in which :meth:`add` was called but nothing fired is written with
     empty arrays, so "silent" and "not recorded" stay distinguishable.

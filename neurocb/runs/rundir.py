@@ -1,4 +1,4 @@
-"""Run directories: layout, ``run.json`` metadata and the stage cache (DESIGN.md, "Run dirs").
+"""Run directories: layout, ``run.json`` metadata and the stage cache (docs/architecture.md, "Run directories and the stage cache").
 
 A run lives in ``<root>/<experiment>/<YYYYmmdd-HHMMSS>-<name>/`` (UTC time stamp) and holds::
 

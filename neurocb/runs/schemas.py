@@ -1,4 +1,4 @@
-"""JSON schemas of the MCAP channels neurocb writes (DESIGN.md, "MCAP").
+"""JSON schemas of the MCAP channels neurocb writes (docs/architecture.md, "MCAP logs").
 
 Foxglove-compatible messages (``foxglove.PoseInFrame``, ``foxglove.CompressedImage``) carry the
 fields and required sets of Foxglove's published JSON schemas (foxglove-sdk

@@ -1,6 +1,6 @@
 """Spiking networks on NumPy: Izhikevich neurons, sparse projections with delays, trace STDP.
 
-Knows nothing of robots, cerebella or files (DESIGN.md). `Network(spec)` builds a
+Knows nothing of robots, cerebella or files (docs/architecture.md). `Network(spec)` builds a
 `config.schema.NetworkConfig` into arrays; monitors record what it does.
 """
 

@@ -1,4 +1,4 @@
-"""Population coding of SPEC §5: Gaussian encoding, centre-of-mass decoding, and the SOA.
+"""Population coding of docs/model.md §5: Gaussian encoding, centre-of-mass decoding, and the SOA.
 
 A variable ψ is carried by an assembly whose neuron i prefers ψ_c,i with tuning width σ_i.
 """
@@ -9,7 +9,7 @@ import numpy as np
 
 
 def encode(psi: float | np.ndarray, centres: np.ndarray, sigma: float | np.ndarray, i_max: float) -> np.ndarray:
-    """Input currents I_i = i_max·exp(−(ψ − ψ_c,i)² / (2σ_i²)) (SPEC §5).
+    """Input currents I_i = i_max·exp(−(ψ − ψ_c,i)² / (2σ_i²)) (docs/model.md §5).
 
     `psi` may be an array of T values, giving a (T, n) array of currents.
     """
@@ -18,7 +18,7 @@ def encode(psi: float | np.ndarray, centres: np.ndarray, sigma: float | np.ndarr
 
 
 def decode(rates: np.ndarray, centres: np.ndarray, default: float = np.nan) -> np.ndarray | float:
-    """Centre of mass ψ_est = Σ ψ_i·Θ_i / Σ Θ_i over the last axis (SPEC §5).
+    """Centre of mass ψ_est = Σ ψ_i·Θ_i / Σ Θ_i over the last axis (docs/model.md §5).
 
     Returns `default` where the assembly is silent (Σ Θ = 0) rather than dividing by zero.
     """
@@ -41,7 +41,7 @@ def even_centres(lo: float, hi: float, n: int) -> np.ndarray:
 
 
 def spacing_sigma(centres: np.ndarray) -> np.ndarray:
-    """Per-neuron width σ_i = θ_{i+1} − θ_i, the last copying the one before (SPEC §5).
+    """Per-neuron width σ_i = θ_{i+1} − θ_i, the last copying the one before (docs/model.md §5).
 
     Centres closer than 1e-9 of the range get that floor, so no width is zero.
     """
@@ -57,7 +57,7 @@ def spacing_sigma(centres: np.ndarray) -> np.ndarray:
 def soa(samples: np.ndarray, n: int, rng: np.random.Generator, *, iterations: int = 2000,
         rho0: float = 0.5, theta0: float | None = None, lo: float | None = None,
         hi: float | None = None) -> np.ndarray:
-    """Self-organising 1-D map of centres on babbling data (SPEC §5).
+    """Self-organising 1-D map of centres on babbling data (docs/model.md §5).
 
     Centres start equally spaced over [lo, hi] (default: the data's range); at iteration k a random
     sample ξ picks the best unit β = argmin (θ_κ − ξ)², and every unit moves by

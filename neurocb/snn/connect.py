@@ -1,4 +1,4 @@
-"""Connection rules of SPEC §3 (`rnd`, `prob`, `a2a`, `o2o`), built reproducibly from a seed.
+"""Connection rules of docs/model.md §3 (`rnd`, `prob`, `a2a`, `o2o`), built reproducibly from a seed.
 
 Each builder returns the (pre, post) local indices of one projection's synapses, sorted by pre
 then post, so the same generator state always gives the same synapse order.
@@ -66,7 +66,7 @@ def random_fan_in(n_pre: int, n_post: int, fan_in: int, rng: np.random.Generator
     """`rnd`: every post neuron receives exactly `fan_in` distinct pre neurons.
 
     With `groups` (pre assemblies), `fan_in / len(groups)` are drawn from each group, so a GC
-    sees every variable the MF encode (SPEC §3).
+    sees every variable the MF encode (docs/model.md §3).
     """
     groups = groups or [slice(0, n_pre)]
     per_group = fan_in // len(groups)
@@ -139,7 +139,7 @@ class CSR:
 
 
 def lateral(assemblies: list[slice], w_far: float, sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Lateral inhibition within each assembly (SPEC §6): every ordered pair i ≠ j of one
+    """Lateral inhibition within each assembly (docs/model.md §6): every ordered pair i ≠ j of one
     assembly, weight w_far·(1 − exp(−d²/(2σ²))) with d = |i − j| neurons — weak between
     neighbours, strong between distant neurons. Returns (pre, post, weights)."""
     pres, posts = [], []

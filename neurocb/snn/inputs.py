@@ -1,4 +1,4 @@
-"""External currents into a network (SPEC §5, §7): Gaussian population codes, tonic, IO error.
+"""External currents into a network (docs/model.md §5, §7): Gaussian population codes, tonic, IO error.
 
 A drive owns a slice of the network's neurons and a current vector for it that changes only
 when its encoded value changes (`set`), so adding it every step costs one vector add. A
@@ -62,7 +62,7 @@ class Drive:
 
 
 class GaussianDrive(Drive):
-    """Gaussian population code of one variable per assembly (SPEC §5)."""
+    """Gaussian population code of one variable per assembly (docs/model.md §5)."""
 
     def __init__(self, spec: GaussianInput, pop: Population, offset: int, rng: np.random.Generator):
         slices = pop.assembly_slices()
@@ -158,7 +158,7 @@ class TonicDrive(Drive):
 
 
 class ErrorDrive(Drive):
-    """Inferior-olive current from the signed per-DOF error e_j with threshold Υ (SPEC §7)."""
+    """Inferior-olive current from the signed per-DOF error e_j with threshold Υ (docs/model.md §7)."""
 
     def __init__(self, spec: ErrorInput, pop: Population, offset: int, rng: np.random.Generator):
         slices = pop.assembly_slices()

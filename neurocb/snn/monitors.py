@@ -172,7 +172,7 @@ class RateMonitor:
 
 class SpikeCounter:
     """Spike counts per neuron since the last `reset`: the cheapest way to read rates over a
-    control window (decoding, SPEC §5)."""
+    control window (decoding, docs/model.md §5)."""
 
     def __init__(self, net: Network):
         self.net = net

@@ -1,4 +1,4 @@
-"""A compiled spiking network: build a `NetworkConfig` into arrays, then step it (SPEC §2–§4).
+"""A compiled spiking network: build a `NetworkConfig` into arrays, then step it (docs/model.md §2–§4).
 
 All populations share one state vector (global neuron index = population offset + local index)
 and all synapses one weight vector (each projection a contiguous block), so a step is a fixed,

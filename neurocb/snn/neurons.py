@@ -1,4 +1,4 @@
-"""Izhikevich (2003) neurons under the two numerical schemes of SPEC §2.
+"""Izhikevich (2003) neurons under the two numerical schemes of docs/model.md §2.
 
     v' = 0.04 v² + 5 v + 140 − u + I,   u' = a (b v − u),   v ≥ 30 mV ⇒ v ← c, u ← u + d
 
@@ -10,7 +10,7 @@ that a step allocates nothing.
   a neuron stops integrating in the sub-step where v reaches 30. This is the scheme the paper's
   parameters were tuned under.
 - ``izhikevich2003``: Izhikevich's published scheme — v in two 0.5 ms half steps, u in one 1 ms
-  step from the new v. PC (a = 1.74) is unstable under it (SPEC §2); `Network` detects that.
+  step from the new v. PC (a = 1.74) is unstable under it (docs/model.md §2); `Network` detects that.
 """
 
 from __future__ import annotations

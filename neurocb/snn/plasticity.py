@@ -1,4 +1,4 @@
-"""Trace-based STDP with accumulate-then-apply, as NeMo does it (SPEC §3–§4).
+"""Trace-based STDP with accumulate-then-apply, as NeMo does it (docs/model.md §3–§4).
 
 Pairing is done with spike traces kept *lazily*: each neuron's trace is stored with the step of
 its last update and decayed in closed form only when it is read or bumped, so a step costs work
@@ -10,7 +10,7 @@ is paired as causal (Δt = 0, the "pre-before-post" side).
 
 Changes accumulate per synapse and are added to the weights only by `apply(reward)`
 (w += sign·reward·acc, the sign making potentiation strengthen inhibitory synapses too), then
-clipped to [0, w_max] or [w_max, 0] so that no weight changes sign (SPEC §3).
+clipped to [0, w_max] or [w_max, 0] so that no weight changes sign (docs/model.md §3).
 """
 
 from __future__ import annotations

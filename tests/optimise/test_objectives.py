@@ -1,4 +1,4 @@
-"""Each objective term of SPEC §8 on synthetic spike counts whose value is worked out by hand."""
+"""Each objective term of docs/model.md §8 on synthetic spike counts whose value is worked out by hand."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""SPEC §10's improvement figures, by hand."""
+"""The paper's improvement figures (docs/model.md §10), by hand."""
 
 from __future__ import annotations
 

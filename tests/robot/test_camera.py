@@ -1,4 +1,4 @@
-"""Camera pipeline against the simulator's true point, and its typed failures (SPEC §9)."""
+"""Camera pipeline against the simulator's true point, and its typed failures (docs/model.md §9)."""
 
 import mujoco
 import numpy as np

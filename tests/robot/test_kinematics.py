@@ -1,4 +1,4 @@
-"""MJCF kinematics against the DH chain (SPEC §9); IK, Jacobian and the radial star (SPEC §10)."""
+"""MJCF kinematics against the DH chain (docs/model.md §9); IK, Jacobian and the radial star (docs/model.md §10)."""
 
 import mujoco
 import numpy as np
@@ -11,7 +11,7 @@ from neurocb.robot.scene import load_model
 
 from _robot_cfg import load_robot, with_camera
 
-# Universal Robots' published UR3 (CB3) standard-DH parameters, SPEC §9.
+# Universal Robots' published UR3 (CB3) standard-DH parameters, docs/model.md §9.
 D = [0.1519, 0.0, 0.0, 0.11235, 0.08535, 0.0819]
 A = [0.0, -0.24365, -0.21325, 0.0, 0.0, 0.0]
 ALPHA = [np.pi / 2, 0.0, 0.0, np.pi / 2, -np.pi / 2, 0.0]

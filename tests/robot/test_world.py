@@ -1,4 +1,4 @@
-"""The control-cycle world: latency, noise, velocity servo, determinism, deformable scene (SPEC §1, §9)."""
+"""The control-cycle world: latency, noise, velocity servo, determinism, deformable scene (docs/model.md §1, §9)."""
 
 import numpy as np
 import pytest

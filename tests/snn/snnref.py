@@ -1,6 +1,6 @@
 """Independent reference code for the neurocb.snn tests.
 
-Nothing here imports neurocb.snn: each function re-implements, from SPEC §2–§5 directly and as
+Nothing here imports neurocb.snn: each function re-implements, from docs/model.md §2–§5 directly and as
 plainly as possible (scalar Python loops, explicit pair sums), what the simulator should do.
 """
 
@@ -15,7 +15,7 @@ from neurocb.config.schema import NetworkConfig
 
 V_PEAK = 30.0
 
-# Izhikevich (2003) Fig. 2 parameter sets (a, b, c, d) and the cerebellar table of SPEC §2.
+# Izhikevich (2003) Fig. 2 parameter sets (a, b, c, d) and the cerebellar table of docs/model.md §2.
 PATTERNS = {
     "RS": (0.02, 0.2, -65.0, 8.0),
     "IB": (0.02, 0.2, -55.0, 4.0),
@@ -36,7 +36,7 @@ RS = PATTERNS["RS"]
 
 
 def nemo_scalar(a, b, c, d, currents, v0=-65.0, du0=0.0, margins=None):
-    """SPEC §2 NeMo scheme, one neuron: per 1 ms step, 4 Euler sub-steps of 0.25 ms with I held;
+    """docs/model.md §2 NeMo scheme, one neuron: per 1 ms step, 4 Euler sub-steps of 0.25 ms with I held;
     each sub-step updates v, then u from the new v, and integration stops once v ≥ 30; a spike
     (v ≥ 30 after the step) resets v ← c, u ← u + d. Returns the spike steps."""
     v, u = float(v0), b * float(v0) + du0
@@ -58,7 +58,7 @@ def nemo_scalar(a, b, c, d, currents, v0=-65.0, du0=0.0, margins=None):
 
 
 def iz2003_scalar(a, b, c, d, currents, v0=-65.0, du0=0.0, margins=None):
-    """SPEC §2 Izhikevich (2003) scheme, one neuron: v in two 0.5 ms half steps, then u in one
+    """docs/model.md §2 Izhikevich (2003) scheme, one neuron: v in two 0.5 ms half steps, then u in one
     1 ms step from the new v; spike detected after the update (v ≥ 30 ⇒ v ← c, u ← u + d)."""
     v, u = float(v0), b * float(v0) + du0
     spikes = []
@@ -126,7 +126,7 @@ def ode_spike_times(a, b, c, d, I, T_ms, v0=-65.0):
     return np.array(out)
 
 
-# -- STDP rules (SPEC §4 corrected; Δt = t_post − t_arrival, t_arrival = t_fire + delay) --------
+# -- STDP rules (docs/model.md §4 corrected; Δt = t_post − t_arrival, t_arrival = t_fire + delay) --------
 
 def antisym(dt, S_a, S_b, tau_a, tau_b):
     return S_b * math.exp(-dt / tau_b) if dt >= 0 else -S_a * math.exp(-abs(dt) / tau_a)
@@ -160,7 +160,7 @@ def pair_sum(kernel, pre_fire, post_fire, delay, nearest=False, until=None):
     return total
 
 
-# -- population coding (SPEC §5) ------------------------------------------------------------
+# -- population coding (docs/model.md §5) ------------------------------------------------------------
 
 def gaussian_currents(psi, centres, sigmas, i_max):
     return np.array([i_max * math.exp(-((psi - c) ** 2) / (2.0 * s * s)) for c, s in zip(centres, sigmas)])
@@ -172,7 +172,7 @@ def spacing(centres):
 
 
 def soa_constant_sample(xi, n, lo, hi, iterations, rho0, theta0):
-    """SPEC §5 SOA when every sample equals ξ (so the random sample order cannot matter)."""
+    """docs/model.md §5 SOA when every sample equals ξ (so the random sample order cannot matter)."""
     theta = [lo + (hi - lo) * i / (n - 1) for i in range(n)]
     for k in range(iterations):
         rho = rho0 * math.exp(-k / iterations)

@@ -1,4 +1,4 @@
-"""Population coding of SPEC §5 against hand-written formulas (snnref)."""
+"""Population coding of docs/model.md §5 against hand-written formulas (snnref)."""
 
 from __future__ import annotations
 
@@ -97,7 +97,7 @@ def test_soa_follows_density(seed):
 
 def test_soa_update_rule_exact():
     """With every sample equal to ξ the pick order cannot matter, so the SOA must reproduce a
-    hand-written SPEC §5 map exactly (ρ(k) = ρ0 e^(−k/K), ϑ(k) = ϑ0 e^(−k/K), ν = Gaussian in the
+    hand-written docs/model.md §5 map exactly (ρ(k) = ρ0 e^(−k/K), ϑ(k) = ϑ0 e^(−k/K), ν = Gaussian in the
     unit index), starting from centres evenly spaced in [lo, hi]."""
     for xi, n, K, rho0, theta0 in ((0.3, 7, 50, 0.5, 2.0), (0.9, 10, 200, 0.2, 5.0), (0.05, 5, 10, 0.8, 1.0)):
         got = coding.soa(np.full(30, xi), n, np.random.default_rng(0), iterations=K, rho0=rho0,

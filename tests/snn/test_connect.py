@@ -1,4 +1,4 @@
-"""Connectivity rules of SPEC §3 and seeding (DESIGN: one SeedSequence tree).
+"""Connectivity rules of docs/model.md §3 and seeding (docs/architecture.md, "Randomness": one SeedSequence tree).
 
 References: binomial statistics for `prob`; exact set properties for `rnd`, `a2a`, `o2o`;
 connectivity probed *behaviourally* (force one pre neuron, see which post neurons fire on
@@ -270,7 +270,7 @@ def test_noise_and_inputs_leave_connectivity_unchanged(seed):
 
 
 def test_cerebellum_projection_sizes(seed):
-    """Sizes of the cerebellum's projections against SPEC §3 (exact for rnd/a2a/o2o, 4σ for prob)."""
+    """Sizes of the cerebellum's projections against docs/model.md §3 (exact for rnd/a2a/o2o, 4σ for prob)."""
     net = Network(_cerebellum(seed=seed))
     N = {k: v.N for k, v in net.spec.populations.items()}
     exact = {"MF_GC": 4 * N["GC"], "MF_GgC": N["GgC"], "MF_DCN": N["MF"] * N["DCN"], "IO_PC": 12,
@@ -286,7 +286,7 @@ def test_cerebellum_projection_sizes(seed):
 
 
 def test_lateral_inhibition_within_assemblies_grows_with_distance():
-    """SPEC §6: weak to near neighbours, strong to far ones; none across assemblies, none to self."""
+    """docs/model.md §6: weak to near neighbours, strong to far ones; none across assemblies, none to self."""
     spec = NetworkConfig.model_validate({
         "populations": {"O": {"a": 0.02, "b": 0.2, "c": -65, "d": 8, "N": 12, "assemblies": {"x": 7, "y": 5}}},
         "projections": {"lat": {"pre": "O", "post": "O", "kind": "a2a", "w_init": -4.0, "lateral_sigma_neurons": 2.0}},

@@ -1,4 +1,4 @@
-"""Axonal delays and instantaneous synaptic current (SPEC §2–§3).
+"""Axonal delays and instantaneous synaptic current (docs/model.md §2–§3).
 
 References: (1) the arithmetic of delays — a pre spike forced at step t must make a post
 neuron with a huge weight fire at exactly t + delay, and nowhere else; (2) the scalar NeMo

@@ -1,6 +1,6 @@
-"""External drives (SPEC §5, §7): Gaussian codes, IO error current, tonic, noise.
+"""External drives (docs/model.md §5, §7): Gaussian codes, IO error current, tonic, noise.
 
-References: snnref.gaussian_currents (the SPEC §5 formula by hand) and the SPEC §7 threshold
+References: snnref.gaussian_currents (the docs/model.md §5 formula by hand) and the docs/model.md §7 threshold
 rule, checked on the currents the network's public `drives` deliver at every step and on the
 spikes they cause (scalar NeMo reference).
 """

@@ -1,12 +1,12 @@
-"""Izhikevich numerics (SPEC §2) against independent references.
+"""Izhikevich numerics (docs/model.md §2) against independent references.
 
 - Scalar re-implementations of each scheme (snnref.nemo_scalar / iz2003_scalar, written from
-  SPEC §2): spike steps must be *identical* over ≥ 1 s, for many parameter sets and for constant
+  docs/model.md §2): spike steps must be *identical* over ≥ 1 s, for many parameter sets and for constant
   and stepped currents.
 - scipy `solve_ivp` (LSODA, rtol = atol = 1e-10, event at v = 30, manual reset) of the ODEs:
   both schemes converge only to O(dt), so spike times are compared with stated tolerances.
 - Izhikevich (2003) Fig. 2 firing patterns, and the measured facts about the cerebellar
-  parameters listed in SPEC §2.
+  parameters listed in docs/model.md §2.
 """
 
 from __future__ import annotations
@@ -192,7 +192,7 @@ def test_lts_faster_than_rs_with_adaptation(patterns):
     assert np.all(np.diff(d[:6]) > 0)
 
 
-# -- SPEC §2 measured facts ----------------------------------------------------------------
+# -- docs/model.md §2 measured facts ----------------------------------------------------------------
 
 def _steady_rate_hz(spikes, skip_ms=200):
     s = spikes[spikes >= skip_ms]

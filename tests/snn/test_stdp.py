@@ -1,4 +1,4 @@
-"""STDP exact values (SPEC §3–§4), in the manner of NeMo's own STDP test.
+"""STDP exact values (docs/model.md §3–§4), in the manner of NeMo's own STDP test.
 
 Pre and post neurons are forced to fire at chosen steps (weights far too small for any other
 spike); after `apply_plasticity()` each synapse must have changed by exactly the rule summed

@@ -1,5 +1,5 @@
 <!--
-Deformable scene (SPEC §9, §10): the wall-mounted UR3 of scene_reach.xml holds one end of a blue
+Deformable scene (docs/model.md §9, §10): the wall-mounted UR3 of scene_reach.xml holds one end of a blue
 elastic cable (flexcomp, 13 points, 0.24 m rest length) at the tool's grip site; the other end
 is pinned to a post. Over the elbow/wrist-1 ranges the grip stays 0.285-0.371 m from the post,
 so the cable is always stretched (taut) and lies near the tool's horizontal plane. The camera

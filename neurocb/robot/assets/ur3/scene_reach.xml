@@ -1,5 +1,5 @@
 <!--
-End-effector scene (SPEC §9): the UR3 hangs on a wall with its base axis horizontal, so the
+End-effector scene (docs/model.md §9): the UR3 hangs on a wall with its base axis horizontal, so the
 shoulder-lift, elbow and wrist-1 axes are vertical and the marker moves in a horizontal plane,
 seen by a camera straight above (the paper's "camera on top").
 -->

@@ -1,5 +1,5 @@
 <!--
-UR3 (CB3) written from Universal Robots' published DH parameters and link masses (SPEC §9).
+UR3 (CB3) written from Universal Robots' published DH parameters and link masses (docs/model.md §9).
 Each link body's frame is the standard-DH frame i-1 rotated by its joint angle: link i+1 sits at
 (a_i, 0, d_i) in link i, turned by alpha_i about x. The flange body is DH frame 6.
 A 0.15 m tool on the flange carries a red, matte, slightly emissive marker disk on the side that
