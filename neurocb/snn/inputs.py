@@ -233,7 +233,7 @@ class ErrorDrive(Drive):
         self.current[:] = self.encode(self.value[None])[0]
 
     def encode(self, values: np.ndarray) -> np.ndarray:
-        """The SPEC §7 rule for each row of `values` (steps × DOFs): no current, then i_max into
+        """The docs/model.md §7 rule for each row of `values` (steps × DOFs): no current, then i_max into
         the positive assembly of every DOF whose error is above `threshold`, else into the
         negative one if it is below −`threshold` (a NaN error drives neither)."""
         block = np.zeros((len(values), self.current.size))
