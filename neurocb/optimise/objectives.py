@@ -246,8 +246,11 @@ def f4_dcn(e_pred_per_repeat: Sequence[np.ndarray], execution_time_s: Sequence[f
       (1 Hz as the paper writes it, docs/model.md §8; fr^DCN_desired makes it dimensionless like the other terms).
     - O4⁵ = mean over n and DOF j of XNOR(A(DCN+j), A(DCN−j)), A = assembly mean rate above the
       mean DCN rate of that window.
-    - O4⁶ = mean over n, j and sign of XNOR(A(DCN±j), A(PC±j)), A(PC) = rate > `pc_threshold_hz`
-      (as in f3): DCN should be inverted with respect to PC.
+    - O4⁶ = mean over n, j and sign of XNOR(A(DCN±j), A(PC∓j)), A(PC) = rate > `pc_threshold_hz`
+      (as in f3): each nucleus should be inverted with respect to the Purkinje cells that inhibit
+      it. PC→DCN is crossed (PC+j inhibits DCN−j, the sign chain of docs/model.md §4), so a DCN
+      group is compared with the PC group of the other sign; the paper's "DCN±j against PC±j"
+      presumes uncrossed wiring.
 
     Parameters
     ----------
@@ -271,7 +274,7 @@ def f4_dcn(e_pred_per_repeat: Sequence[np.ndarray], execution_time_s: Sequence[f
     mean_dcn = dcn.mean(axis=1, keepdims=True)
     a_dp, a_dm = d_plus > mean_dcn, d_minus > mean_dcn
     o5 = xnor(a_dp, a_dm).mean()
-    o6 = np.concatenate([xnor(a_dp, p_plus > pc_threshold_hz), xnor(a_dm, p_minus > pc_threshold_hz)], axis=1).mean()
+    o6 = np.concatenate([xnor(a_dp, p_minus > pc_threshold_hz), xnor(a_dm, p_plus > pc_threshold_hz)], axis=1).mean()
     stats = {"DCN_max_hz": dcn.max(), "e_pred_mean_rad": float(np.nanmean(all_e)),
              "execution_time_mean_s": float(np.mean(execution_time_s))}
     return _weighted("O4", [np.nanmean(all_e), improvement_score(means, decrement),

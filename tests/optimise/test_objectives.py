@@ -123,14 +123,14 @@ def test_f4_terms_on_recorded_reaches():
     dcn[0, 0:3] = 40.0                                         # DCN x+ above the DCN mean, x− not
     dcn[0, 6:12] = 10.0                                        # y+ and y− equal: both below the mean
     pc = np.zeros((1, 12))
-    pc[0, 3:6] = 100.0                                         # PC x− active: inverted w.r.t. DCN
+    pc[0, 0:3] = 100.0                                         # PC x+ active: it inhibits DCN x− (crossed)
     obj = f4_dcn(e, times, dcn, pc, GROUPS, GROUPS, 1000, desired_max_hz=30, pc_threshold_hz=70)
     assert obj.terms["O4_1"] == pytest.approx(np.mean([0.4, 0.6, 0.3, 0.3, 0.2, 0.4, 0.4]))
     assert obj.terms["O4_2"] == pytest.approx(1 - 2 * 0.33)    # means 0.5, 0.3, 0.2, 0.4: two falls
     assert obj.terms["O4_3"] == pytest.approx(1 - 2 * 0.33)    # 2.0 → 1.5 fell, → 1.6 rose, → 1.2 fell
     assert obj.terms["O4_4"] == pytest.approx(10.0)
     assert obj.terms["O4_5"] == pytest.approx((0 + 1) / 2)
-    # (DCN, PC) per group: x+ (1, 0) x− (0, 1) y+ (0, 0) y− (0, 0) → XNOR 0, 0, 1, 1
+    # (DCN, the PC inhibiting it) per group: x+ (1, PC x− 0) x− (0, PC x+ 1) y+ (0, 0) y− (0, 0) → XNOR 0, 0, 1, 1
     assert obj.terms["O4_6"] == pytest.approx(0.5)
     w = (0.3, 0.1, 0.1, 0.1, 0.2, 0.2)
     assert obj.loss == pytest.approx(sum(wi * obj.terms[f"O4_{i + 1}"] for i, wi in enumerate(w)))
