@@ -24,6 +24,7 @@ The sign chain (the paper leaves it open; docs/model.md §4, docs/cerebellum.md)
 from __future__ import annotations
 
 from collections import deque
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +37,41 @@ MOSSY_SIGNALS = {"q1": ("q", 0), "q2": ("q", 1), "vx": ("v_star", 0), "vy": ("v_
                  "v_hat_x": ("v_hat", 0), "v_hat_y": ("v_hat", 1), "u1": ("u", 0), "u2": ("u", 1)}
 """Mossy-fibre variable name → (signal, component) it carries (signals: `models.smith.SIGNALS`)."""
 DOFS = ("x", "y")
+
+
+@dataclass
+class Activity:
+    """What a cerebellum did over some control cycles: every neuron's spike count, the steps they
+    span, and per cycle the spike counts of each Purkinje assembly and of the nucleus it inhibits
+    (a (2, 4) array, `Cerebellum._partner_counts`). Tallies of consecutive cycles add up, in
+    order (`+`), so that statistics over a test do not depend on how its reaches were spread
+    over worker processes."""
+
+    counts: np.ndarray
+    steps: int = 0
+    pairs: list[np.ndarray] = field(default_factory=list)
+
+    def __add__(self, later: Activity) -> Activity:
+        return Activity(self.counts + later.counts, self.steps + later.steps, self.pairs + later.pairs)
+
+    def mean_rates(self, pops) -> dict[str, dict[str, float]]:
+        """Per population (`Network.pops`), mean and max neuron rate (Hz)."""
+        r = self.counts * (1000.0 / max(self.steps, 1))
+        return {p: {"mean_hz": float(r[v.slice].mean()), "max_hz": float(r[v.slice].max())} for p, v in pops.items()}
+
+    def pc_dcn_correlation(self) -> dict:
+        """Per-cycle spike-count correlation of each Purkinje assembly with the nucleus it inhibits
+        (negative: the PC steer their nuclei; ≈ 0: the DCN follow something else). The mean over
+        the four pairs, and each pair's; None with fewer than 3 cycles."""
+        if len(self.pairs) < 3:
+            return {"mean": None, "pairs": {}}
+        c = np.asarray(self.pairs, float)
+        pairs = {}
+        for k, n in enumerate(f"{d}{s}" for d in DOFS for s in "+-"):
+            a, b = c[:, 0, k], c[:, 1, k]
+            pairs[n] = float(np.corrcoef(a, b)[0, 1]) if a.std() > 0 and b.std() > 0 else None
+        known = [v for v in pairs.values() if v is not None]
+        return {"mean": float(np.mean(known)) if known else None, "pairs": pairs}
 
 
 class MossyReader:
@@ -93,12 +129,11 @@ class Cerebellum:
         self.net = Network(cfg, seed=seed, backend=backend)
         self.counter = SpikeCounter(self.net)
         self._monitors: tuple = ()
-        self.total = np.zeros(self.net.N, dtype=np.int64)
-        self.total_steps = 0
+        self.activity = Activity(np.zeros(self.net.N, dtype=np.int64))
+        """Every cycle since `clear_rates` (rates, PC–DCN correlation)."""
         self.mossy, self.olive = self.net.drives["mossy"], self.net.drives["olive"]
         self.encode = MossyReader(self.mossy.names)
         self.signals = self.encode.signals
-        self._pc_dcn: list[np.ndarray] = []
         self._pair_order, self._pair_starts = self._pair_layout()
         self._ungated = [n for n, p in cfg.projections.items() if p.plasticity is not None and n not in gated]
         self.eligibility_cycles = int(eligibility_cycles)
@@ -164,9 +199,9 @@ class Cerebellum:
         self.olive.set(np.zeros(2) if error is None else error)
         self.counter.reset()
         self.net.run(self.window, (self.counter, *self._monitors))
-        self.total += self.counter.counts
-        self.total_steps += self.window
-        self._pc_dcn.append(self._partner_counts())
+        self.activity.counts += self.counter.counts
+        self.activity.steps += self.window
+        self.activity.pairs.append(self._partner_counts())
         if learn:
             self._learn()
         else:
@@ -225,13 +260,11 @@ class Cerebellum:
 
     def mean_rates(self) -> dict[str, dict[str, float]]:
         """Per population, mean and max neuron rate (Hz) over every cycle since `clear_rates`."""
-        r = self.total * (1000.0 / max(self.total_steps, 1))
-        return {p: {"mean_hz": float(r[v.slice].mean()), "max_hz": float(r[v.slice].max())} for p, v in self.net.pops.items()}
+        return self.activity.mean_rates(self.net.pops)
 
     def clear_rates(self) -> None:
-        self.total[:] = 0
-        self.total_steps = 0
-        self._pc_dcn = []
+        """Start a new tally (`activity`)."""
+        self.activity = Activity(np.zeros(self.net.N, dtype=np.int64))
 
     def _partner_counts(self) -> np.ndarray:
         """This cycle's spike counts of each PC assembly and of the DCN assembly it inhibits
@@ -251,18 +284,8 @@ class Cerebellum:
         return np.concatenate(groups), starts
 
     def pc_dcn_correlation(self) -> dict:
-        """Per-cycle spike-count correlation of each PC assembly with the DCN assembly it inhibits,
-        over every cycle since `clear_rates` (negative: the PC steer their nuclei; ≈ 0: the DCN
-        follow something else). The mean over the four pairs, and each pair's."""
-        if len(self._pc_dcn) < 3:
-            return {"mean": None, "pairs": {}}
-        c = np.asarray(self._pc_dcn, float)
-        pairs = {}
-        for k, n in enumerate(f"{d}{s}" for d in DOFS for s in "+-"):
-            a, b = c[:, 0, k], c[:, 1, k]
-            pairs[n] = float(np.corrcoef(a, b)[0, 1]) if a.std() > 0 and b.std() > 0 else None
-        known = [v for v in pairs.values() if v is not None]
-        return {"mean": float(np.mean(known)) if known else None, "pairs": pairs}
+        """`Activity.pc_dcn_correlation` over every cycle since `clear_rates`."""
+        return self.activity.pc_dcn_correlation()
 
     # -- state --------------------------------------------------------------------------------
 

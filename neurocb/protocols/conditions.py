@@ -79,10 +79,22 @@ def reach_noise(seed: int, k: int, r: int) -> np.random.Generator:
     return rng_for(seed, "world", "radial", "reach", str(k), str(r))
 
 
+def _quiet(net) -> bool:
+    """No population of network config `net` draws current noise."""
+    return all(not np.any(np.asarray(pop.noise_sigma, float) > 0) for pop in net.populations.values())
+
+
 def history_free_dm(exp) -> bool:
     """Whether DM's commands depend on nothing but its inputs since the reach began: no current
     noise and no scheduled input, whose random streams run on from reach to reach (and condition
     to condition) and would tie every reach to the ones before it."""
     net = exp.dm.network
-    quiet = all(not np.any(np.asarray(pop.noise_sigma, float) > 0) for pop in net.populations.values())
-    return quiet and all(getattr(inp, "schedule", None) is None for inp in net.inputs.values())
+    return _quiet(net) and all(getattr(inp, "schedule", None) is None for inp in net.inputs.values())
+
+
+def history_free_cerebellum(exp) -> bool:
+    """Whether a trained cerebellum's predictions in a test reach depend on nothing before the
+    reach: its weights frozen for the test (`cb.learn_in_test` false) and no current noise. Its
+    state is reset at every reach (`Smith.reset`) and its inputs are the protocol's (the model
+    drops their schedules), so then each reach, or each direction's, may run anywhere."""
+    return not exp.cb.learn_in_test and _quiet(exp.cerebellum)

@@ -1,10 +1,12 @@
 """The radial test's conditions run in worker processes, with the same results and the same log
 as the in-process test (`evaluate.radial_stage` at `jobs` = 1).
 
-Work units: a condition that runs a cerebellar network is one unit, all its reaches in order (it
-may learn during the test, and its rates are the test's); any other condition is one unit per
-direction, since every reach meets its own camera noise (`conditions.reach_noise`) and DM keeps
-nothing from one reach to the next. Units are handed out longest first. A worker rebuilds what
+Work units: one per condition and direction, since every reach meets its own camera noise
+(`conditions.reach_noise`) and DM keeps nothing from one reach to the next; a condition that
+runs a cerebellar network is one unit, all its reaches in order, only where its reaches are tied
+together (learning during the test, or current noise: `conditions.history_free_cerebellum`). The
+intact network's activity over the test (rates, PC–DCN correlation) is the sum of its units'
+tallies in direction order (`models.cerebellum.Activity`). Units are handed out longest first. A worker rebuilds what
 it needs from the completed stages (the experiment and the runs root are all it gets) and logs
 into a `parallel.CallBuffer`, in each reach's own time; the parent replays the buffers into the
 run's log in the in-process order, each reach shifted to the log time it has there: the sum of
@@ -13,12 +15,15 @@ the durations (+ 0.5 s) of the reaches before it, known once the units before it
 
 from __future__ import annotations
 
+import functools
+import operator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
+from ..models.cerebellum import Activity
 from . import conditions as cond
 from . import pipeline as pl
 from .parallel import CallBuffer, run_pool
@@ -49,22 +54,22 @@ class Unit:
 @dataclass
 class UnitResult:
     """A unit's reaches, [direction][repetition], its calls to the log and, if it ran the intact
-    cerebellum, the network's layout (for the spike recorder) and its rates over the unit."""
+    cerebellum, the network's layout (for the spike recorder) and its activity over the unit."""
 
     reaches: list[list[Reach]]
     calls: CallBuffer
     pops: dict | None = None
-    rates: dict | None = None
-    pc_dcn_correlation: dict | None = None
+    activity: Activity | None = None
 
 
 def units(p: Pipeline, log: bool) -> list[Unit]:
     """The test's units in the in-process (and log) order."""
     exp = p.experiment
     every = tuple(range(exp.radial.directions))
+    tied = not cond.history_free_cerebellum(exp)
     out = []
     for c in cond.conditions(exp):
-        chunks = [every] if c.spiking else [(k,) for k in every]
+        chunks = [every] if c.spiking and tied else [(k,) for k in every]
         out += [Unit(exp, p.root, c, ks, log) for ks in chunks]
     return out
 
@@ -85,13 +90,10 @@ def run_unit(unit: Unit, report: Callable[[int], None]) -> UnitResult:
     p = _built_once(("pipeline", unit.root), lambda: Pipeline(exp, root=unit.root))
     dm = _built_once(("dm", unit.root), lambda: pl.trained_dm(p))
     world = _built_once(("world", unit.root), lambda: pl.make_world(p, "radial"))
-    if c.spiking:
-        network = pl.trained_cerebellum(p, c.lesion)
+    network = _built_once((c.label, unit.root, "network"), lambda: pl.trained_cerebellum(p, c.lesion)) if c.spiking else None
+    controller = _built_once((c.label, unit.root), lambda: cond.controller(p, dm, c, network))
+    if network is not None:
         network.clear_rates()
-        controller = cond.controller(p, dm, c, network)
-    else:
-        network = None
-        controller = _built_once((c.label, unit.root), lambda: cond.controller(p, dm, c))
     calls = CallBuffer()
     recording = unit.log and c.intact
     if recording:
@@ -118,7 +120,7 @@ def run_unit(unit: Unit, report: Callable[[int], None]) -> UnitResult:
             report(1)
         out.append(reaches)
     if c.intact:
-        return UnitResult(out, calls, dict(network.net.pops), network.mean_rates(), network.pc_dcn_correlation())
+        return UnitResult(out, calls, dict(network.net.pops), network.activity)
     return UnitResult(out, calls)
 
 
@@ -195,7 +197,7 @@ def run(p: Pipeline, logger, jobs: int) -> tuple[dict, dict | None, dict | None]
     finished = set()
     replay = _Replay(logger, ordered)
     results: dict[str, list] = {c.label: [None] * exp.radial.directions for c in cond.conditions(exp)}
-    rates = correlation = None
+    intact: dict[int, UnitResult] = {}
 
     def on_report(j: int, count: int) -> None:
         i = by_cost[j]
@@ -204,7 +206,6 @@ def run(p: Pipeline, logger, jobs: int) -> tuple[dict, dict | None, dict | None]
             bars[ordered[i].condition.label](count)
 
     def on_result(j: int, result: UnitResult) -> None:
-        nonlocal rates, correlation
         i = by_cost[j]
         unit = ordered[i]
         finished.add(i)
@@ -212,9 +213,13 @@ def run(p: Pipeline, logger, jobs: int) -> tuple[dict, dict | None, dict | None]
         for k, reaches in zip(unit.directions, result.reaches):
             results[unit.condition.label][k] = reaches
         if unit.condition.intact:
-            rates, correlation = result.rates, result.pc_dcn_correlation
+            intact[unit.directions[0]] = result
         replay.add(i, result)
 
     run_pool(run_unit, [ordered[i] for i in by_cost], jobs, on_report=on_report, on_result=on_result)
     replay.close()
-    return results, rates, correlation
+    if not intact:
+        return results, None, None
+    done = [intact[k] for k in sorted(intact)]
+    activity = functools.reduce(operator.add, (r.activity for r in done))
+    return results, activity.mean_rates(done[0].pops), activity.pc_dcn_correlation()

@@ -149,6 +149,27 @@ def test_pc_dcn_pairs_are_each_pc_assembly_and_the_dcn_assembly_it_inhibits():
         for k, name in enumerate(partner):
             assert pairs[0, k] == cb.counter.counts[pc.assemblies[name]].sum()
             assert pairs[1, k] == cb.counter.counts[dcn.assemblies[partner[name]]].sum()
-        cb._pc_dcn.append(pairs)
+        cb.activity.pairs.append(pairs)
     corr = cb.pc_dcn_correlation()
     assert corr["mean"] == pytest.approx(1.0) and all(v == pytest.approx(1.0) for v in corr["pairs"].values())
+
+
+def test_activity_tallies_add_up_to_the_whole_runs():
+    """Two cycles tallied apart and added equal the same two cycles tallied together: rates and
+    the PC–DCN correlation of a test do not depend on how its reaches were split."""
+    from neurocb.models.cerebellum import Activity
+
+    rng = np.random.default_rng(1)
+    cycles = [(rng.integers(0, 5, 30), rng.integers(0, 9, (2, 4))) for _ in range(7)]
+
+    def tally(part):
+        a = Activity(np.zeros(30, dtype=np.int64))
+        for counts, pairs in part:
+            a.counts += counts
+            a.steps += 33
+            a.pairs.append(pairs)
+        return a
+
+    whole, split = tally(cycles), tally(cycles[:3]) + tally(cycles[3:])
+    assert np.array_equal(whole.counts, split.counts) and whole.steps == split.steps
+    assert whole.pc_dcn_correlation() == split.pc_dcn_correlation()
