@@ -85,11 +85,15 @@ def register(app: typer.Typer) -> None:
                  fresh: bool = typer.Option(False, "--fresh", help="Start from trial 0, ignoring earlier runs of the stage."),
                  overrides: Optional[list[str]] = SetOption,
                  backend: str = typer.Option("auto", help="auto | numpy | numba"),
+                 jobs: Optional[int] = typer.Option(
+                     None, "--jobs", min=1, help="Worker processes for a stage's batch of suggestions (its `batch`; "
+                     "default: the cores available). The results do not depend on it."),
                  runs_dir: Optional[Path] = RunsDirOption) -> None:
         """Tune one cerebellar layer (or all, in order) with hyperopt ATPE; resumable; writes best.yaml."""
         from .config import ConfigError
         from .config.optimise import LAYERS
         from .optimise import StudyError, optimise_layer
+        from .protocols.parallel import default_jobs
 
         if all_layers == (layer is not None):
             _fail("give exactly one of --layer mf|gc|pc|dcn and --all")
@@ -121,7 +125,7 @@ def register(app: typer.Typer) -> None:
                 try:
                     result = optimise_layer(experiment, name, overrides=overrides or (), n_trials=trials,
                                             runs_dir=runs_dir, spark=spark, fresh=fresh, backend=backend,
-                                            progress=advance)
+                                            progress=advance, jobs=jobs or default_jobs())
                 except ConfigError as exc:
                     _fail(str(exc))
                 except StudyError as exc:

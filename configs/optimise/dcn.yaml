@@ -26,6 +26,7 @@ weights: [0.3, 0.1, 0.1, 0.1, 0.2, 0.2]
 # Budget: ≈ 3 s per trial (2 directions × 4 reaches of ≈ 2 s simulated, ideal camera) plus
 # ≈ 1 s per ATPE suggestion on a 2-core machine: a few minutes for the stage.
 n_trials: 40
+batch: 2                   # two suggestions at a time, evaluated in two worker processes (--jobs)
 n_test: 4                  # directions of the star per trial (distinct; 4 of the 8)
 settle_ms: 0               # every cycle of a reach is scored (the start matters most, docs/model.md §6)
 window_ms: 100             # DCN/PC rates are read over ≈ 3 control cycles (3 DCN per assembly)

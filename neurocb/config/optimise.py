@@ -59,10 +59,16 @@ class Stage(Strict):
     `settle_ms` (not scored, the network settles) and then `window_ms` (spikes counted).
     `velocity` names the MF assemblies carrying v*, drawn as a random unit vector; the other
     variables are drawn uniformly in their ranges.
+
+    `batch` suggestions are made together, each from the trials finished before the batch began,
+    and evaluated together: in worker processes with `neurocb optimise --jobs N` (N > 1), in this
+    process otherwise, with the same results either way. The study (its suggestions) depends on
+    `batch`, never on `--jobs`; 1 suggests from every trial before it, as hyperopt does.
     """
 
     space: dict[str, Dimension] = Field(min_length=1)
     n_trials: int = Field(gt=0)
+    batch: int = Field(1, ge=1, le=64)
     n_test: int = Field(20, gt=0)
     settle_ms: int = Field(50, ge=0)
     window_ms: int = Field(250, gt=0)

@@ -29,6 +29,8 @@ Spark and interrupted can be resumed in-process (without ``--spark``).
 
 from __future__ import annotations
 
+import contextlib
+
 import hashlib
 import json
 import math
@@ -285,7 +287,7 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
                    n_trials: int | None = None, runs_dir: str | os.PathLike | None = None,
                    spark: str | None = None, fresh: bool = False, backend: str = "auto",
                    progress: Callable[[int, int, float | None], None] | None = None,
-                   stop_after: int | None = None) -> StudyResult:
+                   stop_after: int | None = None, jobs: int = 1) -> StudyResult:
     """Run (or resume, or reuse) the study of one layer; see the module docstring.
 
     Parameters
@@ -384,7 +386,7 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
         if spark is not None:
             _run_spark(objective, space, algo, budget, spark, finished)
         else:
-            _run_local(objective, space, algo, budget, records, finished, timing, stop_after)
+            _run_local(objective, space, algo, budget, records, finished, timing, stop_after, stage.batch, jobs)
         wall = time.perf_counter() - t0
         ok = [r for r in records if r["status"] == STATUS_OK]
         if not ok:
@@ -435,19 +437,39 @@ def _reuse(run: Path, layer: str, budget: int, found, missing) -> StudyResult:
 
 
 def _run_local(objective: TrialObjective, space, algo: search.SeededSuggest, budget: int, records: list[dict],
-               finished: Callable[[dict], None], timing: dict, stop_after: int | None) -> None:
+               finished: Callable[[dict], None], timing: dict, stop_after: int | None, batch: int = 1,
+               jobs: int = 1) -> None:
+    """Trials `len(records)` … `budget − 1`, in batches of `batch`: every suggestion of a batch
+    from the trials before the batch began (so a batch cut short by Ctrl-C is finished, on
+    resume, with the suggestions it would have had), then the batch evaluated in up to `jobs`
+    worker processes, its records kept in trial order."""
+    from ..protocols.parallel import WorkerPool
+
     domain = Domain(objective, space)
     done_here = 0
-    while len(records) < budget:
-        if stop_after is not None and done_here >= stop_after:
-            raise KeyboardInterrupt
-        tid = len(records)
-        t0 = time.perf_counter()
-        params = search.propose(records, domain, algo, tid)
-        timing["suggest"] += time.perf_counter() - t0
-        result = objective(params)
-        finished({"tid": tid, "params": params, **result})
-        done_here += 1
+    pool = WorkerPool(min(jobs, batch), [__name__]) if jobs > 1 and batch > 1 else None
+    with pool or contextlib.nullcontext():
+        while len(records) < budget:
+            start = len(records) // batch * batch
+            tids = range(len(records), min(start + batch, budget))
+            t0 = time.perf_counter()
+            proposals = [search.propose(records[:start], domain, algo, tid) for tid in tids]
+            timing["suggest"] += time.perf_counter() - t0
+            if pool is not None and len(proposals) > 1:
+                results = pool.run(_evaluate_trial, [(objective, params) for params in proposals])
+            else:
+                results = [objective(params) for params in proposals]
+            for tid, params, result in zip(tids, proposals, results):
+                finished({"tid": tid, "params": params, **result})
+                done_here += 1
+                if stop_after is not None and done_here >= stop_after and len(records) < budget:
+                    raise KeyboardInterrupt
+
+
+def _evaluate_trial(task: tuple[TrialObjective, dict[str, float]], report: Callable[[Any], None]) -> dict:
+    """One trial in a worker process (`WorkerPool`): the objective at the parameters."""
+    objective, params = task
+    return objective(params)
 
 
 def spark_session(master: str):

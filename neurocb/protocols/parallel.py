@@ -104,26 +104,55 @@ def run_pool(work: Callable[[Any, Callable[[Any], None]], Any], tasks: Sequence,
     `on_report(index, message)` in the parent, and each result `on_result(index, result)` as it
     arrives (messages of a task may still arrive after its result).
     """
-    ctx = multiprocessing.get_context(START_METHOD)
-    if START_METHOD == "forkserver":
-        ctx.set_forkserver_preload([work.__module__])
-    reports = ctx.Queue()
-    before = set(multiprocessing.active_children())
-    pool = ProcessPoolExecutor(max_workers=max(1, min(jobs, len(tasks))), mp_context=ctx,
-                               initializer=_start_worker, initargs=(reports,))
-    results: list = [None] * len(tasks)
+    with WorkerPool(min(jobs, len(tasks)), [work.__module__]) as pool:
+        return pool.run(work, tasks, on_report=on_report, on_result=on_result)
 
-    def drain() -> None:
-        while True:
-            try:
-                index, message = reports.get_nowait()
-            except queues.Empty:
-                return
-            if on_report is not None:
-                on_report(index, message)
 
-    try:
-        futures = {pool.submit(_call, work, i, task): i for i, task in enumerate(tasks)}
+class WorkerPool:
+    """Worker processes kept for many batches of tasks (e.g. an optimiser's batches of
+    suggestions): started once, and on leaving the block, however it is left (Ctrl-C, an
+    error), ended, so that no process outlives its stage. `run` is `run_pool` on these workers.
+
+    `preload` names the modules the fork server imports once, before any worker starts.
+    """
+
+    def __init__(self, jobs: int, preload: Sequence[str] = ()) -> None:
+        self.jobs = max(1, jobs)
+        self._ctx = multiprocessing.get_context(START_METHOD)
+        if START_METHOD == "forkserver" and preload:
+            self._ctx.set_forkserver_preload(list(preload))
+        self._before = set(multiprocessing.active_children())
+        self._reports = self._ctx.Queue()
+        self._pool = ProcessPoolExecutor(max_workers=self.jobs, mp_context=self._ctx,
+                                         initializer=_start_worker, initargs=(self._reports,))
+
+    def __enter__(self) -> WorkerPool:
+        return self
+
+    def __exit__(self, kind, value, tb) -> None:
+        if kind is not None:
+            _end(self._pool, set(multiprocessing.active_children()) - self._before)
+            return
+        self._pool.shutdown()
+        self._reports.close()
+        self._reports.join_thread()
+
+    def run(self, work: Callable[[Any, Callable[[Any], None]], Any], tasks: Sequence, *,
+            on_report: Callable[[int, Any], None] | None = None,
+            on_result: Callable[[int, Any], None] | None = None) -> list:
+        """`work(task, report)` for every task on the pool's workers; see `run_pool`."""
+        results: list = [None] * len(tasks)
+
+        def drain() -> None:
+            while True:
+                try:
+                    index, message = self._reports.get_nowait()
+                except queues.Empty:
+                    return
+                if on_report is not None:
+                    on_report(index, message)
+
+        futures = {self._pool.submit(_call, work, i, task): i for i, task in enumerate(tasks)}
         pending = set(futures)
         while pending:
             done, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
@@ -132,14 +161,8 @@ def run_pool(work: Callable[[Any, Callable[[Any], None]], Any], tasks: Sequence,
                 results[futures[future]] = future.result()
                 if on_result is not None:
                     on_result(futures[future], results[futures[future]])
-    except BaseException:
-        _end(pool, set(multiprocessing.active_children()) - before)
-        raise
-    pool.shutdown()
-    drain()
-    reports.close()
-    reports.join_thread()
-    return results
+        drain()
+        return results
 
 
 def _end(pool: ProcessPoolExecutor, workers: set) -> None:

@@ -41,6 +41,23 @@ def test_interrupted_study_resumes_to_the_same_best(tmp_path, experiment):
     assert again.reused and again.run_dir == resumed.run_dir
 
 
+def test_a_batch_of_suggestions_is_the_same_study_in_workers_in_process_and_resumed(tmp_path, experiment):
+    """Batches of 3 suggestions (each from the trials before its batch): evaluated in two worker
+    processes or here, and cut short in the middle of a batch then resumed, the same trials. The
+    study runs past ATPE's random start, so that suggestions depend on the history."""
+    batched, n = ["optimise.mf.batch=3"], 14
+    strip = lambda r: [(x["tid"], x["params"], x["status"], x["loss"]) for x in _records(r.run_dir)]  # noqa: E731
+    here = optimise_layer(experiment, "mf", overrides=batched, runs_dir=tmp_path / "a", n_trials=n, jobs=1)
+    there = optimise_layer(experiment, "mf", overrides=batched, runs_dir=tmp_path / "b", n_trials=n, jobs=2)
+    assert strip(here) == strip(there) and [x[0] for x in strip(here)] == list(range(n))
+    with pytest.raises(KeyboardInterrupt):
+        optimise_layer(experiment, "mf", overrides=batched, runs_dir=tmp_path / "c", n_trials=n, stop_after=10)
+    resumed = optimise_layer(experiment, "mf", overrides=batched, runs_dir=tmp_path / "c", n_trials=n, jobs=2)
+    assert resumed.resumed == 10 and strip(resumed) == strip(here)
+    one = optimise_layer(experiment, "mf", runs_dir=tmp_path / "d", n_trials=n)
+    assert [x[1] for x in strip(one)] != [x[1] for x in strip(here)]  # later trials see fewer results
+
+
 def test_extending_a_finished_study_equals_running_the_larger_budget(tmp_path, experiment):
     small = optimise_layer(experiment, "mf", runs_dir=tmp_path, n_trials=4)
     bigger = optimise_layer(experiment, "mf", runs_dir=tmp_path, n_trials=7)
