@@ -189,34 +189,44 @@ def test_observed_status_trusts_other_hosts_and_finished_runs():
     assert observed_status({**reused, "start_time": "2999-01-01T00:00:00+00:00"}) == "running"
 
 
+KILL_BUDGET = ["babble.n_targets=150", "dm.training.epochs=1", "radial.directions=2", "radial.train_repetitions=4",
+               "radial.test_repetitions=3", "reach.timeout_s=2", "robot.camera.mode=ideal", "cb.soa_iterations=200"]
+"""A small experiment whose every stage takes long enough (≈ 1 s or more) to be killed midway."""
+
+
+def _eval_radial(root: Path) -> list[str]:
+    return ["neurocb", "eval", "radial", str(ROOT / "experiments" / "radial.yaml"), "--jobs", "1",
+            "--runs-dir", str(root), *[a for kv in KILL_BUDGET for a in ("--set", kv)]]
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory) -> bytes:
+    """metrics.json of the test of a run never interrupted."""
+    root = tmp_path_factory.mktemp("clean")
+    subprocess.run(_eval_radial(root), capture_output=True, timeout=600, check=True)
+    (reference,) = root.glob("radial/*-radial")
+    return (reference / "metrics.json").read_bytes()
+
+
 @pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
-@pytest.mark.parametrize("stage", ["dm", "cb", "radial"])
-def test_a_stage_killed_midway_is_crashed_then_redone_alone_to_the_same_numbers(tmp_path, stage):
+@pytest.mark.parametrize("stage", ["babble", "dm", "cb", "radial"])
+def test_a_stage_killed_midway_is_crashed_then_redone_alone_to_the_same_numbers(tmp_path, stage, uninterrupted):
     """`kill -9` while `stage` runs: inspect says crashed and what its log holds; the next
     invocation reuses the stages before it, redoes it, and ends with the metrics of a run that
     was never interrupted, byte for byte."""
-    import sys
-
-    sys.path.insert(0, str(ROOT / "tests" / "protocols"))
-    from budget import TINY
-
-    args = ["neurocb", "eval", "radial", str(ROOT / "experiments" / "radial.yaml"), "--jobs", "1",
-            *[a for kv in TINY for a in ("--set", kv)]]
-    killed, clean = tmp_path / "killed", tmp_path / "clean"
-    proc = subprocess.Popen([*args, "--runs-dir", str(killed)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(_eval_radial(tmp_path), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.time() + 120
-    while time.time() < deadline and not list(killed.glob(f"radial/*-{stage}/run.json")):
-        time.sleep(0.05)
+    while time.time() < deadline and not list(tmp_path.glob(f"radial/*-{stage}/log.mcap")):
+        time.sleep(0.02)
+    time.sleep(0.1)
     proc.kill()
     proc.communicate(timeout=60)
-    (run_dir,) = killed.glob(f"radial/*-{stage}")
+    (run_dir,) = tmp_path.glob(f"radial/*-{stage}")
     shown = runner.invoke(app, ["inspect", str(run_dir)]).output
     assert "status: crashed" in shown and "log.mcap" in shown, shown
-    again = subprocess.run([*args, "--runs-dir", str(killed)], capture_output=True, text=True, timeout=300)
+    again = subprocess.run(_eval_radial(tmp_path), capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stderr
-    before = {"dm": ["babble"], "cb": ["babble", "dm"], "radial": ["babble", "dm", "cb"]}[stage]
+    before = {"babble": [], "dm": ["babble"], "cb": ["babble", "dm"], "radial": ["babble", "dm", "cb"]}[stage]
     assert all(f"{s}: reusing" in again.stdout for s in before) and f"{stage}: running" in again.stdout
-    subprocess.run([*args, "--runs-dir", str(clean)], capture_output=True, timeout=300, check=True)
-    completed = [d for d in killed.glob(f"radial/*-radial") if json.loads((d / "run.json").read_text())["status"] == "completed"]
-    (reference,) = clean.glob("radial/*-radial")
-    assert (completed[0] / "metrics.json").read_bytes() == (reference / "metrics.json").read_bytes()
+    completed = [d for d in tmp_path.glob("radial/*-radial") if json.loads((d / "run.json").read_text())["status"] == "completed"]
+    assert (completed[0] / "metrics.json").read_bytes() == uninterrupted
