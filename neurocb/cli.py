@@ -56,12 +56,14 @@ def interrupted_status(exc: KeyboardInterrupt) -> int:
 _OS_HINTS = {
     errno.ENOSPC: "the disk is full: finished stages are kept; free some space and run again",
     errno.EDQUOT: "the disk quota is used up: finished stages are kept; free some space and run again",
-    errno.EACCES: "not writable here: choose another --runs-dir (or $NEUROCB_RUNS_DIR) or --out",
-    errno.EPERM: "not writable here: choose another --runs-dir (or $NEUROCB_RUNS_DIR) or --out",
-    errno.EROFS: "a read-only file system: choose another --runs-dir (or $NEUROCB_RUNS_DIR) or --out",
+    errno.EACCES: "permission denied: if it is the runs folder or a picture, choose another --runs-dir "
+                  "($NEUROCB_RUNS_DIR) or --out",
+    errno.EPERM: "not permitted: if it is the runs folder or a picture, choose another --runs-dir "
+                 "($NEUROCB_RUNS_DIR) or --out",
+    errno.EROFS: "a read-only file system: if it is the runs folder or a picture, choose another --runs-dir "
+                 "($NEUROCB_RUNS_DIR) or --out",
     errno.ENOTDIR: "a part of that path is a file, not a folder",
     errno.EEXIST: "a file is in the way of a folder",
-    errno.ENOENT: "it cannot be created there",
 }
 
 
@@ -211,6 +213,9 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
     if info.get("error"):
         out.print(f"[red]error:[/] {info['error'].get('type')}: {info['error'].get('message')}")
     log = run_dir / "log.mcap"
+    if repair and status == "running":
+        _fail(f"{run_dir}: still running (process {info.get('pid')}): its log is being written; "
+              "repair a run once it has crashed or ended")
     if repair and log.is_file():
         fixed = repair_log(log)
         out.print(f"log.mcap: {'repaired, ' if fixed['repaired'] else 'complete, nothing to repair; '}"

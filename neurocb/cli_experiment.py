@@ -286,11 +286,12 @@ def _check_sweep_points(experiment, overrides, overlay, field: str, values: list
     from .protocols.pipeline import check_task, law_gains
     from .protocols.stages import Pipeline
     from .robot import UnreachableError
+    from .snn import NetworkTooLarge
 
     for text in values:
         cfg = _experiment_config(experiment, [*(overrides or ()), f"{field}={text}"], overlay)
         try:
             law_gains(cfg)
             check_task(Pipeline(cfg))
-        except (LoopDesignError, UnreachableError) as exc:
+        except (LoopDesignError, UnreachableError, NetworkTooLarge) as exc:
             _fail(f"--sweep point {field}={text}: {exc}")

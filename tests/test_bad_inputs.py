@@ -11,6 +11,7 @@ from __future__ import annotations
 import errno
 import json
 import re
+import signal
 import sys
 from pathlib import Path
 
@@ -31,10 +32,13 @@ def _run(argv: list[str], capsys, monkeypatch, env: dict[str, str] | None = None
         monkeypatch.setenv(k, v)
     monkeypatch.setattr(sys, "argv", ["neurocb", *argv])
     code = 0
+    handler = signal.getsignal(signal.SIGTERM)
     try:
         cli.main()
     except SystemExit as done:
         code = done.code if isinstance(done.code, int) else (0 if done.code is None else 1)
+    finally:
+        signal.signal(signal.SIGTERM, handler)
     captured = capsys.readouterr()
     return code, captured.out, captured.err
 
@@ -82,6 +86,8 @@ CASES = {
     "huge population, experiment": (["eval", "radial", RADIAL, "--set", "cerebellum.populations.GC.N=1000000000"], 2,
                                     r"network 'cerebellum_efference' would need"),
     "huge scale": (["simulate", NETWORK, "--set", "scale=100000"], 2, r"would need ≈ .* GiB"),
+    "huge sweep point": (["eval", "radial", RADIAL, "--sweep", "cerebellum.populations.GC.N=1500,1000000000"], 2,
+                         r"--sweep point cerebellum\.populations\.GC\.N=1000000000: network .* would need"),
     # command-line arguments
     "unknown stage": (["eval", "radial", RADIAL, "--force", "bable"], 2, r"--force: no stage 'bable'; the stages are babble"),
     "run name with a slash": (["simulate", NETWORK, "--name", "a/b"], 2, r"--name 'a/b': expected one path component"),
@@ -109,11 +115,15 @@ def test_bad_input_is_one_line_and_a_documented_status(case, tmp_path, capsys, m
     assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").rglob("run.json"))
 
 
-def test_an_alias_bomb_is_refused_at_once(tmp_path, capsys, monkeypatch):
+def test_an_alias_bomb_is_refused_at_once_and_long_data_is_not(tmp_path, capsys, monkeypatch):
     bomb = tmp_path / "bomb.yaml"
     bomb.write_text(BOMB)
+    long = tmp_path / "long.yaml"
+    long.write_text(Path(NETWORK).read_text() + "notes: [" + ", ".join(["[1.0, 2.0]"] * 70_000) + "]\n")
+    code, _, err = _run(["validate", str(long)], capsys, monkeypatch)
+    assert code == 2 and "notes: unknown field" in _message(err) and "aliases" not in err
     code, _, err = _run(["validate", str(bomb)], capsys, monkeypatch)
-    assert code == 2 and re.search(r"bomb\.yaml:\d+: \w+: more than 200,000 values once aliases", _message(err))
+    assert code == 2 and re.search(r"bomb\.yaml:\d+: \w+: more than 200,000 values repeated through aliases", _message(err))
 
 
 def _environment_cases(tmp_path: Path) -> dict[str, tuple[list[str], str]]:
@@ -125,7 +135,7 @@ def _environment_cases(tmp_path: Path) -> dict[str, tuple[list[str], str]]:
         "runs folder under a file, experiment": (["babble", RADIAL, "--runs-dir", str(afile / "x")],
                                                  r"Not a directory \(a part of that path is a file"),
         "runs folder under /proc": (["simulate", NETWORK, "--duration", "10ms", "--runs-dir", "/proc/neurocb"],
-                                    r"/proc/neurocb: No such file or directory \(it cannot be created there\)"),
+                                    r"/proc/neurocb: No such file or directory$"),
         "picture into /proc": (["render", REACH, "--out", "/proc/neurocb.png"], r"could not write /proc/neurocb\.png"),
     }
     cases["runs folder under /sys"] = (["simulate", NETWORK, "--duration", "10ms", "--runs-dir", "/sys/neurocb"],

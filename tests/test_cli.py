@@ -154,6 +154,8 @@ def test_ctrl_c_and_sigterm_leave_an_interrupted_readable_run(tmp_path, sig, cod
 def test_a_killed_run_shows_as_crashed(tmp_path):
     proc, run_dir = _start_simulation(tmp_path)
     assert runner.invoke(app, ["inspect", str(run_dir)]).output.count("status: running") == 1
+    live = runner.invoke(app, ["inspect", str(run_dir), "--repair"])
+    assert live.exit_code == 2 and "still running" in live.output and not (run_dir / "log.mcap.truncated").exists()
     proc.kill()
     proc.communicate(timeout=60)
     assert json.loads((run_dir / "run.json").read_text())["status"] == "running"

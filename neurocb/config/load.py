@@ -145,9 +145,11 @@ def _display(path: Path) -> str:
 
 
 MAX_VALUES = 200_000
-"""Most values (mappings, lists, scalars) a config may hold once its aliases and includes are
-expanded. The shipped experiment holds about 700; the limit stops a YAML alias bomb (a few
-lines that expand to billions of values) with one error instead of a hang and a MemoryError."""
+"""Most values (mappings, lists, scalars) a config may reach again through YAML aliases (``*name``
+repeats the node ``&name`` marks, with everything inside it). Values written out, however many,
+do not count. The limit stops an alias bomb (a few lines of aliases of aliases that expand to
+billions of values) with one error instead of a hang and a MemoryError; the shipped configs use
+no aliases at all."""
 
 
 class _Reader:
@@ -158,7 +160,8 @@ class _Reader:
         self._open: list[Path] = []
         self._active: set[int] = set()
         self._constructor = yaml.SafeLoader("")
-        self._values = 0
+        self._seen: set[int] = set()
+        self._repeated = 0
 
     def issue(self, file: str, line: int | None, path: DataPath, message: str) -> None:
         self.issues.append(ConfigIssue(file, line, _dotted(path), message))
@@ -254,12 +257,15 @@ class _Reader:
              line: int | None = None) -> _Node:
         """Convert a composed YAML node; `line` overrides its own (a mapping key's line)."""
         line = line if line is not None else ynode.start_mark.line + 1
-        self._values += 1
-        if self._values > MAX_VALUES:
-            if self._values == MAX_VALUES + 1:
-                self.issue(file, line, path[:1], f"more than {MAX_VALUES:,} values once aliases and includes are "
-                           "expanded (an alias nested in aliases?); no config needs that many")
-            return _Node(None, file, line)
+        if id(ynode) in self._seen:
+            self._repeated += 1
+            if self._repeated > MAX_VALUES:
+                if self._repeated == MAX_VALUES + 1:
+                    self.issue(file, line, path[:1], f"more than {MAX_VALUES:,} values repeated through aliases "
+                               "(aliases nested in aliases?); write the values out or use fewer aliases")
+                return _Node(None, file, line)
+        else:
+            self._seen.add(id(ynode))
         if ynode.tag == _INCLUDE_TAG:
             return self._include(ynode, file, base, path, line)
         if ynode.tag == _REPLACE_TAG:

@@ -143,8 +143,10 @@ class CameraConfig(_Strict):
         thresholds only the target's last bounding box grown by this many pixels on every side,
         and falls back to the whole frame at a reset or whenever the target is not seen whole
         inside the window (too few pixels, or any on its edge).  A target seen whole in the
-        window has the whole frame's centroid bit for bit, provided nothing else in the frame
-        has its colour (true of both shipped scenes; tests/robot/test_camera.py).  The margin
+        window has the whole frame's centroid exactly wherever the window's pixels equal the
+        frame's, provided nothing else in the frame has its colour (true of both shipped
+        scenes); the cut frustum rasterises a few edge pixels differently, which moves a
+        centroid by < 0.1 px (tests/robot/test_camera.py).  The margin
         only has to exceed a frame's motion to keep the window in use: 8 px is 25 mm in the
         reach scene.  A software-rendered window costs about a third of a frame.  ``null``:
         always the whole frame.

@@ -105,6 +105,10 @@ def _materialise(text: str) -> str:
     return path
 
 
+_PARSED: dict[str, ExperimentConfig] = {}
+"""Frozen experiments parsed in this process, by the hash of their YAML."""
+
+
 class TrialObjective:
     """Evaluate one candidate: the frozen experiment with `params` set, scored on one layer.
 
@@ -127,9 +131,13 @@ class TrialObjective:
         return {**self.__dict__, "_base": None}
 
     def base(self) -> ExperimentConfig:
-        """The frozen experiment, as the loader reads its YAML (once per process)."""
+        """The frozen experiment, as the loader reads its YAML (once per process: a worker given
+        a fresh unpickled objective for every trial finds it in `_PARSED`)."""
         if self._base is None:
-            self._base = load_config(_materialise(self.experiment_yaml), expect=ExperimentConfig)
+            key = hashlib.sha256(self.experiment_yaml.encode()).hexdigest()
+            if key not in _PARSED:
+                _PARSED[key] = load_config(_materialise(self.experiment_yaml), expect=ExperimentConfig)
+            self._base = _PARSED[key]
         return self._base
 
     def candidate(self, params: Mapping[str, float]) -> ExperimentConfig:

@@ -15,6 +15,8 @@ import multiprocessing
 import os
 import queue as queues
 import signal
+import threading
+import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any, Callable, Mapping, Sequence
 
@@ -76,11 +78,28 @@ def _copy(x):
 _reports = None
 
 
-def _start_worker(reports) -> None:
-    """In each worker: the progress queue, and Ctrl-C left to the parent (which ends the workers)."""
+def _start_worker(reports, parent: int) -> None:
+    """In each worker: the progress queue; Ctrl-C and SIGTERM left to the parent (which ends the
+    workers): a SIGTERM to the whole process group (a batch system's cancel) then reaches the
+    parent as an interrupt, not as a pool whose workers died under it; and a watch on the parent,
+    so that a worker whose parent was killed outright (SIGKILL, out of memory) exits instead of
+    waiting for work for ever."""
     global _reports
     _reports = reports
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    threading.Thread(target=_watch, args=(parent,), daemon=True).start()
+
+
+def _watch(parent: int, every_s: float = 1.0) -> None:
+    while True:
+        time.sleep(every_s)
+        try:
+            os.kill(parent, 0)
+        except ProcessLookupError:
+            os._exit(1)
+        except PermissionError:
+            pass
 
 
 def _report(index: int, message) -> None:
@@ -124,7 +143,7 @@ class WorkerPool:
         self._before = set(multiprocessing.active_children())
         self._reports = self._ctx.Queue()
         self._pool = ProcessPoolExecutor(max_workers=self.jobs, mp_context=self._ctx,
-                                         initializer=_start_worker, initargs=(self._reports,))
+                                         initializer=_start_worker, initargs=(self._reports, os.getpid()))
 
     def __enter__(self) -> WorkerPool:
         return self
@@ -169,10 +188,7 @@ def _end(pool: ProcessPoolExecutor, workers: set) -> None:
     """Terminate the pool's workers and wait for them: nothing left running after a failure."""
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in workers:
-        proc.terminate()
+        proc.kill()
     for proc in workers:
-        proc.join(timeout=5)
-        if proc.is_alive():
-            proc.kill()
-            proc.join()
+        proc.join()
     pool.shutdown(wait=True)

@@ -181,10 +181,11 @@ class Camera:
     def capture(self, data: mujoco.MjData, t_s: float | None = None) -> np.ndarray:
         """Render now and return the target's world position (3-D, metres).
 
-        With a tracking window, the window is tried first; its centroid is the whole frame's
-        exactly (the same pixels, the same moments shifted by the window's corner) whenever the
-        target lies inside it without touching its edge, and otherwise the whole frame is
-        measured.  Either way the window then moves to the target just seen.
+        With a tracking window, the window is tried first, and used when the target lies inside
+        it without touching its edge: its centroid is then the whole frame's exactly wherever
+        the window's pixels equal the frame's (the moments are shifted by the window's corner),
+        and within 0.1 px where the cut frustum rasterised an edge pixel differently. Otherwise
+        the whole frame is measured.  Either way the window then moves to the target just seen.
         """
         if self._window is not None:
             mask = segment(self._renderer.render(data, self._measured_scene, self._window), self.hsv_ranges)
@@ -236,8 +237,8 @@ def _inner_centroid(mask: np.ndarray, window: Window, min_area_px: int) -> np.nd
 
     Seen whole: at least `min_area_px` pixels, none on the window's edge (a connected target
     that reached the edge may go on outside it).  The frame's moments are the window's shifted
-    by its corner, M10 = M10_w + x0·M00, sums of integers and so exact in doubles: the result
-    is bit for bit :func:`centroid_px` of the whole frame's mask.
+    by its corner, M10 = M10_w + x0·M00, sums of integers and so exact in doubles: given the same
+    pixels, the result is bit for bit :func:`centroid_px` of the whole frame's mask.
     """
     m = cv2.moments(mask, binaryImage=True)
     area = m["m00"]

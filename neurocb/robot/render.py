@@ -2,9 +2,10 @@
 
 A window is a rectangle of the frame's pixels rendered on its own: the camera's frustum is cut
 down to the rectangle (an off-axis frustum), so its pixels are the frame's pixels at the same
-places, and only they are drawn, thresholded and read back — a camera's region-of-interest
-readout.  Software rendering (Mesa's llvmpipe, the headless default) pays per pixel, so a window
-around a small target costs a fraction of a frame (`docs/robot.md`, "Camera").
+places (up to a few edge pixels the rasteriser rounds the other way), and only they are drawn,
+thresholded and read back — a camera's region-of-interest readout.  Software rendering (Mesa's
+llvmpipe, the headless default) pays per pixel, so a window around a small target costs a
+fraction of a frame (docs/robot.md, the tracking window).
 """
 
 from __future__ import annotations

@@ -5,7 +5,8 @@ run (`protocols.stages.Pipeline.stage`).
 The lock is an advisory `flock` on ``<root>/.locks/<experiment>/<stage>-<key>.lock`` (beside the
 experiments' folders, never inside one, which holds only runs), released by
 the operating system when its holder exits, however it exits (a crashed run never leaves a stale
-lock). Where `fcntl` does not exist (Windows) no lock is taken.
+lock). Where `fcntl` does not exist (Windows), or the lock file cannot be made (a read-only runs
+folder, where finished stages can still be reused), no lock is taken.
 """
 
 from __future__ import annotations
@@ -31,8 +32,13 @@ def stage_lock(root: Path, experiment: str, stage: str, key: str,
         yield
         return
     folder = Path(root) / LOCKS_DIR / experiment
-    folder.mkdir(parents=True, exist_ok=True)
-    with open(folder / f"{stage}-{key}.lock", "a") as handle:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        handle = open(folder / f"{stage}-{key}.lock", "a")
+    except OSError:  # a read-only runs folder: nothing can be computed there, reuse needs no lock
+        yield
+        return
+    with handle:
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:

@@ -45,7 +45,8 @@ def memory_bytes(spec: NetworkConfig) -> int:
 
 
 def memory_limit_bytes() -> int:
-    """`$NEUROCB_MEMORY_LIMIT_GB` GiB if set, else 80 % of this machine's physical memory."""
+    """`$NEUROCB_MEMORY_LIMIT_GB` GiB if set, else 80 % of the memory this process may use: the
+    machine's physical memory, or its control group's limit (a container, a batch job) if lower."""
     text = os.environ.get(LIMIT_ENV)
     if text:
         try:
@@ -53,9 +54,22 @@ def memory_limit_bytes() -> int:
         except ValueError:
             raise NetworkTooLarge(f"${LIMIT_ENV} = {text!r}: expected a number of GiB") from None
     try:
-        return int(0.8 * os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+        physical = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (AttributeError, ValueError, OSError):
-        return 2 ** 62
+        physical = 2 ** 62
+    return int(0.8 * min(physical, _cgroup_limit() or physical))
+
+
+def _cgroup_limit() -> int | None:
+    """The memory limit of this process's control group (v2, or v1), None where there is none."""
+    for path in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        try:
+            text = open(path).read().strip()
+        except OSError:
+            continue
+        if text.isdigit() and int(text) < 2 ** 60:
+            return int(text)
+    return None
 
 
 def check_size(spec: NetworkConfig) -> None:
@@ -66,7 +80,7 @@ def check_size(spec: NetworkConfig) -> None:
     pops = sorted(spec.populations.items(), key=lambda kv: -kv[1].N)[:2]
     projs = sorted(synapse_count(spec).items(), key=lambda kv: -kv[1])[:2]
     parts = ", ".join([f"{name}: N = {p.N:,}" for name, p in pops] + [f"{name}: {n:,} synapses" for name, n in projs])
-    source = f"${LIMIT_ENV}" if os.environ.get(LIMIT_ENV) else f"80 % of this machine's memory; ${LIMIT_ENV} sets another"
+    source = f"${LIMIT_ENV}" if os.environ.get(LIMIT_ENV) else f"80 % of the memory this process may use; ${LIMIT_ENV} sets another"
     raise NetworkTooLarge(f"network {spec.name!r} would need ≈ {_size(need)} ({parts}), more than the "
                           f"{_size(limit)} allowed ({source})")
 

@@ -83,3 +83,72 @@ def test_an_interrupted_pool_leaves_no_worker(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         run_pool(slow, [60.0, 60.0], 2, on_report=interrupt)
     assert multiprocessing.active_children() == []
+
+
+def note_pid(folder: str, report) -> None:
+    """A worker task: leave its process id in `folder`, then wait (for a parent that never comes back)."""
+    import os
+
+    (Path(folder) / f"{os.getpid()}.pid").write_text("")
+    time.sleep(60)
+
+
+def test_workers_exit_when_their_parent_is_killed_outright(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    here = Path(__file__).resolve().parent
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import sys\n"
+        f"sys.path.insert(0, {str(here)!r})\n"
+        "from neurocb.protocols.parallel import run_pool\n"
+        "from test_parallel import note_pid\n"
+        "if __name__ == '__main__':\n"
+        f"    run_pool(note_pid, [{str(tmp_path)!r}] * 2, 2)\n")
+    parent = subprocess.Popen([sys.executable, str(script)])
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list(tmp_path.glob("*.pid"))) < 2:
+        time.sleep(0.1)
+    workers = [int(p.stem) for p in tmp_path.glob("*.pid")]
+    assert len(workers) == 2
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+
+    def alive(pid: int) -> bool:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        return Path(f"/proc/{pid}/stat").exists() and " Z " not in Path(f"/proc/{pid}/stat").read_text()
+
+    deadline = time.time() + 10
+    while time.time() < deadline and any(alive(pid) for pid in workers):
+        time.sleep(0.2)
+    assert not any(alive(pid) for pid in workers)
+
+
+def test_units_run_in_any_order_on_one_worker_give_the_in_process_reaches(tmp_path):
+    """Every unit on one worker, last first, so that the networks and controllers a worker keeps
+    (`radial_parallel._built_once`) carry whatever state one unit leaves into the next: the
+    reaches must still be the in-process run's, bit for bit."""
+    from neurocb.protocols import radial_parallel as rp
+
+    exp = load_config(RADIAL, TINY + ["radial.directions=3", "radial.test_repetitions=2"])
+    p = Pipeline(exp, root=tmp_path, jobs=1)
+    reference = radial_stage(p)
+    rp._built.clear()
+    got = {}
+    for unit in reversed(rp.units(p, log=False)):
+        result = rp.run_unit(unit, lambda n: None)
+        for k, reaches in zip(unit.directions, result.reaches):
+            for r, done in enumerate(reaches):
+                got[f"{unit.condition.label}/{k}/{r}/x_true"] = done.x_true
+    rp._built.clear()
+    with np.load(reference / RADIAL_FILE) as data:
+        wanted = {name: data[name] for name in data.files if name.endswith("/x_true")}
+    assert sorted(got) == sorted(wanted) and len(got) == 4 * 3 * 2
+    for name in wanted:
+        np.testing.assert_array_equal(got[name], wanted[name], err_msg=name)

@@ -145,7 +145,14 @@ def test_tracking_window_falls_back_to_the_whole_frame_when_the_target_leaves_it
     stale = cam.window
     world.arm.set_pose(data, {**world.pose_rad, world.joints[0]: a1, world.joints[1]: b1})
     mujoco.mj_forward(world.model, data)
+    seen = []
+    render = cam._renderer.render
+    cam._renderer.render = lambda d, option, window=None: seen.append(window) or render(d, option, window)
     p = cam.capture(data)
+    cam._renderer.render = render
+    assert seen == [stale, None]  # the stale window was tried, then the whole frame
+    c = cam.project(data.site_xpos[world.model.site("marker").id], data)
+    assert not (stale.x0 <= c[0] < stale.x0 + stale.width and stale.y0 <= c[1] < stale.y0 + stale.height)
     assert np.array_equal(p, cam.locate(cam.render(data), data)[1])
     assert cam.window != stale and cam.window is not None
     world.close()
