@@ -157,3 +157,15 @@ def test_a_held_stage_lock_makes_the_next_one_wait(tmp_path):
         assert waited == [1] and t.is_alive()
     t.join(timeout=10)
     assert not t.is_alive()
+
+
+def test_a_runs_folder_where_no_lock_can_be_made_is_still_reused(runs):
+    """As on a read-only or archived runs folder: the lock file cannot be created (here a file
+    stands where its folder would go); finished stages are reused all the same."""
+    import shutil as sh
+
+    sh.rmtree(runs / ".locks", ignore_errors=True)
+    (runs / ".locks").write_text("in the way")
+    p, _ = _pipeline(runs)
+    radial_stage(p)
+    assert p.ran == [] and set(p.reused) == set(STAGES)
