@@ -157,7 +157,7 @@ def simulate(config: Path = typer.Argument(..., help="A network config (kind: ne
     if backend not in ("auto", "numpy", "numba"):
         _fail(f"--backend: expected auto, numpy or numba, got {backend!r}")
     try:
-        check_size(cfg.scaled() if cfg.scale != 1 else cfg)
+        check_size(cfg)
     except NetworkTooLarge as exc:
         _fail(f"{config}: {exc}")
     try:

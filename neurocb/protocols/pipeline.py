@@ -39,7 +39,7 @@ def check_task(p: Pipeline) -> None:
 
     exp = p.experiment
     for net in (exp.dm.network, exp.cerebellum):
-        check_size(net.scaled() if net.scale != 1 else net)
+        check_size(net)
     robot = exp.robot.model_copy(update={"camera": exp.robot.camera.model_copy(update={"mode": "ideal"})})
     world = World.from_config(robot)
     try:

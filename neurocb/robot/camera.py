@@ -80,13 +80,18 @@ def segment(rgb: np.ndarray, hsv_ranges: Sequence[tuple[Sequence[int], Sequence[
     return mask
 
 
-def centroid_px(mask: np.ndarray, min_area_px: int = 1, t_s: float | None = None) -> np.ndarray:
+def centroid_px(mask: np.ndarray, min_area_px: int = 1, t_s: float | None = None,
+                origin: tuple[int, int] = (0, 0)) -> np.ndarray:
     """Centroid of a mask in continuous pixel coordinates (x right, y down), the paper's image moments M10/M00, M01/M00.
+
+    `origin` is the frame pixel at the mask's corner, for a mask of a window of the frame: the
+    frame's moments are the window's shifted by it, M10 = M10_w + x0·M00, sums of integers and so
+    exact in doubles, so a window holding the frame's pixels gives the frame's centroid bit for bit.
 
     Raises
     ------
     MarkerNotSeen
-        If the mask has fewer than `min_area_px` pixels or any of them lies on the border (the
+        If the mask has fewer than `min_area_px` pixels or any of them lies on its border (the
         target may be cut off, so its centroid would be wrong).
     """
     m = cv2.moments(mask, binaryImage=True)
@@ -97,7 +102,8 @@ def centroid_px(mask: np.ndarray, min_area_px: int = 1, t_s: float | None = None
         raise MarkerNotSeen("too small", f"{int(area)} < {min_area_px} px", t_s=t_s)
     if mask[0, :].any() or mask[-1, :].any() or mask[:, 0].any() or mask[:, -1].any():
         raise MarkerNotSeen("touches border", t_s=t_s)
-    return np.array([m["m10"] / area + 0.5, m["m01"] / area + 0.5])
+    x0, y0 = origin
+    return np.array([(m["m10"] + x0 * area) / area + 0.5, (m["m01"] + y0 * area) / area + 0.5])
 
 
 def back_project(c_px: np.ndarray, intr: Intrinsics, depth_m: float,
@@ -188,15 +194,11 @@ class Camera:
         the whole frame is measured.  Either way the window then moves to the target just seen.
         """
         if self._window is not None:
-            mask = segment(self._renderer.render(data, self._measured_scene, self._window), self.hsv_ranges)
-            c = _inner_centroid(mask, self._window, self.min_area_px)
-            if c is not None:
-                self._track(mask, self._window)
-                return self._placed(c, data)[1]
-        mask = segment(self.render(data), self.hsv_ranges)
-        c = centroid_px(mask, self.min_area_px, t_s)
-        self._track(mask, None)
-        return self._placed(c, data)[1]
+            try:
+                return self._measure(data, self._window, t_s)
+            except MarkerNotSeen:
+                pass
+        return self._measure(data, None, t_s)
 
     @property
     def window(self) -> Window | None:
@@ -222,28 +224,14 @@ class Camera:
                            data.cam_xmat[self.cam_id].reshape(3, 3))
         return c_px, pos
 
-    def _track(self, mask: np.ndarray, window: Window | None) -> None:
-        if self.window_margin_px is None:
-            return
-        x, y, w, h = cv2.boundingRect(mask)
-        if window is not None:
-            x, y = x + window.x0, y + window.y0
-        frame = (self.intrinsics.width_px, self.intrinsics.height_px)
-        self._window = Window.around(x, y, w, h, self.window_margin_px, frame)
-
-
-def _inner_centroid(mask: np.ndarray, window: Window, min_area_px: int) -> np.ndarray | None:
-    """The whole frame's centroid (px) of a target seen whole in `window`'s mask, or None.
-
-    Seen whole: at least `min_area_px` pixels, none on the window's edge (a connected target
-    that reached the edge may go on outside it).  The frame's moments are the window's shifted
-    by its corner, M10 = M10_w + x0·M00, sums of integers and so exact in doubles: given the same
-    pixels, the result is bit for bit :func:`centroid_px` of the whole frame's mask.
-    """
-    m = cv2.moments(mask, binaryImage=True)
-    area = m["m00"]
-    if area < min_area_px or area == 0:
-        return None
-    if mask[0, :].any() or mask[-1, :].any() or mask[:, 0].any() or mask[:, -1].any():
-        return None
-    return np.array([(m["m10"] + window.x0 * area) / area + 0.5, (m["m01"] + window.y0 * area) / area + 0.5])
+    def _measure(self, data: mujoco.MjData, window: Window | None, t_s: float | None) -> np.ndarray:
+        """Render `window` (None: the whole frame), find the target whole in it, move the window
+        there; the target's world position."""
+        mask = segment(self._renderer.render(data, self._measured_scene, window), self.hsv_ranges)
+        origin = (0, 0) if window is None else (window.x0, window.y0)
+        c = centroid_px(mask, self.min_area_px, t_s, origin)
+        if self.window_margin_px is not None:
+            x, y, w, h = cv2.boundingRect(mask)
+            frame = (self.intrinsics.width_px, self.intrinsics.height_px)
+            self._window = Window.around(x + origin[0], y + origin[1], w, h, self.window_margin_px, frame)
+        return self._placed(c, data)[1]

@@ -23,7 +23,8 @@ class NetworkTooLarge(ValueError):
 
 
 def synapse_count(spec: NetworkConfig) -> dict[str, int]:
-    """The expected number of synapses of each projection (the `prob` rule's mean)."""
+    """The expected number of synapses of each projection (the `prob` rule's mean) of `spec` as
+    written (pass `spec.scaled()` for the network as built)."""
     counts = {}
     for name, proj in spec.projections.items():
         n_pre, n_post = spec.populations[proj.pre].N, spec.populations[proj.post].N
@@ -39,7 +40,8 @@ def synapse_count(spec: NetworkConfig) -> dict[str, int]:
 
 
 def memory_bytes(spec: NetworkConfig) -> int:
-    """Estimated peak memory of building and running `spec` (as built: scale applied)."""
+    """Estimated peak memory of building and running `spec` (as built: its `scale` applied)."""
+    spec = spec.scaled()
     neurons = sum(p.N for p in spec.populations.values())
     return neurons * BYTES_PER_NEURON + sum(synapse_count(spec).values()) * BYTES_PER_SYNAPSE
 
@@ -73,7 +75,9 @@ def _cgroup_limit() -> int | None:
 
 
 def check_size(spec: NetworkConfig) -> None:
-    """Raise `NetworkTooLarge`, naming the largest parts, if `spec` would not fit the limit."""
+    """Raise `NetworkTooLarge`, naming the largest parts, if `spec` (built at its `scale`) would
+    not fit the limit."""
+    spec = spec.scaled()
     need, limit = memory_bytes(spec), memory_limit_bytes()
     if need <= limit:
         return
