@@ -30,6 +30,7 @@ Spark and interrupted can be resumed in-process (without ``--spark``).
 from __future__ import annotations
 
 import contextlib
+import functools
 
 import hashlib
 import json
@@ -105,8 +106,11 @@ def _materialise(text: str) -> str:
     return path
 
 
-_PARSED: dict[str, ExperimentConfig] = {}
-"""Frozen experiments parsed in this process, by the hash of their YAML."""
+@functools.lru_cache(maxsize=4)
+def _parsed(experiment_yaml: str) -> ExperimentConfig:
+    """A frozen experiment's YAML as the loader reads it, once per process and text: a worker
+    given a fresh unpickled objective for every trial parses it once."""
+    return load_config(_materialise(experiment_yaml), expect=ExperimentConfig)
 
 
 class TrialObjective:
@@ -125,20 +129,10 @@ class TrialObjective:
                  runs_dir: str | os.PathLike | None = None):
         self.experiment_yaml, self.layer, self.tests, self.backend = experiment_yaml, layer, tests, backend
         self.runs_dir = None if runs_dir is None else str(runs_dir)
-        self._base: ExperimentConfig | None = None
-
-    def __getstate__(self) -> dict[str, Any]:
-        return {**self.__dict__, "_base": None}
 
     def base(self) -> ExperimentConfig:
-        """The frozen experiment, as the loader reads its YAML (once per process: a worker given
-        a fresh unpickled objective for every trial finds it in `_PARSED`)."""
-        if self._base is None:
-            key = hashlib.sha256(self.experiment_yaml.encode()).hexdigest()
-            if key not in _PARSED:
-                _PARSED[key] = load_config(_materialise(self.experiment_yaml), expect=ExperimentConfig)
-            self._base = _PARSED[key]
-        return self._base
+        """The frozen experiment, parsed once per process (`_parsed`)."""
+        return _parsed(self.experiment_yaml)
 
     def candidate(self, params: Mapping[str, float]) -> ExperimentConfig:
         values = {}
