@@ -268,3 +268,38 @@ def test_trajectory_path_and_distance():
     no_target = plots.trajectory(t, xy)
     assert len(no_target.get_axes()) == 2
     _png(fig)
+
+
+def test_sweep_points_and_missed_markers():
+    rows = [{"value": v, "conditions": {
+        "DM": {"max_deviation_m": 0.005 * v, "execution_time_s": 2.0 + v, "success": 1.0},
+        "DM+CB": {"max_deviation_m": 0.004 * v, "execution_time_s": None if v == 3 else 1.5, "success": 0.5 if v == 3 else 1.0},
+    }} for v in (1, 2, 3)]
+    fig = plots.sweep("robot.sensors.dead_time_cycles", rows)
+    dev_ax, time_ax = fig.get_axes()
+    dm_dev, cb_dev, missed = dev_ax.get_lines()
+    np.testing.assert_allclose(dm_dev.get_ydata(), [5.0, 10.0, 15.0])
+    np.testing.assert_allclose(missed.get_xydata(), [[3.0, 12.0]])
+    assert np.isnan(time_ax.get_lines()[1].get_ydata()[2])
+    assert "(mm)" in dev_ax.get_ylabel() and "(s)" in time_ax.get_ylabel()
+    _png(fig)
+
+
+def test_predictions_drawn_tau_cycles_later():
+    sensed = np.column_stack([np.linspace(0, 1, 20), np.linspace(1, 0, 20)])
+    pred = np.roll(sensed, -3, axis=0)
+    fig = plots.predictions({"DM+CB, 0°": {"v_pred": pred, "v_sensed": sensed}}, 0.05, 3)
+    ax_x, ax_y = fig.get_axes()
+    sensed_line, pred_line = ax_x.get_lines()
+    np.testing.assert_allclose(sensed_line.get_xydata(), np.column_stack([np.arange(20) * 0.05, sensed[:, 0]]))
+    np.testing.assert_allclose(pred_line.get_xdata(), np.arange(3, 20) * 0.05)
+    np.testing.assert_allclose(pred_line.get_ydata(), pred[:17, 0])
+    assert "(s)" in ax_y.get_xlabel()
+    _png(fig)
+
+
+def test_public_figure_functions_stay_importable():
+    for name in ("raster", "population_rates", "moving_average", "rate_table_vs_paper", "rates_vs_paper",
+                 "radial_star", "radial_stars", "series", "phase_portrait", "trajectory", "sweep", "predictions",
+                 "pop_colour", "POP_COLOURS", "REACH_COLOURS", "RateRow"):
+        assert callable(getattr(plots, name)) or isinstance(getattr(plots, name), dict)
