@@ -1,0 +1,41 @@
+"""Figures of what the cerebellum did: rasters, rates, trajectories (docs/model.md §10).
+
+Every function here is pure: arrays in, a :class:`matplotlib.figure.Figure` out. Nothing reads
+or writes files, and nothing touches ``pyplot`` or selects a backend: figures are built from
+:class:`~matplotlib.figure.Figure` directly, so they are not registered with pyplot's global
+state (no memory held between calls) and ``fig.savefig`` works headless with any backend.
+:mod:`neurocb.analysis.report` reads run directories and writes the PNGs.
+
+One module per job: ``style`` (colours, line styles, the figure factory), ``activity``
+(rasters, population rates, phase portraits), ``rates`` (our rates beside the paper's),
+``reaching`` (radial star, trajectory, predictions), ``curves`` (series, sweeps).
+
+Units: time in s, rates in Hz, positions given in m and drawn in cm, membrane values in mV.
+"""
+
+from ..reference import PAPER_RATES
+from .activity import moving_average, phase_portrait, population_rates, raster
+from .curves import series, sweep
+from .rates import RateRow, rate_table_vs_paper, rates_vs_paper
+from .reaching import predictions, radial_star, radial_stars, trajectory
+from .style import POP_COLOURS, REACH_COLOURS, pop_colour
+
+__all__ = [
+    "PAPER_RATES",
+    "POP_COLOURS",
+    "REACH_COLOURS",
+    "RateRow",
+    "moving_average",
+    "phase_portrait",
+    "pop_colour",
+    "population_rates",
+    "predictions",
+    "radial_star",
+    "radial_stars",
+    "raster",
+    "rate_table_vs_paper",
+    "rates_vs_paper",
+    "series",
+    "sweep",
+    "trajectory",
+]
