@@ -26,7 +26,12 @@ def plot(
     t1: Optional[float] = typer.Option(None, "--t1", help="Window end in s (default: end of the run)."),
     table: bool = typer.Option(True, help="Print measured firing rates next to the paper's."),
 ) -> None:
-    """Write RUN_DIR/figures/*.png (raster, rates, trajectory); print their paths and a rate table."""
+    """Write RUN_DIR/figures/*.png and print their paths and a rate table.
+
+    A run of reaches (a radial test, a cerebellar training) is drawn per phase: raster and rates
+    of one reach per test condition or part of training, and every reach's distance to target;
+    other runs as a raster, rates over time and the trajectory. The rates are over the network
+    time recorded, the windows metrics.json's are over (stated above the table)."""
     from .analysis.plots import rate_table_vs_paper
     from .analysis.report import FIGURES_DIR, figures_from_data, load_run_data, measured_rates
 
@@ -42,11 +47,11 @@ def plot(
     for path in paths:
         typer.echo(str(path))  # plain, never wrapped: scripts read these
     measured = measured_rates(data)
-    if table and measured:
-        rich_table = Table(title=f"firing rates {data.t0:g}–{data.t1:g} s vs the paper")
+    if table and measured.rates:
+        rich_table = Table(title=f"firing rates over {measured.stated()}, beside the paper's")
         for col in ("population", "ours", "paper's model", "biology cited"):
             rich_table.add_column(col)
-        for row in rate_table_vs_paper(measured):
+        for row in rate_table_vs_paper(measured.rates):
             rich_table.add_row(*row)
         _out.print(rich_table)
 

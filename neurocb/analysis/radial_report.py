@@ -35,7 +35,7 @@ def _upstream(run_dir: Path, stage: str, key: str) -> Path:
 
 
 def write_radial_figures(run_dir: str | Path) -> list[Path]:
-    """Write `figures/radial_training.png`, `radial_test.png`, `e_pred.png`, `rates.png` and (where a
+    """Write `figures/radial_training.png`, `radial_test.png`, `e_pred.png`, `rates_vs_paper.png` and (where a
     forward model ran) `predictions.png` of a radial run."""
     import matplotlib
 
@@ -52,7 +52,7 @@ def write_radial_figures(run_dir: str | Path) -> list[Path]:
         dm_test = _paths(test, "DM/", n, 0)
         stages = {f"{label} of training (reach {r + 1})": {"DM": dm_test, "DM+CB": _paths(training, "", n, r)}
                   for label, r in (("start", 0), ("middle", reps // 2), ("end", reps - 1))}
-        written = [out / name for name in ("radial_training.png", "radial_test.png", "e_pred.png", "rates.png")]
+        written = [out / name for name in ("radial_training.png", "radial_test.png", "e_pred.png", "rates_vs_paper.png")]
         panels = {f"{label}, {360 * k // n}°": {f: test[f"{label}/{k}/0/{f}"] for f in ("v_pred", "v_sensed")}
                   for label in ("DM+CB", "ideal model") for k in (0, n // 2)
                   if f"{label}/{k}/0/v_pred" in test.files}

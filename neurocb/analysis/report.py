@@ -7,14 +7,21 @@ assemblies come from the run's resolved ``config.yaml``: a ``kind: network`` con
 ``cerebellum:``, DM under ``dm:``); populations the config does not name get their size from the
 spikes (largest neuron id + 1).
 
-Files written (``RUN_DIR/figures/``):
+Files written (``RUN_DIR/figures/``), for a run without reaches (e.g. ``neurocb simulate``):
 
-``raster.png``      stacked population rasters, assemblies shaded
-``rates.png``       population mean rate and busiest neuron's rate, both averaged over a
-                    window that grows with the span (50 ms for 2 s, 200 ms for 10 s; see
-                    :func:`smoothing_for`), against the paper's values (docs/model.md §10)
-``trajectory.png``  only if ``/arm/ee`` poses were logged: path in the motion plane (world x, y)
-                    and distance to ``/target``
+``raster.png``           stacked population rasters, assemblies shaded
+``rates_over_time.png``  population mean rate and busiest neuron's rate, both averaged over a
+                         window that grows with the span (50 ms for 2 s, 200 ms for 10 s; see
+                         :func:`smoothing_for`), against the paper's values (docs/model.md §10)
+``trajectory.png``       only if ``/arm/ee`` poses were logged: path in the motion plane (world
+                         x, y) and distance to ``/target``
+
+For an experiment stage made of reaches (a radial test, a cerebellar training; `phases`), per
+phase instead (the test's conditions; the start, middle and end of training), each drawn over
+one reach so that it can be read: ``raster_<phase>.png`` and ``rates_over_time_<phase>.png`` of
+the phase's first reach the network ran in, and ``distance_to_target.png`` with every reach, a
+panel per phase. The rates printed beside the paper's are :mod:`neurocb.analysis.rates` over the
+network time recorded, the windows metrics.json's rates are over.
 """
 
 from __future__ import annotations
@@ -29,6 +36,8 @@ import numpy as np
 import yaml
 
 from ..runs import read_topic, spike_raster, summarize
+from .phases import Reach, phase_order, radial_test_reaches, training_reaches
+from .rates import RunRates, clip_spans, rates_over, recorded_spans, what_was_recorded
 
 FIGURES_DIR = "figures"
 RATE_BIN_S = 0.01
@@ -71,6 +80,12 @@ class RunData:
         Time window in s.
     ee, target
         ``(times_s, (N, 3) positions in m)`` of ``/arm/ee`` and ``/target``, or ``None``.
+    spans, spans_what
+        ``(K, 2)`` log-time spans (s) in which the network ran and was recorded, inside
+        ``[t0, t1]`` (:func:`~neurocb.analysis.rates.recorded_spans`), and what they are.
+    reaches
+        The reaches of an experiment stage inside ``[t0, t1]`` (:mod:`~neurocb.analysis.phases`),
+        empty for other runs.
     """
 
     run_dir: Path
@@ -87,6 +102,9 @@ class RunData:
     experiment: str = ""
     name: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+    spans: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+    spans_what: str = "all recorded network time"
+    reaches: list[Reach] = field(default_factory=list)
 
 
 def _network_sections(config: Any) -> list[dict[str, Any]]:
@@ -202,11 +220,11 @@ def load_run_data(
 
     duration = None
     metrics_path = run_dir / "metrics.json"
-    if metrics_path.is_file():
-        try:
-            duration = float(json.loads(metrics_path.read_text())["duration_s"])
-        except (KeyError, TypeError, ValueError):
-            duration = None
+    metrics = json.loads(metrics_path.read_text()) if metrics_path.is_file() else {}
+    try:
+        duration = float(metrics["duration_s"])
+    except (KeyError, TypeError, ValueError):
+        duration = None
     spikes_all = {p: spike_raster(log, p) for p in available if p in logged}
     if duration is None:
         ends = [summary.get("end_s") or 0.0]
@@ -246,6 +264,14 @@ def load_run_data(
     info: dict[str, Any] = {}
     if (run_dir / "run.json").is_file():
         info = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
+    recorded = next((p for p in logged_rates if p in logged), None)
+    all_spans = recorded_spans(log, recorded) if recorded else np.empty((0, 2))
+    ee = _poses(log, "/arm/ee", lo, hi) if "/arm/ee" in topics else None
+    reaches: list[Reach] = []
+    if "/protocol/phase" in topics and ee is not None:
+        reaches = radial_test_reaches(log, ee[0])
+    elif isinstance(metrics.get("trials"), list) and len(all_spans) and config is not None:
+        reaches = training_reaches(run_dir, all_spans)
     return RunData(
         run_dir=run_dir,
         populations=list(available),
@@ -256,10 +282,13 @@ def load_run_data(
         rates=rates,
         t0=lo,
         t1=hi,
-        ee=_poses(log, "/arm/ee", lo, hi) if "/arm/ee" in topics else None,
+        ee=ee,
         target=_poses(log, "/target", lo, hi) if "/target" in topics else None,
         experiment=str(info.get("experiment", "")),
         name=str(info.get("name", "")),
+        spans=clip_spans(all_spans, lo, hi) if len(all_spans) else np.array([[lo, hi]]),
+        spans_what=what_was_recorded(metrics) if len(all_spans) else f"{lo:g}–{hi:g} s of log time",
+        reaches=[r for r in reaches if lo <= r.start_s < hi],
     )
 
 
@@ -289,7 +318,7 @@ def busiest_neuron_rate(
 
     Each neuron's rate in ``bin_s`` bins is averaged over ``smooth_s`` (centred), then the
     maximum over neurons is taken: the same smoothing as the population-mean line of
-    ``rates.png``, so the busiest neuron is never below the mean.
+    ``rates_over_time.png``, so the busiest neuron is never below the mean.
     """
     from .plots import moving_average
 
@@ -298,26 +327,13 @@ def busiest_neuron_rate(
     return edges, moving_average(rates, width).max(axis=1)
 
 
-def measured_rates(data: RunData) -> dict[str, dict[str, float]]:
-    """Per population, over ``[t0, t1]``: mean rate, max single-neuron rate, active fraction.
-
-    The same statistics as a simulate run's ``metrics.json`` (``mean_hz``, ``max_hz``,
-    ``active_frac``: share of neurons that fired at least once), but for the chosen window.
-    """
-    span = data.t1 - data.t0
-    result = {}
-    for pop in data.populations:
-        if pop not in data.spikes:
-            continue
-        t, ids = data.spikes[pop]
-        n = data.sizes.get(pop, int(ids.max()) + 1 if ids.size else 1)
-        per_neuron = np.bincount(ids, minlength=n)[:n] / span
-        result[pop] = {
-            "mean_hz": float(per_neuron.mean()),
-            "max_hz": float(per_neuron.max()) if per_neuron.size else 0.0,
-            "active_frac": float(np.mean(per_neuron > 0)),
-        }
-    return result
+def measured_rates(data: RunData) -> RunRates:
+    """Per population: mean rate, max single-neuron rate, active fraction, over the network time
+    recorded inside ``[t0, t1]`` (``data.spans``; the whole window for a log without rate
+    batches): :func:`neurocb.analysis.rates.rates_over`, the computation metrics.json's rates
+    agree with."""
+    spikes = {p: data.spikes[p] for p in data.populations if p in data.spikes}
+    return RunRates(rates_over(spikes, data.sizes, data.spans), data.spans, data.spans_what)
 
 
 def figures_from_data(data: RunData, out_dir: str | Path) -> list[Path]:
@@ -329,6 +345,8 @@ def figures_from_data(data: RunData, out_dir: str | Path) -> list[Path]:
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    if data.reaches:
+        return _phase_figures(data, out_dir)
     label = f"{data.experiment}/{data.name}" if data.experiment else data.run_dir.name
     written: list[Path] = []
 
@@ -343,27 +361,9 @@ def figures_from_data(data: RunData, out_dir: str | Path) -> list[Path]:
                           populations=raster_pops,
                           title=f"Spike raster: {label}, {data.t0:g}–{data.t1:g} s"),
              "raster.png")
-    rate_pops = [p for p in data.populations if p in data.rates or p in data.spikes]
-    if rate_pops:
-        smooth = smoothing_for(data.t1 - data.t0)
-        times, means, max_rates = {}, {}, {}
-        for pop in rate_pops:
-            if pop in data.rates and data.rates[pop].size:
-                times[pop], means[pop] = data.rate_times[pop], data.rates[pop]
-            elif pop in data.spikes:  # no rate topic: population mean from the spikes
-                edges, r = window_rates(*data.spikes[pop], data.sizes[pop], data.t0, data.t1,
-                                        RATE_BIN_S)
-                times[pop], means[pop] = edges, r.mean(axis=1)
-            else:
-                times[pop], means[pop] = np.empty(0), np.empty(0)
-            if pop in data.spikes:
-                max_rates[pop] = busiest_neuron_rate(*data.spikes[pop], data.sizes[pop],
-                                                     data.t0, data.t1, smooth_s=smooth)
-        save(plots.population_rates(times, means, max_rates=max_rates, smooth_s=smooth,
-                                    raw=data.t1 - data.t0 <= RAW_RATES_UP_TO_S,
-                                    populations=rate_pops, t0=data.t0, t1=data.t1,
-                                    title=f"Firing rates: {label}"),
-             "rates.png")
+    rates = _rates_figure(data, f"Firing rates: {label}")
+    if rates is not None:
+        save(rates, "rates_over_time.png")
     if data.ee is not None and data.ee[0].size:
         target_t = target_xy = None
         if data.target is not None and data.target[0].size:
@@ -372,6 +372,92 @@ def figures_from_data(data: RunData, out_dir: str | Path) -> list[Path]:
                               targets_m=target_xy, title=f"End effector: {label}"),
              "trajectory.png")
     return written
+
+
+def _slug(text: str) -> str:
+    return "-".join("".join(c if c.isalnum() else " " for c in text.lower()).split())
+
+
+def _window(data: RunData, start: float, end: float) -> RunData:
+    """``data`` cut to ``[start, end)`` and shifted to start at 0 (one reach, in its own time)."""
+    spikes = {}
+    for pop, (t, n) in data.spikes.items():
+        keep = (t >= start - 1e-9) & (t < end)
+        spikes[pop] = (t[keep] - start, n[keep])
+    rate_times, rates = {}, {}
+    for pop, t in data.rate_times.items():
+        keep = (t >= start - 1e-9) & (t < end)
+        rate_times[pop], rates[pop] = t[keep] - start, data.rates[pop][keep]
+    return RunData(data.run_dir, data.populations, data.sizes, data.assemblies, spikes, rate_times, rates,
+                   0.0, end - start, experiment=data.experiment, name=data.name)
+
+
+def _phase_figures(data: RunData, out_dir: Path) -> list[Path]:
+    """Per phase: raster and rates of its first reach the network ran in; every reach's distance
+    to target, a panel per phase (the module's docstring)."""
+    from . import plots
+
+    label = f"{data.experiment}/{data.name}" if data.experiment else data.run_dir.name
+    written: list[Path] = []
+    phases = phase_order(data.reaches)
+    ee_t, ee_xy = data.ee if data.ee is not None else (np.empty(0), np.empty((0, 3)))
+    panels: dict[str, list] = {}
+    directions = 1 + max(r.direction for r in data.reaches)
+    for phase in phases:
+        reaches = [r for r in data.reaches if r.phase == phase]
+        panels[phase] = []
+        for r in reaches:
+            at = (ee_t >= r.start_s - 1e-9) & (ee_t <= r.end_s + 1e-9)
+            panels[phase].append((ee_t[at] - r.start_s,
+                                  np.linalg.norm(ee_xy[at, :2] - np.asarray(r.target_m), axis=1), r.direction))
+        ran = [r for r in reaches if any(np.any((t >= r.start_s) & (t < r.end_s)) for t, _ in data.spikes.values())]
+        if not ran:
+            continue
+        first = ran[0]
+        one = _window(data, first.start_s, max(first.end_s, first.start_s + 1e-3))
+        what = (f"{phase}, reach to {360 * first.direction / directions:g}° (repetition {first.repetition + 1}), "
+                f"{one.t1:.2f} s")
+        pops = [p for p in data.populations if p in one.spikes]
+        for name, fig in (
+            (f"raster_{_slug(phase)}.png",
+             plots.raster(one.spikes, one.sizes, 0.0, one.t1, assemblies=one.assemblies, populations=pops,
+                          title=f"Spike raster: {label}, {what}")),
+            (f"rates_over_time_{_slug(phase)}.png", _rates_figure(one, f"Firing rates: {label}, {what}")),
+        ):
+            if fig is None:
+                continue
+            path = out_dir / name
+            fig.savefig(path, dpi=DPI)
+            written.append(path)
+    if any(panels.values()):
+        path = out_dir / "distance_to_target.png"
+        plots.distance_to_target(panels, directions, title=f"Distance to target: {label}").savefig(path, dpi=DPI)
+        written.append(path)
+    return written
+
+
+def _rates_figure(data: RunData, title: str):
+    """Population rates over ``data``'s window against the paper's (None if nothing to draw)."""
+    from . import plots
+
+    pops = [p for p in data.populations if p in data.rates or p in data.spikes]
+    if not pops:
+        return None
+    smooth = smoothing_for(data.t1 - data.t0)
+    times, means, max_rates = {}, {}, {}
+    for pop in pops:
+        if pop in data.rates and data.rates[pop].size:
+            times[pop], means[pop] = data.rate_times[pop], data.rates[pop]
+        elif pop in data.spikes:
+            edges, r = window_rates(*data.spikes[pop], data.sizes[pop], data.t0, data.t1, RATE_BIN_S)
+            times[pop], means[pop] = edges, r.mean(axis=1)
+        else:
+            times[pop], means[pop] = np.empty(0), np.empty(0)
+        if pop in data.spikes:
+            max_rates[pop] = busiest_neuron_rate(*data.spikes[pop], data.sizes[pop], data.t0, data.t1, smooth_s=smooth)
+    return plots.population_rates(times, means, max_rates=max_rates, smooth_s=smooth,
+                                  raw=data.t1 - data.t0 <= RAW_RATES_UP_TO_S, populations=pops,
+                                  t0=data.t0, t1=data.t1, title=title)
 
 
 def write_figures(

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config.schema import ErrorInput, GaussianInput, NetworkConfig
-from ..snn import Network, SpikeCounter
+from ..snn import Network, SpikeCounter, rate_statistics
 from ..snn import coding
 
 MOSSY_SIGNALS = {"q1": ("q", 0), "q2": ("q", 1), "vx": ("v_star", 0), "vy": ("v_star", 1),
@@ -54,10 +54,15 @@ class Activity:
     def __add__(self, later: Activity) -> Activity:
         return Activity(self.counts + later.counts, self.steps + later.steps, self.pairs + later.pairs)
 
+    @property
+    def seconds(self) -> float:
+        """The network time tallied (s)."""
+        return self.steps / 1000.0
+
     def mean_rates(self, pops) -> dict[str, dict[str, float]]:
-        """Per population (`Network.pops`), mean and max neuron rate (Hz)."""
+        """Per population (`Network.pops`), `snn.rate_statistics` over the tallied steps (Hz)."""
         r = self.counts * (1000.0 / max(self.steps, 1))
-        return {p: {"mean_hz": float(r[v.slice].mean()), "max_hz": float(r[v.slice].max())} for p, v in pops.items()}
+        return {p: rate_statistics(r[v.slice]) for p, v in pops.items()}
 
     def pc_dcn_correlation(self) -> dict:
         """Per-cycle spike-count correlation of each Purkinje assembly with the nucleus it inhibits
@@ -259,7 +264,8 @@ class Cerebellum:
         return self.counter.rates_hz(pop)
 
     def mean_rates(self) -> dict[str, dict[str, float]]:
-        """Per population, mean and max neuron rate (Hz) over every cycle since `clear_rates`."""
+        """Per population, mean and max neuron rate and active share (Hz) over every cycle since
+        `clear_rates` (`activity.seconds` of network time)."""
         return self.activity.mean_rates(self.net.pops)
 
     def clear_rates(self) -> None:

@@ -302,6 +302,7 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
         e = np.array([[t["e_pred_deg"] for t in trials if t["repetition"] == r] for r in range(reps)])
         metrics = {"trials": trials, "e_pred_by_repetition_deg": np.nanmean(e, axis=1).tolist(),
                    "rates": cb.mean_rates(), "pc_dcn_correlation": cb.pc_dcn_correlation(),
+                   "rates_over": {"what": "every training reach", "network_time_s": cb.activity.seconds},
                    "control_law": law_gains(exp), "prediction_delay_cycles": predictor.tau}
         if lesion is None:
             kept = [k for k, x in enumerate(inputs) if len(x)]

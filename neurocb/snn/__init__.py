@@ -4,8 +4,8 @@ Knows nothing of robots, cerebella or files (docs/architecture.md). `Network(spe
 `config.schema.NetworkConfig` into arrays; monitors record what it does.
 """
 
-from .monitors import RateMonitor, SpikeCounter, SpikeMonitor
+from .monitors import RateMonitor, SpikeCounter, SpikeMonitor, rate_statistics
 from .network import Network, SimulationError
 from .size import NetworkTooLarge
 
-__all__ = ["Network", "NetworkTooLarge", "SimulationError", "SpikeMonitor", "RateMonitor", "SpikeCounter"]
+__all__ = ["Network", "NetworkTooLarge", "SimulationError", "SpikeMonitor", "RateMonitor", "SpikeCounter", "rate_statistics"]

@@ -165,9 +165,17 @@ class RateMonitor:
         """Per population: mean rate, max neuron rate, fraction of neurons that fired (Hz)."""
         out = {}
         for name in self.net.pops:
-            r = self.neuron_rates_hz(name)
-            out[name] = {"mean_hz": float(r.mean()), "max_hz": float(r.max()), "active_frac": float((r > 0).mean())}
+            out[name] = rate_statistics(self.neuron_rates_hz(name))
         return out
+
+
+def rate_statistics(neuron_rates_hz: np.ndarray) -> dict[str, float]:
+    """A population's rate figures from its neurons' rates over one span (Hz): the mean, the busiest
+    neuron's and the share of neurons that fired (docs/model.md §10). Every rate a run reports (its
+    metrics.json, `neurocb plot`, `neurocb report`) is this of spike counts over the network time
+    the population ran, so they agree wherever they cover the same time."""
+    r = np.asarray(neuron_rates_hz, dtype=np.float64)
+    return {"mean_hz": float(r.mean()), "max_hz": float(r.max()), "active_frac": float((r > 0).mean())}
 
 
 class SpikeCounter:

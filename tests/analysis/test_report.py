@@ -59,7 +59,7 @@ def _tiny_run(tmp_path: Path, config: dict, poses: bool = True) -> Path:
 def test_write_figures_on_a_logged_run(tmp_path):
     run_dir = _tiny_run(tmp_path, NETWORK)
     paths = report.write_figures(run_dir)
-    assert [p.name for p in paths] == ["raster.png", "rates.png", "trajectory.png"]
+    assert [p.name for p in paths] == ["raster.png", "rates_over_time.png", "trajectory.png"]
     assert all(p.parent == run_dir / "figures" for p in paths)
     for path in paths:
         _assert_png(path)
@@ -76,7 +76,7 @@ def test_load_run_data_sizes_assemblies_window_and_rates(tmp_path):
     np.testing.assert_allclose(t, np.arange(200) * 1e-3)
     np.testing.assert_array_equal(n, np.arange(200) % 8)
     np.testing.assert_allclose(data.rates["MF"], 12.5)
-    measured = report.measured_rates(data)
+    measured = report.measured_rates(data).rates
     assert measured["MF"] == {"mean_hz": pytest.approx(125.0), "max_hz": pytest.approx(125.0),
                               "active_frac": 1.0}
     assert measured["PC"]["mean_hz"] == pytest.approx(50.0)  # 2 of 4 neurons at 100 Hz
@@ -87,7 +87,7 @@ def test_load_run_data_sizes_assemblies_window_and_rates(tmp_path):
     assert part.populations == ["PC"] and (part.t0, part.t1) == (0.05, 0.1)
     assert np.all((part.spikes["PC"][0] >= 0.05) & (part.spikes["PC"][0] < 0.1))
     assert part.spikes["PC"][0].size == 10
-    assert report.measured_rates(part)["PC"]["max_hz"] == pytest.approx(100.0)
+    assert report.measured_rates(part).rates["PC"]["max_hz"] == pytest.approx(100.0)
 
 
 def test_experiment_config_reads_the_cerebellum_section(tmp_path):
@@ -95,7 +95,7 @@ def test_experiment_config_reads_the_cerebellum_section(tmp_path):
     run_dir = _tiny_run(tmp_path, config, poses=False)
     data = report.load_run_data(run_dir)
     assert data.sizes == {"MF": 8, "PC": 4} and "q2" in data.assemblies["MF"]
-    assert [p.name for p in report.write_figures(run_dir)] == ["raster.png", "rates.png"]
+    assert [p.name for p in report.write_figures(run_dir)] == ["raster.png", "rates_over_time.png"]
 
 
 def test_layout_of_dm_and_experiment_configs():
@@ -116,7 +116,7 @@ def test_busiest_neuron_never_below_the_mean(tmp_path):
     t, busiest = report.busiest_neuron_rate(*data.spikes["PC"], 4, 0.0, 0.2)
     assert t.size == 20
     _, per_neuron = report.window_rates(*data.spikes["PC"], 4, 0.0, 0.2, 0.01)
-    smoothed_mean = moving_average(per_neuron.mean(axis=1), 5)  # as rates.png draws the mean
+    smoothed_mean = moving_average(per_neuron.mean(axis=1), 5)  # as rates_over_time.png draws the mean
     assert np.all(busiest >= smoothed_mean - 1e-9)
     assert np.any(busiest > smoothed_mean)
     np.testing.assert_allclose(busiest[2:-2], 100.0)  # neurons 0 and 3 fire every 10 ms
@@ -141,7 +141,7 @@ def test_cli_plot_on_a_simulated_run(tmp_path):
     result = runner.invoke(app, ["plot", str(run_dir), "--populations", "MF,GC,PC,DCN",
                                  "--t0", "0", "--t1", "0.2"])
     assert result.exit_code == 0, result.output
-    for name in ("raster.png", "rates.png"):
+    for name in ("raster.png", "rates_over_time.png"):
         assert str(run_dir / "figures" / name) in result.output
         _assert_png(run_dir / "figures" / name)
     assert not (run_dir / "figures" / "trajectory.png").exists()

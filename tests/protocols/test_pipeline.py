@@ -44,7 +44,7 @@ def test_stages_are_cached_and_invalidated_by_their_inputs(tmp_path):
     times, _ = spike_raster(run_dir / "log.mcap", "GgC")
     assert times.size > 0 and times.min() >= cb_start - 1e-3
     figures = write_radial_figures(run_dir)
-    assert [f.name for f in figures] == ["radial_training.png", "radial_test.png", "e_pred.png", "rates.png",
+    assert [f.name for f in figures] == ["radial_training.png", "radial_test.png", "e_pred.png", "rates_vs_paper.png",
                                          "predictions.png"]
     assert all(f.stat().st_size > 10_000 for f in figures)
 

@@ -17,7 +17,7 @@ from ..reference import PAPER_RATES
 from .activity import moving_average, phase_portrait, population_rates, raster
 from .curves import series, sweep
 from .rates import RateRow, rate_table_vs_paper, rates_vs_paper
-from .reaching import predictions, radial_star, radial_stars, trajectory
+from .reaching import direction_colour, distance_to_target, predictions, radial_star, radial_stars, trajectory
 from .style import POP_COLOURS, REACH_COLOURS, pop_colour
 
 __all__ = [
@@ -25,6 +25,8 @@ __all__ = [
     "POP_COLOURS",
     "REACH_COLOURS",
     "RateRow",
+    "direction_colour",
+    "distance_to_target",
     "moving_average",
     "phase_portrait",
     "pop_colour",

@@ -192,3 +192,60 @@ def predictions(panels: Mapping[str, Mapping[str, np.ndarray]], cycle_s: float, 
     for ax in axes[-1]:
         ax.set_xlabel("time in the reach (s)")
     return fig
+
+
+def direction_colour(k: int, directions: int) -> Any:
+    """One colour per direction of the star, around a cyclic colour map (0° red, like the compass)."""
+    from matplotlib import colormaps
+
+    return colormaps["hsv"](k / max(directions, 1) * 0.9)
+
+
+def distance_to_target(
+    panels: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray, int]]],
+    directions: int,
+    *,
+    title: str | None = "Distance to target, per phase",
+) -> Figure:
+    """Distance to target over each reach, one panel per phase (e.g. a test condition, or the start,
+    middle and end of training), every reach of the phase a line coloured by its direction.
+
+    Parameters
+    ----------
+    panels
+        ``{phase: [(time in the reach (s), distance (m), direction index), ...]}``.
+    directions
+        Directions in the star (sets the colours and the legend).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes per phase, sharing both axes; reach ``i`` of a panel is the line with ``gid``
+        ``"<phase>:<i>"`` whose data are ``(t, distance × 100)`` (cm).
+    """
+    if not panels:
+        raise ValueError("distance_to_target: no phases to plot")
+    cols = min(len(panels), 4)
+    rows = -(-len(panels) // cols)
+    fig = new_figure(3.2 * cols + 0.6, 2.6 * rows + 0.9)
+    axes = fig.subplots(rows, cols, sharex=True, sharey=True, squeeze=False).ravel()
+    for ax, (phase, reaches) in zip(axes, panels.items()):
+        for i, (t, d, k) in enumerate(reaches):
+            ax.plot(np.asarray(t, float), np.asarray(d, float) * 100.0, color=direction_colour(k, directions),
+                    lw=0.9, alpha=0.85, gid=f"{phase}:{i}")
+        ax.set_title(f"{phase} ({len(reaches)} reaches)", fontsize=9)
+        ax.grid(color="0.92", lw=0.6)
+        ax.set_ylim(bottom=0)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    for ax in axes[(rows - 1) * cols:]:
+        ax.set_xlabel("time in the reach (s)")
+    for ax in axes[::cols]:
+        ax.set_ylabel("distance to target (cm)")
+    handles = [Line2D([], [], color=direction_colour(k, directions), lw=1.4, label=f"{360 * k / directions:g}°")
+               for k in range(directions)]
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(directions, 8), fontsize=8, frameon=False,
+               title="direction of the target", title_fontsize=8)
+    if title:
+        fig.suptitle(title)
+    return fig
