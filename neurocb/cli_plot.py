@@ -1,4 +1,5 @@
-"""`neurocb plot RUN_DIR`: figures of a run (raster, rates, trajectory) and rates vs the paper.
+"""`neurocb plot RUN_DIR`: figures of a run (raster, rates, trajectory) and rates vs the paper;
+`neurocb report RUN_DIR|EXPERIMENT`: the figures to compare with the paper's, with an index.
 
 Kept apart from ``cli.py`` (which calls :func:`register` at its end) and self-contained: it
 imports nothing from ``cli.py``, so importing either module first works. matplotlib is imported
@@ -28,10 +29,11 @@ def plot(
 ) -> None:
     """Write RUN_DIR/figures/*.png and print their paths and a rate table.
 
-    A run of reaches (a radial test, a cerebellar training) is drawn per phase: raster and rates
-    of one reach per test condition or part of training, and every reach's distance to target;
-    other runs as a raster, rates over time and the trajectory. The rates are over the network
-    time recorded, the windows metrics.json's are over (stated above the table)."""
+    A run of reaches (a radial test, a cerebellar training) is drawn per phase:
+    raster and rates of one reach per test condition or part of training, and
+    every reach's distance to target; other runs as a raster, rates over time
+    and the trajectory. The rates are over the network time recorded, the same
+    windows as metrics.json's (stated above the table)."""
     from .analysis.plots import rate_table_vs_paper
     from .analysis.report import FIGURES_DIR, figures_from_data, load_run_data, measured_rates
 
@@ -56,6 +58,33 @@ def plot(
         _out.print(rich_table)
 
 
+def report(
+    target: Path = typer.Argument(..., help="A radial run directory, an experiment's runs folder "
+                                  "(runs/<experiment>/: its newest radial run) or an experiment YAML."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Folder to write (default: RUN_DIR/report/)."),
+    runs_dir: Optional[Path] = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR",
+                                            help="Runs root an experiment YAML's runs are under (default ./runs)."),
+) -> None:
+    """Write every figure worth comparing with the paper's, and index.md.
+
+    From the radial run and the training run it was made from: MF and GC
+    rasters with and without Golgi inhibition, the PC phase portrait and rates,
+    e_pred and IO and DCN rates over training, the radial star over training
+    and in the test (every condition), rates beside the paper's and biology's,
+    and the optimiser's progress where a study exists. The README's images:
+    neurocb report runs/radial --out docs/img"""
+    from .analysis.paper_report import ReportError, find_radial_run, write_report
+
+    try:
+        radial = find_radial_run(target, runs_dir)
+    except (ReportError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2)
+    index = write_report(radial, out if out is not None else radial / "report")
+    typer.echo(str(index))
+
+
 def register(app: typer.Typer) -> None:
-    """Add the ``plot`` command to the ``neurocb`` typer app."""
+    """Add the ``plot`` and ``report`` commands to the ``neurocb`` typer app."""
     app.command("plot")(plot)
+    app.command("report")(report)

@@ -22,7 +22,7 @@ def _paths(data, prefix: str, directions: int, repetition: int) -> list[np.ndarr
     return [data[f"{prefix}{k}/{repetition}/x_true"] for k in range(directions)]
 
 
-def _upstream(run_dir: Path, stage: str, key: str) -> Path:
+def upstream_run(run_dir: Path, stage: str, key: str) -> Path:
     """The completed run of `stage` with `key` beside `run_dir` (same runs root and experiment):
     references by key, not by path, hold when a runs folder is moved or copied."""
     from ..runs import find_completed
@@ -34,9 +34,10 @@ def _upstream(run_dir: Path, stage: str, key: str) -> Path:
     return found
 
 
-def write_radial_figures(run_dir: str | Path) -> list[Path]:
-    """Write `figures/radial_training.png`, `radial_test.png`, `e_pred.png`, `rates_vs_paper.png` and (where a
-    forward model ran) `predictions.png` of a radial run."""
+def write_radial_figures(run_dir: str | Path, out: str | Path | None = None) -> list[Path]:
+    """Write `radial_training.png`, `radial_test.png` (a panel per condition), `e_pred.png`,
+    `rates_vs_paper.png` and (where a forward model ran) `predictions.png` of a radial run into
+    `out` (default: its `figures/`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -44,10 +45,10 @@ def write_radial_figures(run_dir: str | Path) -> list[Path]:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     centre, targets = np.asarray(metrics["centre_m"]), np.asarray(metrics["targets_m"])
     n = len(targets)
-    cb_dir = _upstream(run_dir, "cb", metrics["cb_key"])
+    cb_dir = upstream_run(run_dir, "cb", metrics["cb_key"])
     reps = len(metrics["e_pred_by_training_repetition_deg"])
-    out = run_dir / "figures"
-    out.mkdir(exist_ok=True)
+    out = run_dir / "figures" if out is None else Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     with np.load(run_dir / "radial.npz") as test, np.load(cb_dir / "cb_training.npz") as training:
         dm_test = _paths(test, "DM/", n, 0)
         stages = {f"{label} of training (reach {r + 1})": {"DM": dm_test, "DM+CB": _paths(training, "", n, r)}
@@ -61,11 +62,16 @@ def write_radial_figures(run_dir: str | Path) -> list[Path]:
             cycle_s = float(np.median(np.diff(test["DM/0/0/t_s"]))) if len(test["DM/0/0/t_s"]) > 1 else 0.033
             plots.predictions(panels, cycle_s, int(metrics["prediction_delay_cycles"])).savefig(written[-1])
         plots.radial_stars(centre, targets, stages).savefig(written[0])
-        tested = {label: _paths(test, f"{label}/", n, 0) for label in metrics["conditions"]}
-        plots.radial_star(centre, targets, tested, title="Radial test (first repetition)").savefig(written[1])
+        tested = {plots.CONDITION_NAMES.get(label, label): {label: _paths(test, f"{label}/", n, 0)}
+                  for label in metrics["conditions"]}
+        plots.radial_stars(centre, targets, tested, title="Radial test, first repetition of each direction, "
+                           "per condition").savefig(written[1])
     e = np.asarray(metrics["e_pred_by_training_repetition_deg"])
-    plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (per direction)",
-                 "mean e_pred (deg)").savefig(written[2])
+    plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (one reach per direction)",
+                 "mean prediction error e_pred (deg)",
+                 title="The cerebellum's prediction error over training").savefig(written[2])
+    over = (metrics.get("rates_over") or {}).get("cerebellum_test") or {}
+    window = f"\nover {over['what']}, {over['network_time_s']:.1f} s of network time" if over else ""
     plots.rates_vs_paper(metrics["rates"]["cerebellum_test"],
-                         title="Cerebellar firing rates during the DM + CB test").savefig(written[3])
+                         title=f"Cerebellar firing rates during the DM + CB test{window}").savefig(written[3])
     return written

@@ -136,19 +136,26 @@ def cb_key(p: Pipeline, lesion: str | None = None) -> str:
                      *(() if lesion is None else (lesion,)))
 
 
-def new_cerebellum(p: Pipeline, lesion: str | None = None):
-    """An untrained cerebellum (with lesion `lesion` of `models.lesions`, if given) with MF centres
-    from the SOA on the babbling data (docs/model.md §7)."""
+def build_cerebellum(exp, lesion: str | None = None):
+    """The experiment's cerebellum as built, before any coding or learning (with lesion `lesion`
+    of `models.lesions`, if given): `Cerebellum.load` of a trained stage's `cerebellum.npz` makes
+    it that stage's network (e.g. to replay a reach through it)."""
     from ..models.cerebellum import Cerebellum
     from ..models.lesions import lesion as lesioned
 
-    exp = p.experiment
     cfg, gated = exp.cerebellum, tuple(exp.cb.gated)
     if lesion is not None:
         cfg, gated = lesioned(cfg, gated, lesion)
-    cb = Cerebellum(cfg, exp.robot.cycle_ms, dcn_max_hz=exp.cb.dcn_max_hz, v_max=exp.cb.v_max,
-                    smoothing_cycles=exp.cb.smoothing_cycles, gated=gated, eligibility_cycles=eligibility(exp),
-                    seed=_seed(exp.seed, exp.cerebellum.seed))
+    return Cerebellum(cfg, exp.robot.cycle_ms, dcn_max_hz=exp.cb.dcn_max_hz, v_max=exp.cb.v_max,
+                      smoothing_cycles=exp.cb.smoothing_cycles, gated=gated, eligibility_cycles=eligibility(exp),
+                      seed=_seed(exp.seed, exp.cerebellum.seed))
+
+
+def new_cerebellum(p: Pipeline, lesion: str | None = None):
+    """An untrained cerebellum (with lesion `lesion` of `models.lesions`, if given) with MF centres
+    from the SOA on the babbling data (docs/model.md §7)."""
+    exp = p.experiment
+    cb = build_cerebellum(exp, lesion)
     data = BabbleData.load(babble_stage(p) / BABBLE_FILE)
     speed = np.linalg.norm(data.v, axis=1)
     moving = speed > exp.dm.training.min_speed_m_s

@@ -207,7 +207,9 @@ def test_radial_star_draws_paths_in_cm_relative_to_centre(rng):
     np.testing.assert_allclose(desired[2].get_xydata(), [[0, 0], (targets[2] - centre) * 100])
     assert ax.get_aspect() == 1.0
     assert "(cm)" in ax.get_xlabel() and "(cm)" in ax.get_ylabel()
-    assert {t.get_text() for t in ax.get_legend().get_texts()} == {"desired path", "DM alone", "DM + CB"}
+    (legend,) = fig.legends  # outside the axes: never over a path
+    assert {t.get_text() for t in legend.get_texts()} == {"desired path", "DM alone", "DM + CB", "target",
+                                                          "start (centre)"}
     _png(fig)
 
 

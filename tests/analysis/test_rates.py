@@ -47,3 +47,27 @@ def test_rates_from_the_log_equal_metrics_json(tiny_radial, stage, key):
     for pop in expected:
         for stat in ("mean_hz", "max_hz", "active_frac"):
             assert got[pop][stat] == pytest.approx(expected[pop][stat], rel=1e-12, abs=1e-12), (pop, stat)
+
+
+@pytest.mark.parametrize("stage, key", [("radial", "cerebellum_test"), ("cb", "cerebellum_training")])
+def test_plot_prints_the_rates_eval_wrote(tiny_radial, stage, key):
+    """`neurocb plot`'s table is `measured_rates` of the run: metrics.json's rates, window stated."""
+    from typer.testing import CliRunner
+
+    from neurocb.analysis.report import measured_rates
+    from neurocb.cli import app
+
+    run = _run(tiny_radial, stage)
+    metrics = json.loads((_run(tiny_radial, "radial") / "metrics.json").read_text())
+    measured = measured_rates(load_run_data(run))
+    for pop, stats in metrics["rates"][key].items():
+        assert measured.rates[pop] == pytest.approx(stats, rel=1e-12), pop
+    assert measured.what == metrics["rates_over"][key]["what"]
+    result = CliRunner().invoke(app, ["plot", str(run)])
+    assert result.exit_code == 0, result.output
+    assert measured.what in result.output
+    written = {line.rsplit("/", 1)[-1] for line in result.output.splitlines() if line.endswith(".png")}
+    eval_figures = {"radial_training.png", "radial_test.png", "e_pred.png", "rates_vs_paper.png", "predictions.png"}
+    assert "distance_to_target.png" in written and not written & eval_figures
+    phases = {"radial": {"dm-cb"}, "cb": {"training-end"}}[stage]  # one training repetition: it is the end
+    assert {f"raster_{p}.png" for p in phases} <= written

@@ -14,13 +14,14 @@ Units: time in s, rates in Hz, positions given in m and drawn in cm, membrane va
 """
 
 from ..reference import PAPER_RATES
-from .activity import moving_average, phase_portrait, population_rates, raster
-from .curves import series, sweep
-from .rates import RateRow, rate_table_vs_paper, rates_vs_paper
+from .activity import moving_average, phase_portrait, population_rates, raster, rasters_compared
+from .curves import optimiser_progress, series, sweep
+from .rates import RateRow, rate_table_vs_paper, rates_over_training, rates_vs_paper
 from .reaching import direction_colour, distance_to_target, predictions, radial_star, radial_stars, trajectory
-from .style import POP_COLOURS, REACH_COLOURS, pop_colour
+from .style import CONDITION_NAMES, POP_COLOURS, REACH_COLOURS, pop_colour
 
 __all__ = [
+    "CONDITION_NAMES",
     "PAPER_RATES",
     "POP_COLOURS",
     "REACH_COLOURS",
@@ -28,6 +29,7 @@ __all__ = [
     "direction_colour",
     "distance_to_target",
     "moving_average",
+    "optimiser_progress",
     "phase_portrait",
     "pop_colour",
     "population_rates",
@@ -35,7 +37,9 @@ __all__ = [
     "radial_star",
     "radial_stars",
     "raster",
+    "rasters_compared",
     "rate_table_vs_paper",
+    "rates_over_training",
     "rates_vs_paper",
     "series",
     "sweep",

@@ -166,6 +166,7 @@ def population_rates(
     t1: float | None = None,
     title: str | None = "Population firing rates",
     width_in: float = 10.0,
+    references: Mapping[str, str] | None = None,
 ) -> Figure:
     """Mean firing rate over time, one panel per population, against the paper's values.
 
@@ -192,6 +193,9 @@ def population_rates(
         Which populations, top to bottom; default the order of ``rates``.
     t0, t1
         x range in s; default the data's.
+    references
+        ``{panel: population}`` whose paper values a panel gets (e.g. ``{"PC x+": "PC"}``);
+        default each panel's own name.
 
     Returns
     -------
@@ -218,7 +222,7 @@ def population_rates(
     fig = new_figure(width_in, 1.0 + 1.45 * len(order))
     axes = fig.subplots(len(order), 1, sharex=True, squeeze=False)[:, 0]
     have_max = False
-    have_bio = False
+    have_band = have_tick = False
     have_paper = False
     for k, (ax, pop) in enumerate(zip(axes, order)):
         colour = pop_colour(pop, k)
@@ -232,7 +236,7 @@ def population_rates(
             mt, mr = (np.asarray(a, dtype=np.float64) for a in max_rates[pop])
             ax.plot(mt, mr, color=colour, lw=1.0, ls=":", gid=f"max:{pop}")
             have_max = True
-        ref = reference_for(pop) if reference else None
+        ref = reference_for((references or {}).get(pop, pop)) if reference else None
         labels = []
         if ref is not None:
             to_axes = blended_transform_factory(ax.transAxes, ax.transData)
@@ -245,10 +249,11 @@ def population_rates(
                 if bhi > blo:
                     ax.axhspan(blo, bhi, color=BIOLOGY_COLOUR, alpha=0.08, lw=0,
                                gid=f"biology:{value.stat}", zorder=0)
+                    have_band = True
                 else:
                     ax.axhline(blo, color=BIOLOGY_COLOUR, ls=":", lw=1.2,
                                gid=f"biology:{value.stat}")
-                have_bio = True
+                    have_tick = True
                 labels.append(f"{value.label} {value.paper_hz:g} Hz (biology {value.biology})")
         ax.set_ylabel(f"{pop}\n(Hz)", rotation=0, ha="right", va="center", fontsize=9)
         ax.relim(visible_only=True)  # a hidden raw line must not set the y range
@@ -265,13 +270,17 @@ def population_rates(
     axes[-1].set_xlabel("time (s)")
     handles = [Line2D([], [], color="0.3", lw=1.6,
                       label="population mean" + (f" ({smooth_s * 1e3:g} ms average)" if smooth_s else ""))]
+    if smooth_s and raw:
+        handles.append(Line2D([], [], color="0.3", lw=0.6, alpha=0.35, label="population mean per window"))
     if have_max:
         handles.append(Line2D([], [], color="0.3", lw=1.0, ls=":", label="busiest neuron"))
     if have_paper:
         handles.append(Line2D([], [], label="paper's model (docs/model.md §10)", **PAPER_STYLE))
-    if have_bio:
-        handles.append(Patch(color=BIOLOGY_COLOUR, alpha=0.25, label="biology cited"))
-    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8,
+    if have_band:
+        handles.append(Patch(color=BIOLOGY_COLOUR, alpha=0.25, label="biology cited (range)"))
+    if have_tick:
+        handles.append(Line2D([], [], color=BIOLOGY_COLOUR, ls=":", lw=1.2, label="biology cited (value)"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 4), fontsize=8,
                frameon=False)
     if title:
         fig.suptitle(title)
@@ -347,4 +356,54 @@ def phase_portrait(
         ax.legend(fontsize=8)
     if title:
         ax.set_title(title)
+    return fig
+
+
+def rasters_compared(
+    columns: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray]]],
+    sizes: Mapping[str, int],
+    populations: Sequence[str],
+    t1: float,
+    *,
+    assemblies: Mapping[str, Mapping[str, tuple[int, int]]] | None = None,
+    title: str | None = None,
+) -> Figure:
+    """Rasters of the same populations side by side, one column per condition (e.g. with and
+    without Golgi inhibition), over the same ``[0, t1]`` s.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``len(populations)`` rows × ``len(columns)`` axes; each axes' single scatter holds the
+        ``(time, id)`` pairs of that population in that condition; the y label states the
+        population's mean rate in that condition.
+    """
+    if not columns or not populations:
+        raise ValueError("rasters_compared: nothing to plot")
+    assemblies = assemblies or {}
+    ratios = [1.0 + math.log10(max(int(sizes[p]), 1)) for p in populations]
+    fig = new_figure(4.6 * len(columns) + 1.2, 0.5 * sum(ratios) + 1.1)
+    axes = fig.subplots(len(populations), len(columns), sharex=True, squeeze=False,
+                        gridspec_kw={"height_ratios": ratios})
+    for j, (name, spikes) in enumerate(columns.items()):
+        for i, pop in enumerate(populations):
+            ax, size = axes[i, j], int(sizes[pop])
+            t, n = (np.asarray(a) for a in spikes.get(pop, (np.empty(0), np.empty(0, np.int64))))
+            keep = (t >= 0) & (t <= t1)
+            bar = float(np.clip(72.0 * 0.5 * ratios[i] / max(size, 1) * 0.9, 2.5, 6.0))
+            ax.scatter(t[keep], n[keep], s=bar**2, marker="|", linewidths=0.8, c=pop_colour(pop, i))
+            ax.set_ylim(-0.5, size - 0.5)
+            ax.yaxis.set_major_locator(MaxNLocator(nbins=3, integer=True, min_n_ticks=2))
+            ax.tick_params(labelsize=8)
+            rate = keep.sum() / (size * t1) if size and t1 > 0 else 0.0
+            ax.set_ylabel(f"{pop} ({size})\nneuron index\nmean {rate:.3g} Hz", fontsize=8)
+            for k, (start, stop) in enumerate((assemblies.get(pop) or {}).values()):
+                if k % 2 == 0:
+                    ax.axhspan(start - 0.5, stop - 0.5, color="0.5", alpha=0.12, lw=0, zorder=0)
+            if i == 0:
+                ax.set_title(name, fontsize=10)
+        axes[-1, j].set_xlim(0.0, t1)
+        axes[-1, j].set_xlabel("time in the reach (s)")
+    if title:
+        fig.suptitle(title)
     return fig

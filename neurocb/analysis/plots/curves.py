@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
 from .style import EXTRA_COLOURS, REACH_COLOURS, new_figure
@@ -97,4 +98,45 @@ def sweep(field: str, rows: Sequence[Mapping[str, Any]]) -> Figure:
     axes[1].set(xlabel=field, ylabel="mean execution time (s)", title="speed (reached reaches)")
     axes[0].legend(fontsize=7, frameon=False)
     fig.supxlabel("× : some reaches of that condition never reached the target", fontsize=8)
+    return fig
+
+
+def optimiser_progress(stages: Mapping[str, tuple[Sequence[int], Sequence[float | None]]]) -> Figure:
+    """An optimiser study per stage (docs/model.md §8): each trial's loss (a dot; a failed trial,
+    loss None, a cross on the panel's floor) and the best loss so far (a step line), on a log axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes per stage; the line ``gid`` ``"<stage>:best"`` holds the running minimum.
+    """
+    if not stages:
+        raise ValueError("optimiser_progress: no stages to plot")
+    fig = new_figure(4.2 * len(stages) + 0.4, 3.6)
+    axes = fig.subplots(1, len(stages), squeeze=False)[0]
+    failed_any = False
+    for ax, (stage, (trials, losses)) in zip(axes, stages.items()):
+        t = np.asarray(trials, dtype=np.float64)
+        loss = np.array([np.nan if v is None else float(v) for v in losses])
+        ok = np.isfinite(loss)
+        ax.plot(t[ok], loss[ok], "o", color="tab:blue", ms=3.5, alpha=0.7, gid=f"{stage}:trials")
+        best = np.fmin.accumulate(np.where(ok, loss, np.inf)) if loss.size else loss
+        best = np.where(np.isfinite(best), best, np.nan)
+        ax.step(t, best, where="post", color="tab:red", lw=1.5, gid=f"{stage}:best")
+        if (~ok).any() and ok.any():
+            ax.plot(t[~ok], np.full((~ok).sum(), np.nanmin(loss)), "x", color="0.4", ms=5)
+            failed_any = True
+        if ok.any() and np.nanmin(loss[ok]) > 0:
+            ax.set_yscale("log")
+        ax.set_title(f"{stage} ({len(t)} trials)", fontsize=9)
+        ax.set_xlabel("trial")
+        ax.grid(color="0.92", lw=0.6)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    axes[0].set_ylabel("objective (loss, dimensionless)")
+    handles = [Line2D([], [], marker="o", ls="", color="tab:blue", ms=4, label="a trial's loss"),
+               Line2D([], [], color="tab:red", lw=1.5, label="best so far")]
+    if failed_any:
+        handles.append(Line2D([], [], marker="x", ls="", color="0.4", label="failed trial (no loss)"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
+    fig.suptitle("Optimiser progress per stage")
     return fig

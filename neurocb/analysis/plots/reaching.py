@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from .style import EXTRA_COLOURS, LAYER, REACH_COLOURS, as_xy, new_figure
+from .style import CONDITION_NAMES, EXTRA_COLOURS, LAYER, REACH_COLOURS, as_xy, new_figure
 
 
 def _draw_star(ax, centre, targets, trajectories, colours, adjustable="datalim") -> list[Any]:
@@ -36,9 +36,10 @@ def _draw_star(ax, centre, targets, trajectories, colours, adjustable="datalim")
     ax.set_xlabel("x − x₀ (cm)")
     ax.set_ylabel("y − y₀ (cm)")
     ax.grid(color="0.92", lw=0.6)
-    legend = {"desired": "desired path", "DM": "DM alone", "DM+CB": "DM + CB", "CB lesioned": "DM + CB, CB lesioned"}
-    return [Line2D([], [], color=h.get_color(), lw=1.4, label=legend.get(k, k))
-            for k, h in handles.items()]
+    return [Line2D([], [], color=h.get_color(), lw=1.4, label=CONDITION_NAMES.get(k, k))
+            for k, h in handles.items()] + [
+        Line2D([], [], marker="o", ls="", mfc="none", mec="0.3", ms=8, label="target"),
+        Line2D([], [], marker="+", ls="", color="0.1", ms=9, mew=1.5, label="start (centre)")]
 
 
 def radial_star(
@@ -74,7 +75,7 @@ def radial_star(
     fig = new_figure(5.6, 5.4)
     ax = fig.subplots()
     handles = _draw_star(ax, centre, targets, trajectories, colours)
-    ax.legend(handles=handles, loc="upper right", fontsize=8, framealpha=0.9)
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 4), fontsize=8, frameon=False)
     if title:
         ax.set_title(title)
     return fig
@@ -104,7 +105,7 @@ def radial_stars(
         ax.set_title(name, fontsize=10)
     for ax in axes[1:]:
         ax.set_ylabel("")
-    fig.legend(handles=list(handles.values()), loc="outside lower center", ncol=len(handles),
+    fig.legend(handles=list(handles.values()), loc="outside lower center", ncol=min(len(handles), 6),
                fontsize=8, frameon=False)
     if title:
         fig.suptitle(title)
@@ -188,7 +189,7 @@ def predictions(panels: Mapping[str, Mapping[str, np.ndarray]], cycle_s: float, 
             ax.plot(t[tau:], pred[: len(t) - tau, j], color="tab:red", lw=1.2, label=f"ṽ made τ = {tau} cycles earlier")
             ax.set_ylabel(f"v{name} (s_ref)")
             ax.set_title(f"{title}: {name}", fontsize=9)
-    axes[0, 0].legend(fontsize=7, frameon=False)
+    fig.legend(handles=axes[0, 0].get_lines()[:2], loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     for ax in axes[-1]:
         ax.set_xlabel("time in the reach (s)")
     return fig

@@ -28,6 +28,10 @@ LAYER = {"desired": 2, "CB lesioned": 2.5}
 REACH_COLOURS: dict[str, str] = {"desired": "tab:blue", "DM": "black", "DM+CB": "tab:red", "CB lesioned": "0.6",
                                  "ideal model": "tab:green"}
 
+#: How the reaching figures name each path's label.
+CONDITION_NAMES: dict[str, str] = {"desired": "desired path", "DM": "DM alone", "DM+CB": "DM + CB",
+                                   "CB lesioned": "DM + CB, CB lesioned"}
+
 PAPER_STYLE = {"color": "0.25", "linestyle": "--", "linewidth": 1.0}
 BIOLOGY_COLOUR = "tab:green"
 

@@ -1,0 +1,249 @@
+"""`neurocb report`: every figure of a radial experiment worth comparing with the paper's, from
+its runs' artefacts, into one folder with a Markdown index (docs/model.md §10).
+
+From the radial run and the runs it was made from (found by stage key beside it, like
+`radial_report`): MF and GC rasters with and without Golgi inhibition and the Purkinje cells'
+phase portrait and rates (a training reach replayed through the trained network, `replay`),
+e_pred over training, IO and DCN mean rates over training (`rates`, per repetition), the radial
+star at the start, middle and end of training and in the test (every condition), the test per
+phase (`report`: a reach's raster and rates, every reach's distance to target), the population
+rates beside the paper's and biology's (`reference`), and, where the experiment's runs folder
+holds optimiser studies, their progress. The deformable experiment is not built: the index says
+so, and draws nothing for it.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+INDEX = "index.md"
+REPLAYED_MS = 120
+"""Span of the phase portrait (ms): a few Purkinje spikes, so that each loop can be followed."""
+
+
+class ReportError(ValueError):
+    """A target that names no radial run (the message says which path and what was expected)."""
+
+
+@dataclass
+class Figure:
+    """One figure of the report: its file in the folder, a heading and what it shows."""
+
+    file: str
+    heading: str
+    caption: str
+
+
+def _info(run: Path) -> dict:
+    try:
+        return json.loads((run / "run.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+
+
+def newest_radial(folder: Path) -> Path | None:
+    """The newest completed radial run in an experiment's runs folder."""
+    runs = [r for r in folder.iterdir() if r.is_dir() and _info(r).get("stage") == "radial"
+            and _info(r).get("status") == "completed"] if folder.is_dir() else []
+    return max(runs, key=lambda r: (_info(r).get("start_time") or "", r.name), default=None)
+
+
+def find_radial_run(target: str | Path, runs_dir: str | Path | None = None) -> Path:
+    """The radial run `target` names: a radial run directory, an experiment's runs folder
+    (its newest completed radial run), or an experiment YAML (its runs folder under `runs_dir`)."""
+    from ..runs import default_runs_root
+
+    path = Path(target)
+    if path.is_file() and path.suffix in (".yaml", ".yml"):
+        from ..config import load_config
+
+        name = load_config(path).name
+        folder = (Path(runs_dir) if runs_dir is not None else default_runs_root()) / name
+        found = newest_radial(folder)
+        if found is None:
+            raise ReportError(f"{folder}: no completed radial run of experiment {name!r} "
+                              f"(run `neurocb eval radial {path}` first)")
+        return found
+    if not path.is_dir():
+        raise ReportError(f"{path}: no such run directory, experiment runs folder or experiment YAML")
+    info = _info(path)
+    if info:
+        if info.get("stage") != "radial":
+            raise ReportError(f"{path}: a {info.get('stage') or info.get('name')!r} run; the report needs a radial "
+                              "run (or its experiment's runs folder)")
+        return path
+    found = newest_radial(path)
+    if found is None:
+        raise ReportError(f"{path}: no completed radial run in this folder (expected runs/<experiment>/ or a "
+                          "radial run directory)")
+    return found
+
+
+def optimiser_studies(folder: Path) -> dict[str, Path]:
+    """The newest run of each optimiser stage (``optimise-<layer>``) in an experiment's runs folder."""
+    from ..optimise.study import TRIALS_LOG
+
+    newest: dict[str, tuple[str, Path]] = {}
+    for run in sorted(folder.iterdir()) if folder.is_dir() else ():
+        stage = str(_info(run).get("stage") or "")
+        if stage.startswith("optimise-") and (run / TRIALS_LOG).is_file():
+            key = (_info(run).get("start_time") or "", run.name)
+            if stage not in newest or key > newest[stage][0]:
+                newest[stage] = (key, run)
+    return {stage: run for stage, (_, run) in sorted(newest.items())}
+
+
+def _save(fig, path: Path, figures: list[Figure], heading: str, caption: str) -> None:
+    fig.savefig(path, dpi=130)
+    figures.append(Figure(path.name, heading, caption))
+
+
+def write_report(target: str | Path, out: str | Path, runs_dir: str | Path | None = None) -> Path:
+    """Write the report of the radial run `target` names (`find_radial_run`) into `out`; return
+    the index's path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ..config import load_config
+    from . import plots
+    from .phases import training_reaches
+    from .radial_report import upstream_run, write_radial_figures
+    from .rates import rates_over, recorded_spans
+    from .replay import replay
+    from .report import figures_from_data, load_run_data, measured_rates
+
+    radial = find_radial_run(target, runs_dir)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    metrics = json.loads((radial / "metrics.json").read_text())
+    cb_dir = upstream_run(radial, "cb", metrics["cb_key"])
+    experiment = load_config(cb_dir / "config.yaml")
+    figures: list[Figure] = []
+    reps = len(metrics["e_pred_by_training_repetition_deg"])
+    directions = len(metrics["targets_m"])
+
+    # Golgi, PC: a reach at the end of training replayed through the trained network
+    with_golgi = replay(experiment, cb_dir, 0, reps - 1, golgi=True)
+    without = replay(experiment, cb_dir, 0, reps - 1, golgi=False)
+    replayed = (f"the end of training's reach to 0° (repetition {reps}) replayed through the trained network, "
+                f"learning off, olive silent ({with_golgi.seconds:.2f} s)")
+    _save(plots.rasters_compared({"with Golgi inhibition": with_golgi.spikes,
+                                  "Golgi→GC weights set to 0": without.spikes},
+                                 with_golgi.sizes, ("MF", "GC"), with_golgi.seconds,
+                                 assemblies=with_golgi.assemblies, title="Mossy fibres and granule cells, "
+                                 "with and without Golgi inhibition"),
+          out / "mf_gc_golgi.png", figures, "MF and GC with and without Golgi inhibition",
+          f"{replayed}, once as trained and once with every Golgi→granule weight 0. The mossy fibres are the "
+          "same in both (Golgi cells inhibit granule cells only); the label of each panel gives its mean rate.")
+    steps = min(REPLAYED_MS, len(with_golgi.v))
+    pc_names = list(with_golgi.assemblies["PC"])
+    pc_names = pc_names[:2]
+    first = [with_golgi.assemblies["PC"][name][0] for name in pc_names]
+    _save(plots.phase_portrait(with_golgi.v[:steps, first], with_golgi.u[:steps, first],
+                               labels=[f"PC {name} (neuron {i})" for name, i in zip(pc_names, first)],
+                               b=with_golgi.pc_b, title=f"Purkinje phase portrait, first {steps} ms"),
+          out / "pc_phase_portrait.png", figures, "Purkinje cells: phase portrait (v, u)",
+          f"The first neuron of the PC assemblies x+ and x− over the first {steps} ms of {replayed}; nullclines for zero "
+          "input current (docs/model.md §2); each line breaks at a spike's reset.")
+    from .report import window_rates
+
+    t_pc, n_pc = with_golgi.spikes["PC"]
+    edges, per_neuron = window_rates(t_pc, n_pc, with_golgi.sizes["PC"], 0.0, with_golgi.seconds, 0.01)
+    series = {f"PC {name}": per_neuron[:, lo:hi].mean(axis=1) for name, (lo, hi) in with_golgi.assemblies["PC"].items()}
+    _save(plots.population_rates(edges, series, smooth_s=0.05, references={k: "PC" for k in series},
+                                 title="Purkinje cells' rates per assembly"),
+          out / "pc_rates.png", figures, "Purkinje cells: rates",
+          f"Each PC assembly's mean rate in 10 ms windows, averaged over 50 ms, during {replayed}, beside the "
+          "paper's simple-spike rate and the biology it cites.")
+
+    # over training: e_pred, IO and DCN
+    for path in write_radial_figures(radial, out):
+        heading, caption = _RADIAL_CAPTIONS[path.name]
+        figures.append(Figure(path.name, heading, caption))
+    cb_log = cb_dir / "log.mcap"
+    spans = recorded_spans(cb_log, "DCN")
+    reaches = training_reaches(cb_dir, spans)
+    from ..runs import spike_raster
+
+    spikes = {p: spike_raster(cb_log, p) for p in ("IO", "DCN")}
+    sizes = {p: experiment.cerebellum.populations[p].N for p in spikes}
+    per_rep = [rates_over(spikes, sizes, np.array([(r.start_s, r.end_s) for r in reaches if r.repetition == k]))
+               for k in range(reps)]
+    test_rates = metrics["rates"]["cerebellum_test"]
+    _save(plots.rates_over_training(np.arange(1, reps + 1), {p: [r[p]["mean_hz"] for r in per_rep] for p in spikes},
+                                    "training repetition (one reach per direction)",
+                                    test={p: test_rates[p]["mean_hz"] for p in spikes},
+                                    title="Inferior olive and deep nuclei over training"),
+          out / "io_dcn_rates.png", figures, "IO and DCN mean rates over training",
+          f"Each population's mean rate over the network time of each training repetition ({directions} reaches), "
+          "and during the DM + CB test (dash-dot), read from the training and test logs.")
+
+    # the test per phase (a reach's raster and rates, every reach's distance to target)
+    data = load_run_data(radial)
+    names = {"raster_dm-cb.png": ("The test: a DM + CB reach, every population", "The first DM + CB test reach's "
+                                  "spikes, from the test's log."),
+             "rates_over_time_dm-cb.png": ("The test: rates over a DM + CB reach", "The same reach's population "
+                                           "rates over time, beside the paper's and biology's."),
+             "distance_to_target.png": ("The test: distance to target, per condition", "Every test reach of every "
+                                        "condition, coloured by direction.")}
+    for path in figures_from_data(data, out):
+        heading, caption = names.get(path.name, (path.stem, ""))
+        figures.append(Figure(path.name, heading, caption))
+    measured = measured_rates(data)
+
+    studies = optimiser_studies(radial.parent)
+    if studies:
+        from ..optimise.study import TRIALS_LOG, read_log
+
+        progress = {}
+        for stage, run in studies.items():
+            records = read_log(run / TRIALS_LOG)
+            progress[stage] = ([r["tid"] for r in records], [r.get("loss") for r in records])
+        _save(plots.optimiser_progress(progress), out / "optimiser_progress.png", figures,
+              "The optimiser's progress", "Each trial's loss and the best so far, per stage, from the newest study "
+              f"of each stage in {radial.parent.name}/ ({', '.join(r.name for r in studies.values())}).")
+
+    index = out / INDEX
+    index.write_text(_index(radial, cb_dir, figures, measured, bool(studies)), encoding="utf-8")
+    return index
+
+
+_RADIAL_CAPTIONS = {
+    "radial_training.png": ("The radial star over training", "Desired paths blue, DM alone black (the test's), "
+                            "DM + CB red at the start, middle and end of training, as in the paper's figure."),
+    "radial_test.png": ("The radial star in the test", "The first repetition of each direction, per condition: "
+                        "DM alone, DM + CB, the cerebellum lesioned (ṽ ≡ 0) and the ideal forward model."),
+    "e_pred.png": ("e_pred over training", "The mean angle between the cerebellum's prediction and the velocity "
+                   "then sensed, per training repetition."),
+    "rates_vs_paper.png": ("Population rates beside the paper's and biology's", "Mean and busiest neuron over "
+                           "every DM + CB test reach (the window in the title), on a log axis."),
+    "predictions.png": ("Prediction against the sensed velocity", "What the forward model predicted, drawn τ cycles "
+                        "later where it is compared, against what the camera then sensed (0° and 180° reaches)."),
+}
+
+
+def _index(radial: Path, cb_dir: Path, figures: list[Figure], measured, optimised: bool) -> str:
+    from .plots import rate_table_vs_paper
+
+    lines = [f"# Report of {radial.parent.name}/{radial.name}", "",
+             "Written by `neurocb report` from the run's artefacts (the radial test's `metrics.json`, `radial.npz`, "
+             f"`log.mcap`, and the training run `{cb_dir.name}` it was made from); the figures to compare with the "
+             "paper's (docs/model.md §10 lists them).", "",
+             f"Firing rates over {measured.stated()}, beside the paper's (the rates metrics.json holds):", "",
+             "| population | ours | paper's model | biology cited |", "|---|---|---|---|"]
+    lines += [f"| {r.population} | {r.ours} | {r.paper} | {r.biology} |" for r in rate_table_vs_paper(measured.rates)]
+    lines.append("")
+    for f in figures:
+        lines += [f"## {f.heading}", "", f"![{f.heading}]({f.file})", "", f.caption, ""]
+    if not optimised:
+        lines += ["## The optimiser's progress", "",
+                  f"No optimiser study in {radial.parent.name}/ (`neurocb optimise` writes them there).", ""]
+    lines += ["## Deformable object: the centroid's distance to target", "",
+              "Not built yet: the deformable experiment does not exist, so there is nothing to draw. The MuJoCo "
+              "scene is there (`configs/robot/ur3_deformable.yaml`); this report will draw the centroid's distance "
+              "to target once the experiment logs it.", ""]
+    return "\n".join(lines)
