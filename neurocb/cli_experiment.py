@@ -162,16 +162,17 @@ def register(app: typer.Typer) -> None:
         figures = write_radial_figures(run_dir)
         out.print(_radial_table(metrics))
         out.print(_improvement_table(metrics))
-        out.print(_rates_table(metrics["rates"]["cerebellum_test"]))
+        out.print(_rates_table(metrics["rates"]["cerebellum_test"], (metrics.get("rates_over") or {}).get("cerebellum_test")))
         out.print("figures: " + ", ".join(str(f) for f in figures), markup=False, highlight=False)
         out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
                   markup=False, highlight=False)
 
 
-def _rates_table(measured: dict) -> Table:
+def _rates_table(measured: dict, over: dict | None = None) -> Table:
     from .analysis.plots import rate_table_vs_paper
 
-    table = Table(title="cerebellar firing rates during the test, beside the paper's")
+    window = f" over {over['what']} ({over['network_time_s']:.1f} s of network time)" if over else " during the test"
+    table = Table(title=f"cerebellar firing rates{window}, beside the paper's")
     for col in ("population", "ours", "paper's model", "biology cited"):
         table.add_column(col)
     for row in rate_table_vs_paper(measured):

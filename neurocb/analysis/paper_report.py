@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 INDEX = "index.md"
-REPLAYED_MS = 120
+REPLAYED_MS = 100
 """Span of the phase portrait (ms): a few Purkinje spikes, so that each loop can be followed."""
 
 
@@ -137,18 +137,20 @@ def write_report(target: str | Path, out: str | Path, runs_dir: str | Path | Non
                                  assemblies=with_golgi.assemblies, title="Mossy fibres and granule cells, "
                                  "with and without Golgi inhibition"),
           out / "mf_gc_golgi.png", figures, "MF and GC with and without Golgi inhibition",
-          f"{replayed}, once as trained and once with every Golgi→granule weight 0. The mossy fibres are the "
+          f"{replayed[0].upper()}{replayed[1:]}, once as trained and once with every Golgi→granule weight 0. The mossy fibres are the "
           "same in both (Golgi cells inhibit granule cells only); the label of each panel gives its mean rate.")
     steps = min(REPLAYED_MS, len(with_golgi.v))
     pc_names = list(with_golgi.assemblies["PC"])
-    pc_names = pc_names[:2]
+    pc_names = pc_names[:1]
     first = [with_golgi.assemblies["PC"][name][0] for name in pc_names]
     _save(plots.phase_portrait(with_golgi.v[:steps, first], with_golgi.u[:steps, first],
                                labels=[f"PC {name} (neuron {i})" for name, i in zip(pc_names, first)],
-                               b=with_golgi.pc_b, title=f"Purkinje phase portrait, first {steps} ms"),
+                               b=with_golgi.pc_b, marker=".", title=f"Purkinje phase portrait, first {steps} ms"),
           out / "pc_phase_portrait.png", figures, "Purkinje cells: phase portrait (v, u)",
-          f"The first neuron of the PC assemblies x+ and x− over the first {steps} ms of {replayed}; nullclines for zero "
-          "input current (docs/model.md §2); each line breaks at a spike's reset.")
+          f"The first neuron of the PC assembly x+ over the first {steps} ms of {replayed}, one dot per 1 ms step (the "
+          "simulator's); nullclines for zero input current (docs/model.md §2); the line breaks at each spike's reset. "
+          "Long straight strokes are single steps: a volley of basket-cell inhibition moves v by tens of mV in one "
+          "step.")
     from .report import window_rates
 
     t_pc, n_pc = with_golgi.spikes["PC"]

@@ -68,10 +68,11 @@ def write_radial_figures(run_dir: str | Path, out: str | Path | None = None) -> 
                            "per condition").savefig(written[1])
     e = np.asarray(metrics["e_pred_by_training_repetition_deg"])
     plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (one reach per direction)",
-                 "mean prediction error e_pred (deg)",
+                 "mean prediction error e_pred (deg)", marker="o",
                  title="The cerebellum's prediction error over training").savefig(written[2])
     over = (metrics.get("rates_over") or {}).get("cerebellum_test") or {}
-    window = f"\nover {over['what']}, {over['network_time_s']:.1f} s of network time" if over else ""
+    window = (f"over {over['what']},\n{over['network_time_s']:.1f} s of network time" if over
+              else "during the DM + CB test")
     plots.rates_vs_paper(metrics["rates"]["cerebellum_test"],
-                         title=f"Cerebellar firing rates during the DM + CB test{window}").savefig(written[3])
+                         title=f"Cerebellar firing rates {window}").savefig(written[3])
     return written

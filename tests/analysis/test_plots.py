@@ -305,3 +305,50 @@ def test_public_figure_functions_stay_importable():
                  "radial_star", "radial_stars", "series", "phase_portrait", "trajectory", "sweep", "predictions",
                  "pop_colour", "POP_COLOURS", "REACH_COLOURS", "RateRow"):
         assert callable(getattr(plots, name)) or isinstance(getattr(plots, name), dict)
+
+
+def test_distance_to_target_a_panel_per_phase_in_cm():
+    t = np.linspace(0, 1, 5)
+    panels = {"DM": [(t, 0.07 * (1 - t), 0), (t, 0.07 * (1 - t) ** 2, 1)], "DM+CB": [(t, 0.07 * (1 - t), 1)]}
+    fig = plots.distance_to_target(panels, 2)
+    dm, cb = fig.get_axes()
+    np.testing.assert_allclose(_lines(dm, "DM:1")[0].get_xydata(), np.column_stack([t, 7 * (1 - t) ** 2]))
+    assert _lines(cb, "DM+CB:0")[0].get_color() == _lines(dm, "DM:1")[0].get_color()  # colour = direction
+    assert "(cm)" in dm.get_ylabel() and "(s)" in dm.get_xlabel()
+    (legend,) = fig.legends
+    assert [x.get_text() for x in legend.get_texts()] == ["0°", "180°"]
+    _png(fig)
+
+
+def test_rasters_compared_columns_share_populations(rng):
+    on = {"MF": _spikes(rng, 40, 300, 1.0), "GC": _spikes(rng, 1500, 100, 1.0)}
+    off = {"MF": on["MF"], "GC": _spikes(rng, 1500, 900, 1.0)}
+    fig = plots.rasters_compared({"with": on, "without": off}, {"MF": 40, "GC": 1500}, ("MF", "GC"), 1.0)
+    axes = np.array(fig.get_axes()).reshape(2, 2)
+    (coll,) = axes[1, 1].collections
+    np.testing.assert_array_equal(coll.get_offsets(), np.column_stack(off["GC"]))
+    assert [ax.get_title() for ax in axes[0]] == ["with", "without"]
+    assert f"mean {900 / 1500:.3g} Hz" in axes[1, 1].get_ylabel()
+    _png(fig)
+
+
+def test_rates_over_training_reference_lines_and_legend():
+    fig = plots.rates_over_training([1, 2, 3], {"IO": [30, 28, 27], "DCN": [100, 90, 80]}, "repetition",
+                                    test={"IO": 27.0, "DCN": 72.0})
+    io, dcn = fig.get_axes()
+    np.testing.assert_array_equal(_lines(dcn, "DCN")[0].get_ydata(), [100, 90, 80])
+    assert _lines(io, "IO:test")[0].get_ydata()[0] == 27.0
+    assert "(Hz)" in io.get_ylabel()
+    texts = {x.get_text() for x in fig.legends[0].get_texts()}
+    # IO's biology is one value (a dotted line), DCN's a range (a band): both in the legend
+    assert {"paper's model", "biology cited (range)", "biology cited (value)", "ours, during the DM + CB test"} <= texts
+    _png(fig)
+
+
+def test_optimiser_progress_best_so_far():
+    fig = plots.optimiser_progress({"optimise-mf": ([0, 1, 2, 3], [3.0, None, 1.5, 2.0])})
+    (ax,) = fig.get_axes()
+    best = [line for line in ax.get_lines() if line.get_gid() == "optimise-mf:best"][0]
+    np.testing.assert_array_equal(best.get_ydata(), [3.0, 3.0, 1.5, 1.5])
+    assert "failed trial (no loss)" in {x.get_text() for x in fig.legends[0].get_texts()}
+    _png(fig)

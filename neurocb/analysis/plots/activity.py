@@ -302,6 +302,7 @@ def phase_portrait(
     current: float = 0.0,
     title: str | None = "PC phase portrait",
     reset_jump_mv: float = 40.0,
+    marker: str | None = None,
 ) -> Figure:
     """Izhikevich phase plane ``(v, u)`` (docs/model.md §2), e.g. of Purkinje cells.
 
@@ -317,6 +318,9 @@ def phase_portrait(
     reset_jump_mv
         Lines are broken (a NaN inserted) where v falls by more than this between samples,
         i.e. at a spike's reset, so resets are not drawn as chords across the plane.
+    marker
+        A marker at every sample (e.g. ``"."``), so that sampled states stand apart from the
+        straight lines joining them.
 
     Returns
     -------
@@ -336,8 +340,9 @@ def phase_portrait(
     for i in range(n):
         vi, ui = _break_at_resets(v[:, i], u[:, i], reset_jump_mv)
         label = labels[i] if labels is not None else (f"neuron {i}" if n > 1 else None)
-        ax.plot(vi, ui, lw=0.9, color=f"C{i % 10}", label=label, gid=f"neuron:{i}")
-        ax.plot(v[0, i], u[0, i], "o", ms=4, color=f"C{i % 10}")
+        ax.plot(vi, ui, lw=0.7 if marker else 0.9, color=f"C{i % 10}", label=label, gid=f"neuron:{i}",
+                marker=marker, ms=3)
+        ax.plot(v[0, i], u[0, i], "o", ms=5, color=f"C{i % 10}", label="start" if i == 0 else None)
     if b is not None:
         finite = np.isfinite(v)
         vmin = float(v[finite].min()) if finite.any() else -80.0

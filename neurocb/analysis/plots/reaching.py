@@ -105,7 +105,7 @@ def radial_stars(
         ax.set_title(name, fontsize=10)
     for ax in axes[1:]:
         ax.set_ylabel("")
-    fig.legend(handles=list(handles.values()), loc="outside lower center", ncol=min(len(handles), 6),
+    fig.legend(handles=list(handles.values()), loc="outside lower center", ncol=min(len(handles), 7),
                fontsize=8, frameon=False)
     if title:
         fig.suptitle(title)
