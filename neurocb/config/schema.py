@@ -53,6 +53,17 @@ class Population(Strict):
             raise ValueError(f"noise_sigma has {len(self.noise_sigma)} values, expected one or N = {self.N}")
         return self
 
+    def restricted_to(self, names: list[str]) -> "Population":
+        """The same neurons' parameters as a population of only the named assemblies, in that
+        order (what a projection with `pre_assemblies` connects from)."""
+        sizes = {n: self.assemblies[n] for n in names}
+        return self.model_copy(update={"N": sum(sizes.values()), "assemblies": sizes})
+
+    def local_indices(self, names: list[str]) -> np.ndarray:
+        """Local indices of the neurons of the named assemblies, in that order."""
+        slices = self.assembly_slices()
+        return np.concatenate([np.arange(slices[n].start, slices[n].stop) for n in names])
+
     def assembly_slices(self) -> dict[str, slice]:
         """Local index range of each named assembly, in declaration order."""
         out, start = {}, 0
@@ -68,7 +79,9 @@ class Projection(Strict):
     `kind` and `value`: `rnd` — each post neuron receives exactly `value` distinct pre neurons
     (with `per_pre_assembly`, `value / n_assemblies` from each pre assembly, as MF→GC takes one
     MF from each of the 4 assemblies); `prob` — each pair exists with probability `value`;
-    `a2a` — all pairs; `o2o` — neuron i → neuron i. Weights are current kicks (≈ mV); the sign
+    `a2a` — all pairs; `o2o` — neuron i → neuron i. With `pre_assemblies` only the listed
+    assemblies of `pre` project, and the rule treats them, in that order, as the whole pre
+    population. Weights are current kicks (≈ mV); the sign
     of `w_init` makes the projection excitatory or inhibitory, and a plastic weight stays within
     [0, w_max] or [w_max, 0] (never changes sign).
 
@@ -94,6 +107,9 @@ class Projection(Strict):
         "τ > 0 — the kick w decays by exp(−1/τ) per step after it (peak w, not normalised)")
     plasticity: str | None = Field(None, description="name of a rule in the network's `plasticity`")
     per_pre_assembly: bool = False
+    pre_assemblies: list[str] | None = Field(
+        None, min_length=1, description="only these assemblies of `pre` project (e.g. MF→DCN from the efference-copy "
+        "fibres alone); the connection `kind` then treats them, in the order listed, as the whole presynaptic population")
     lateral_sigma_neurons: float | None = Field(
         None, gt=0, description="lateral inhibition within each assembly (docs/model.md §6): pre = post, kind a2a; "
         "the weight between neurons d apart is w_init·(1 − exp(−d²/2σ²)), weak to near, strong to far; no self-synapse")
@@ -112,6 +128,8 @@ class Projection(Strict):
             raise ValueError("o2o takes no `value`")
         if self.per_pre_assembly and self.kind != "rnd":
             raise ValueError("per_pre_assembly applies to rnd projections only")
+        if self.pre_assemblies is not None and self.lateral_sigma_neurons is not None:
+            raise ValueError("pre_assemblies and lateral_sigma_neurons cannot be combined")
         if self.lateral_sigma_neurons is not None and (self.kind != "a2a" or self.pre != self.post):
             raise ValueError("lateral_sigma_neurons needs kind a2a from a population to itself")
         if self.w_max is not None:
@@ -379,6 +397,14 @@ class NetworkConfig(Strict):
             pre, post = pops[proj.pre], pops[proj.post]
             if proj.lateral_sigma_neurons is not None and not pre.assemblies:
                 yield ("projections", name, "lateral_sigma_neurons"), f"{proj.pre} has no assemblies to inhibit within"
+            if proj.pre_assemblies is not None:
+                unknown = [a for a in proj.pre_assemblies if a not in pre.assemblies]
+                if unknown or len(set(proj.pre_assemblies)) != len(proj.pre_assemblies):
+                    what = f"unknown assemblies {', '.join(unknown)}" if unknown else "assemblies listed twice"
+                    yield ("projections", name, "pre_assemblies"), (f"{what}; expected distinct names among {proj.pre}'s: "
+                                                                    f"{', '.join(pre.assemblies) or 'none'}")
+                    continue
+                pre = pre.restricted_to(proj.pre_assemblies)
             if proj.kind == "o2o" and pre.N != post.N:
                 yield ("projections", name, "kind"), f"o2o needs equal sizes, {proj.pre} has {pre.N} and {proj.post} {post.N}"
             if proj.kind == "rnd":

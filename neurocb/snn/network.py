@@ -152,13 +152,18 @@ class Network:
         offset = 0
         for name, proj in self.spec.projections.items():
             pre, post = self.pops[proj.pre], self.pops[proj.post]
-            slices = list(self.spec.populations[proj.pre].assembly_slices().values())
+            source = self.spec.populations[proj.pre]
+            if proj.pre_assemblies is not None:
+                chosen, source = source.local_indices(proj.pre_assemblies), source.restricted_to(proj.pre_assemblies)
+            slices = list(source.assembly_slices().values())
             if proj.lateral_sigma_neurons is not None:
                 pre_l, post_l, w0 = connect.lateral(slices, proj.w_init, proj.lateral_sigma_neurons)
             else:
-                pre_l, post_l = connect.build(proj.kind, proj.value, pre.N, post.N, rng,
+                pre_l, post_l = connect.build(proj.kind, proj.value, source.N, post.N, rng,
                                               slices if proj.per_pre_assembly else None)
                 w0 = np.full(pre_l.size, proj.w_init)
+            if proj.pre_assemblies is not None:
+                pre_l = chosen[pre_l]
             n = pre_l.size
             view = ProjectionView(name, proj.pre, proj.post, slice(offset, offset + n), pre_l, post_l, proj.delay_ms,
                                   proj.tau_syn_ms)

@@ -211,6 +211,32 @@ def test_o2o_identity(seed):
     assert np.array_equal(probe_adjacency(net, "AB", "A", "B"), np.eye(13, dtype=bool))
 
 
+
+def _from_assemblies(proj, seed=0):
+    populations = {"A": pop(QUIET, N=9, assemblies={"a": 3, "b": 2, "c": 4}), "B": pop(QUIET, N=5)}
+    return Network(spec(populations, projections={"AB": {"pre": "A", "post": "B", "w_init": 0.1, **proj}}, seed=seed))
+
+
+def test_pre_assemblies_connect_only_those_assemblies(seed):
+    """`pre_assemblies`: the kind's rule over the listed assemblies as if they were the whole
+    pre population; nothing from the others (probed behaviourally)."""
+    adj = probe_adjacency(_from_assemblies({"kind": "a2a", "pre_assemblies": ["c", "a"]}, seed), "AB", "A", "B")
+    assert np.array_equal(adj.any(axis=1), [1, 1, 1, 0, 0, 1, 1, 1, 1]) and adj[[0, 1, 2, 5, 6, 7, 8]].all()
+    rnd = probe_adjacency(_from_assemblies({"kind": "rnd", "value": 2, "per_pre_assembly": True,
+                                            "pre_assemblies": ["a", "c"]}, seed), "AB", "A", "B")
+    assert np.array_equal(rnd[0:3].sum(axis=0), np.ones(5)) and np.array_equal(rnd[5:9].sum(axis=0), np.ones(5))
+    assert not rnd[3:5].any()
+    o2o = probe_adjacency(_from_assemblies({"kind": "o2o", "pre_assemblies": ["b", "a"]}, seed), "AB", "A", "B")
+    assert [int(np.flatnonzero(o2o[:, j])[0]) for j in range(5)] == [3, 4, 0, 1, 2]
+
+
+def test_pre_assemblies_errors_name_the_field():
+    with pytest.raises(ValueError, match=r"pre_assemblies.*unknown assemblies d; expected distinct names among A's: a, b, c"):
+        _from_assemblies({"kind": "a2a", "pre_assemblies": ["a", "d"]})
+    with pytest.raises(ValueError, match=r"o2o needs equal sizes, A has 3 and B 5"):
+        _from_assemblies({"kind": "o2o", "pre_assemblies": ["a"]})
+
+
 # -- seeding ------------------------------------------------------------------------------
 
 def _cerebellum(seed=None, **changes):
