@@ -250,3 +250,25 @@ def test_pc_under_nemo_stays_finite(backend):
     net = Network(spec({"PC": pop(CEREBELLUM["PC"], N=2)}), backend=backend)
     net.run(3000)  # raises SimulationError if the state ever became non-finite
     assert net.t == 3000
+
+
+def test_pc_rate_under_constant_current_is_off_or_fast():
+    """docs/model.md §2: a PC has a resting state exactly where 0.04v² + (5 − b)v + 140 + I = 0
+    has real roots (u = bv at a fixed point), I < (5 − b)²/0.16 − 140 ≈ −51.6; just above it,
+    under NeMo numerics at 1 ms steps, it already fires at ≈ 90 Hz: no rate between 0 and ≈ 90 Hz
+    for a steady input, and 12 units of current take it from silence to 250 Hz."""
+    a, b, c, d = CEREBELLUM["PC"]
+    onset = (5.0 - b) ** 2 / 0.16 - 140.0
+    currents = np.array([onset - 0.5, onset + 0.5, onset + 1.5, onset + 11.5])
+    net = _bank({f"I{k}": (a, b, c, d) for k in range(currents.size)}, "nemo")
+    for k, current in enumerate(currents):
+        net.drives[f"I_I{k}"].set(current)
+    mon = SpikeMonitor(net)
+    net.run(3000, (mon,))
+    rates = []
+    for k in range(currents.size):
+        steps = mon.spikes(f"I{k}")[0]
+        rates.append(0.0 if steps[steps >= 1000].size < 2 else _steady_rate_hz(steps, skip_ms=1000))
+    assert rates[0] == 0.0
+    assert 80.0 <= rates[1] <= 100.0
+    assert rates[3] >= 250.0
