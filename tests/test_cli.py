@@ -232,3 +232,31 @@ def test_a_stage_killed_midway_is_crashed_then_redone_alone_to_the_same_numbers(
     assert all(f"{s}: reusing" in again.stdout for s in before) and f"{stage}: running" in again.stdout
     completed = [d for d in tmp_path.glob("radial/*-radial") if json.loads((d / "run.json").read_text())["status"] == "completed"]
     assert (completed[0] / "metrics.json").read_bytes() == uninterrupted
+
+
+def test_cli_modules_form_a_tree_under_common():
+    """`neurocb.cli.common` (shared options, errors) imports no command module, and no command
+    module imports another: the package's only edges are command → common and __init__ → all."""
+    import ast
+
+    package = ROOT / "neurocb" / "cli"
+    commands = {p.stem for p in package.glob("*.py")} - {"__init__", "__main__", "common"}
+    assert {"validate", "simulate", "inspect", "render", "experiment", "optimise", "plot"} <= commands
+    for path in package.glob("*.py"):
+        if path.stem in ("__init__", "__main__"):
+            continue
+        imported = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                imported |= {node.module} if node.module else {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("neurocb.cli"):
+                imported.add(node.module.removeprefix("neurocb.cli").lstrip(".") or "__init__")
+        assert imported <= {"common"} - {path.stem}, f"{path.name} imports {sorted(imported)}"
+
+
+def test_every_command_is_on_the_console_script_and_python_m():
+    res = subprocess.run([os.sys.executable, "-m", "neurocb.cli", "--help"], capture_output=True, text=True,
+                         cwd=ROOT, timeout=120, env={**os.environ, "COLUMNS": "200"})
+    assert res.returncode == 0, res.stderr
+    for command in ("validate", "simulate", "inspect", "render", "babble", "train", "eval", "optimise", "plot"):
+        assert re.search(rf"│ {command} ", res.stdout), command

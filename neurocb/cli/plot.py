@@ -1,8 +1,7 @@
 """`neurocb plot RUN_DIR`: figures of a run (raster, rates, trajectory) and rates vs the paper.
 
-Kept apart from ``cli.py`` (which calls :func:`register` at its end) and self-contained: it
-imports nothing from ``cli.py``, so importing either module first works. matplotlib is imported
-only when the command runs.
+Self-contained (it imports no other command module); matplotlib is imported only when the
+command runs.
 """
 
 from __future__ import annotations
@@ -27,8 +26,8 @@ def plot(
     table: bool = typer.Option(True, help="Print measured firing rates next to the paper's."),
 ) -> None:
     """Write RUN_DIR/figures/*.png (raster, rates, trajectory); print their paths and a rate table."""
-    from .analysis.plots import rate_table_vs_paper
-    from .analysis.report import FIGURES_DIR, figures_from_data, load_run_data, measured_rates
+    from ..analysis.plots import rate_table_vs_paper
+    from ..analysis.report import FIGURES_DIR, figures_from_data, load_run_data, measured_rates
 
     try:
         data = load_run_data(run_dir, populations, t0, t1)

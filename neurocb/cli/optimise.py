@@ -12,6 +12,8 @@ import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
+from .common import RunsDirOption, SetOption, err, fail, interrupted_status, out
+
 PAPER = {"MF_max_hz": ("MF max (Hz)", "62"), "MF_active_mean_hz": ("MF mean of active (Hz)", "40"),
          "MF_Gmean_error": ("MF |G_mean − MF_nearest| (neurons)", "0"),
          "GC_active_mean": ("GC active per input", "6 ± 3"), "GC_active_sd": ("GC active per input, sd", "3"),
@@ -46,7 +48,7 @@ def _fmt(x) -> str:
 
 def result_tables(result) -> list[Table]:
     """The best hyperparameters beside the baseline, and every term and statistic before/after."""
-    from .optimise.objectives import label
+    from ..optimise.objectives import label
 
     params = Table(title=f"{result.layer}: best hyperparameters ({result.n_trials} trials, {result.n_failed} failed)")
     for col in ("config path", "before", "best"):
@@ -71,7 +73,6 @@ def result_tables(result) -> list[Table]:
 
 def register(app: typer.Typer) -> None:
     """Add the `optimise` command to `app`."""
-    from .cli import RunsDirOption, SetOption, _fail, err, interrupted_status, out
 
     @app.command()
     def optimise(experiment: Path = typer.Argument(..., help="An experiment config (kind: experiment)."),
@@ -90,27 +91,27 @@ def register(app: typer.Typer) -> None:
                      "default: the cores available). The results do not depend on it."),
                  runs_dir: Optional[Path] = RunsDirOption) -> None:
         """Tune one cerebellar layer (or all, in order) with hyperopt ATPE; resumable; writes best.yaml."""
-        from .config import ConfigError
-        from .config.optimise import LAYERS
-        from .optimise import StudyError, optimise_layer
-        from .protocols.parallel import default_jobs
+        from ..config import ConfigError
+        from ..config.optimise import LAYERS
+        from ..optimise import StudyError, optimise_layer
+        from ..protocols.parallel import default_jobs
 
         if all_layers == (layer is not None):
-            _fail("give exactly one of --layer mf|gc|pc|dcn and --all")
+            fail("give exactly one of --layer mf|gc|pc|dcn and --all")
         if layer is not None and layer not in LAYERS:
-            _fail(f"--layer: expected one of {', '.join(LAYERS)}, got {layer!r}")
+            fail(f"--layer: expected one of {', '.join(LAYERS)}, got {layer!r}")
         if backend not in ("auto", "numpy", "numba"):
-            _fail(f"--backend: expected auto, numpy or numba, got {backend!r}")
+            fail(f"--backend: expected auto, numpy or numba, got {backend!r}")
         if master is not None and not spark_on:
-            _fail(f"unexpected argument {master!r} (a Spark master URL goes after --spark)")
+            fail(f"unexpected argument {master!r} (a Spark master URL goes after --spark)")
         spark = (master or "local[2]") if spark_on else None
         todo = [layer] if layer else list(LAYERS)
         if all_layers:
-            from .optimise import load_experiment
+            from ..optimise import load_experiment
             try:
                 cfg = load_experiment(experiment, (), overrides or ())
             except ConfigError as exc:
-                _fail(str(exc))
+                fail(str(exc))
             todo = [name for name in LAYERS if getattr(cfg.optimise, name) is not None]
         for name in todo:
             if name == "dcn":
@@ -127,11 +128,11 @@ def register(app: typer.Typer) -> None:
                                             runs_dir=runs_dir, spark=spark, fresh=fresh, backend=backend,
                                             progress=advance, jobs=jobs or default_jobs())
                 except ConfigError as exc:
-                    _fail(str(exc))
+                    fail(str(exc))
                 except StudyError as exc:
-                    _fail(f"optimise {name}: {exc}", 1)
+                    fail(f"optimise {name}: {exc}", 1)
                 except KeyboardInterrupt as exc:
-                    _fail(f"interrupted: optimise {name} resumes where it stopped when run again",
+                    fail(f"interrupted: optimise {name} resumes where it stopped when run again",
                           interrupted_status(exc))
             if result.missing_previous:
                 err.print(f"note: no finished study of {', '.join(result.missing_previous)} for this experiment; "

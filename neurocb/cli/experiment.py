@@ -13,13 +13,15 @@ from typing import Optional
 import typer
 from rich.table import Table
 
+from .common import RunsDirOption, SetOption, fail, interrupted_status, load, out, progress
+
 DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
 
 
 def _experiment_path(path: Path) -> Path:
     """`path` as given; the default also resolves from a source checkout when run elsewhere."""
     if path == DEFAULT_EXPERIMENT and not path.exists():
-        checkout = Path(__file__).resolve().parents[1] / DEFAULT_EXPERIMENT
+        checkout = Path(__file__).resolve().parents[2] / DEFAULT_EXPERIMENT
         if checkout.exists():
             return checkout
     return path
@@ -27,31 +29,28 @@ def _experiment_path(path: Path) -> Path:
 
 def _experiment_config(experiment: Path, overrides, overlays=()):
     """The experiment as the command line gives it: the optimiser's overlays, then `--set`."""
-    from .cli import _fail, _load
-    from .config import ConfigError, ExperimentConfig
-    from .optimise.overlay import overlay_overrides
+    from ..config import ConfigError, ExperimentConfig
+    from ..optimise.overlay import overlay_overrides
 
     try:
         tuned = overlay_overrides(overlays or ())
     except ConfigError as exc:
-        _fail(str(exc))
-    return _load(_experiment_path(experiment), [*tuned, *(overrides or ())], expect=ExperimentConfig)
+        fail(str(exc))
+    return load(_experiment_path(experiment), [*tuned, *(overrides or ())], expect=ExperimentConfig)
 
 
 def _checked_force(force) -> set[str]:
     """The stages `--force` names, each one that exists (else a one-line error listing them)."""
-    from .cli import _fail
-    from .protocols.pipeline import stage_names
+    from ..protocols.pipeline import stage_names
 
     unknown = sorted(set(force or ()) - set(stage_names()))
     if unknown:
-        _fail(f"--force: no stage {', '.join(map(repr, unknown))}; the stages are {', '.join(stage_names())}")
+        fail(f"--force: no stage {', '.join(map(repr, unknown))}; the stages are {', '.join(stage_names())}")
     return set(force or ())
 
 
 def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jobs: int = 1):
-    from .cli import out
-    from .protocols.stages import Pipeline
+    from ..protocols.stages import Pipeline
 
     cfg = _experiment_config(experiment, overrides, overlays)
 
@@ -65,26 +64,24 @@ def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jo
 
 def _guard(body):
     """Run a command body; user-facing failures become one line and an exit status."""
-    from .cli import _fail, interrupted_status
-    from .models.ideal import IdealFitError
-    from .models.smith import LoopDesignError
-    from .robot import MarkerNotSeen, UnreachableError
-    from .robot import SimulationError as PhysicsError
-    from .snn import NetworkTooLarge, SimulationError
+    from ..models.ideal import IdealFitError
+    from ..models.smith import LoopDesignError
+    from ..robot import MarkerNotSeen, UnreachableError
+    from ..robot import SimulationError as PhysicsError
+    from ..snn import NetworkTooLarge, SimulationError
 
     try:
         return body()
     except KeyboardInterrupt as exc:
-        _fail("interrupted: the running stage is marked interrupted; finished stages are kept and "
+        fail("interrupted: the running stage is marked interrupted; finished stages are kept and "
               "the next run resumes from them", interrupted_status(exc))
     except NetworkTooLarge as exc:
-        _fail(str(exc))
+        fail(str(exc))
     except (SimulationError, PhysicsError, MarkerNotSeen, UnreachableError, LoopDesignError, IdealFitError) as exc:
-        _fail(f"failed: {type(exc).__name__}: {exc}", 1)
+        fail(f"failed: {type(exc).__name__}: {exc}", 1)
 
 
 def register(app: typer.Typer) -> None:
-    from .cli import RunsDirOption, SetOption, _progress, out
 
     force_option = typer.Option(None, "--force", help="Redo this stage even if cached (repeatable).")
     overlay_option = typer.Option(None, "--overlay", help="best.yaml of `neurocb optimise` to apply, "
@@ -96,9 +93,9 @@ def register(app: typer.Typer) -> None:
                force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
         """Motor babbling: random joint targets, straight joint-space moves, every cycle sensed (a
         finished babbling run of the same config is reused; --force babble redoes it)."""
-        from .protocols.pipeline import babble_stage
+        from ..protocols.pipeline import babble_stage
 
-        with _progress() as bar:
+        with progress() as bar:
             p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
             run_dir = _guard(lambda: babble_stage(p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
@@ -112,13 +109,12 @@ def register(app: typer.Typer) -> None:
               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
         """Train a stage, running or reusing the stages before it; a finished run of the same stage,
         config and inputs is reused (--force STAGE redoes it)."""
-        from .cli import _fail
-        from .protocols.pipeline import cb_stage, dm_stage
+        from ..protocols.pipeline import cb_stage, dm_stage
 
         stages = {"dm": dm_stage, "cb": cb_stage}
         if stage not in stages:
-            _fail(f"--stage: expected one of {', '.join(stages)}, got {stage!r}")
-        with _progress() as bar:
+            fail(f"--stage: expected one of {', '.join(stages)}, got {stage!r}")
+        with progress() as bar:
             p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
             run_dir = _guard(lambda: stages[stage](p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
@@ -148,14 +144,14 @@ def register(app: typer.Typer) -> None:
                    None, "--jobs", min=1, help="Worker processes for the test's conditions (default: the cores "
                    "available; 1: all in this process). The results do not depend on it.")) -> None:
         """The radial (8-target star) experiment: every stage it needs, then the reaches, every condition paired reach by reach."""
-        from .analysis.radial_report import write_radial_figures
-        from .protocols.evaluate import radial_stage
-        from .protocols.parallel import default_jobs
+        from ..analysis.radial_report import write_radial_figures
+        from ..protocols.evaluate import radial_stage
+        from ..protocols.parallel import default_jobs
 
         if sweep is not None:
             _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep, jobs or default_jobs())
             return
-        with _progress() as bar:
+        with progress() as bar:
             p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay, jobs or default_jobs())
             run_dir = _guard(lambda: radial_stage(p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
@@ -169,7 +165,7 @@ def register(app: typer.Typer) -> None:
 
 
 def _rates_table(measured: dict) -> Table:
-    from .analysis.plots import rate_table_vs_paper
+    from ..analysis.plots import rate_table_vs_paper
 
     table = Table(title="cerebellar firing rates during the test, beside the paper's")
     for col in ("population", "ours", "paper's model", "biology cited"):
@@ -241,23 +237,22 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
     with `sweep.json`, `sweep.md` and `figures/sweep.png`."""
     import yaml
 
-    from .analysis import plots
-    from .cli import _fail, _progress, out
-    from .protocols.evaluate import radial_stage
-    from .analysis.tables import sweep_markdown
-    from .protocols.sweep import parse_sweep, run_sweep
-    from .runs import start_run
+    from ..analysis import plots
+    from ..protocols.evaluate import radial_stage
+    from ..analysis.tables import sweep_markdown
+    from ..protocols.sweep import parse_sweep, run_sweep
+    from ..runs import start_run
 
     try:
         field, values = parse_sweep(sweep)
     except ValueError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     _check_sweep_points(experiment, overrides, overlay, field, values)
     p0 = None
 
     def radial_for(point: str) -> Path:
         nonlocal p0
-        with _progress() as bar:
+        with progress() as bar:
             p = _pipeline(experiment, [*(overrides or ()), point], runs_dir, force, bar, overlay, jobs)
             p0 = p0 or p
             out.print(f"sweep point {point}", markup=False, highlight=False)
@@ -281,12 +276,11 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
 def _check_sweep_points(experiment, overrides, overlay, field: str, values: list[str]) -> None:
     """Every point's config and control-law design, checked before any point runs: a bad value
     must not surface after the earlier points have spent minutes."""
-    from .cli import _fail
-    from .models.smith import LoopDesignError
-    from .protocols.pipeline import check_task, law_gains
-    from .protocols.stages import Pipeline
-    from .robot import UnreachableError
-    from .snn import NetworkTooLarge
+    from ..models.smith import LoopDesignError
+    from ..protocols.pipeline import check_task, law_gains
+    from ..protocols.stages import Pipeline
+    from ..robot import UnreachableError
+    from ..snn import NetworkTooLarge
 
     for text in values:
         cfg = _experiment_config(experiment, [*(overrides or ()), f"{field}={text}"], overlay)
@@ -294,4 +288,4 @@ def _check_sweep_points(experiment, overrides, overlay, field: str, values: list
             law_gains(cfg)
             check_task(Pipeline(cfg))
         except (LoopDesignError, UnreachableError, NetworkTooLarge) as exc:
-            _fail(f"--sweep point {field}={text}: {exc}")
+            fail(f"--sweep point {field}={text}: {exc}")

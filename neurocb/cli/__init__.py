@@ -1,0 +1,51 @@
+"""The `neurocb` command line: parse, load the config, call one protocol, print a summary.
+
+One module per command (or group of commands), each adding itself to `app` with `register`;
+what they share (options, consoles, one-line errors, progress bars) is `common`, which imports
+none of them. Each command that produces data writes a run directory
+(`runs/<experiment>/<timestamp>-<name>/`, see runs/README.md). Heavy packages (MuJoCo) are
+imported by the commands that need them, so `neurocb validate` starts fast.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+
+import typer
+
+from . import experiment, inspect, optimise, plot, render, simulate, validate
+from .common import describe_os_error, interrupted_status, parse_duration_ms, terminate
+
+__all__ = ["app", "main", "describe_os_error", "interrupted_status", "parse_duration_ms"]
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="A spiking cerebellar controller for a camera-guided robot arm.")
+
+
+@app.callback()
+def _main() -> None:
+    """A spiking cerebellar controller for a camera-guided robot arm."""
+    signal.signal(signal.SIGTERM, terminate)
+
+
+for _command in (validate, simulate, inspect, render, experiment, optimise, plot):
+    _command.register(app)
+
+
+def main() -> None:
+    """The `neurocb` console script: the commands of `app`, with a failure of the environment (a
+    folder that cannot be written, a full disk, a path under /proc) as one line and exit status
+    1 instead of a traceback; NEUROCB_DEBUG=1 shows the traceback."""
+    try:
+        app()
+    except OSError as exc:
+        if os.environ.get("NEUROCB_DEBUG"):
+            raise
+        typer.echo(f"error: {describe_os_error(exc)}", err=True)
+        sys.exit(1)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,5 @@
+"""`python -m neurocb.cli`: the `neurocb` command."""
+
+from . import main
+
+main()

@@ -1,0 +1,32 @@
+"""`neurocb validate FILE…`: check config files, one line per problem."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from ..config import ConfigError, config_hash, load_config
+from .common import SetOption
+
+
+def validate(files: list[Path] = typer.Argument(..., help="Config files to check."),
+             overrides: Optional[list[str]] = SetOption) -> None:
+    """Check config files; print every problem as file:line: field: message."""
+    problems = 0
+    for path in files:
+        try:
+            cfg = load_config(path, overrides or ())
+        except ConfigError as exc:
+            typer.echo(str(exc), err=True)
+            problems += len(exc.issues)
+        else:
+            typer.echo(f"{path}: ok ({cfg.kind}, hash {config_hash(cfg)})")
+    if problems:
+        raise typer.Exit(2)
+
+
+def register(app: typer.Typer) -> None:
+    """Add the `validate` command to `app`."""
+    app.command()(validate)
