@@ -21,7 +21,8 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from .load import SET_FILE, ConfigError, ConfigIssue, _data_path, _message, _suggestion
+from .issues import SET_FILE, ConfigError, ConfigIssue
+from .validation import data_path, expected_message, suggestion
 
 __all__ = ["with_values"]
 
@@ -62,7 +63,7 @@ def _set(node: Any, parts: list[str], depth: int, value: Any, path: str) -> Any:
         name = next((n for n, info in fields.items() if part in (n, info.alias)), None)
         if name is None:
             raise ConfigError([ConfigIssue(SET_FILE, None, ".".join(parts[:depth + 1]),
-                                           "unknown field" + _suggestion(type(node), (part,)))])
+                                           "unknown field" + suggestion(type(node), (part,)))])
         data = {info.alias or n: getattr(node, n) for n, info in fields.items()}
         key = fields[name].alias or name
         data[key] = _set(data[key], parts, depth + 1, value, path)
@@ -93,8 +94,8 @@ def _issues(exc: ValidationError, data: Any, prefix: list[str]) -> list[ConfigIs
     """One issue per distinct (field, message) of a model's validation error, full paths."""
     out: list[ConfigIssue] = []
     for err in exc.errors(include_url=False):
-        field = ".".join(map(str, [*prefix, *_data_path(data, tuple(err["loc"]))]))
-        issue = ConfigIssue(SET_FILE, None, field, _message(err))
+        field = ".".join(map(str, [*prefix, *data_path(data, tuple(err["loc"]))]))
+        issue = ConfigIssue(SET_FILE, None, field, expected_message(err))
         if issue not in out:
             out.append(issue)
     return out
