@@ -157,3 +157,34 @@ def test_relative_links_resolve(page: Path):
         elif anchor and dest.suffix == ".md" and anchor not in _anchors(dest):
             bad.append(f"{where} (no heading #{anchor} in {dest.relative_to(ROOT)})")
     assert not bad, "broken links:\n" + "\n".join(bad)
+
+
+def _quick_start_lines() -> list[str]:
+    """The commands of the README's Quick start: the lines of its one ```bash block."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("\n## Quick start\n", 1)[1].split("\n## ", 1)[0]
+    blocks = re.findall(r"^```bash\n(.*?)^```", section, re.MULTILINE | re.DOTALL)
+    assert len(blocks) == 1, "the Quick start has one ```bash block"
+    return [line.strip() for line in blocks[0].splitlines() if line.strip()]
+
+
+def test_ci_runs_the_readme_quick_start_exactly():
+    """`.ci/run`'s commands after its set-up are the README's Quick-start lines, in order, so
+    the two cannot drift apart; neither activates a virtual environment."""
+    lines = _quick_start_lines()
+    assert len(lines) == 2 and lines[0].startswith("bash scripts/install.sh")
+    script = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    commands = [line.strip() for line in script if line.strip() and not line.lstrip().startswith("#")]
+    assert commands[-len(lines):] == lines, commands
+    assert not any("activate" in c for c in commands + lines)
+
+
+def test_the_quick_start_uses_the_venv_install_sh_makes():
+    """The Quick start calls the programs of the `.venv/` that scripts/install.sh creates (and
+    that .gitignore keeps out of git), never a bare `python`, which stock Debian does not have."""
+    install = (ROOT / "scripts" / "install.sh").read_text(encoding="utf-8")
+    assert '-m venv .venv' in install and 'py=".venv/bin/python"' in install
+    assert ".venv/" in (ROOT / ".gitignore").read_text().splitlines()
+    for line in _quick_start_lines():
+        for word in re.split(r"\s*&&\s*|\s+", line):
+            assert word not in ("python", "python3", "neurocb", "pip"), line
