@@ -71,6 +71,22 @@ def result_tables(result) -> list[Table]:
     return [params, terms, stats]
 
 
+def start_comparison(result) -> str:
+    """One line: the objective f at the starting point (trial 0), at the best searched trial and
+    in best.yaml, so that a study that found nothing better says so."""
+    n = result.n_trials - 1
+    searched = result.best_searched
+    best = ("no searched trial succeeded" if searched is None
+            else f"best of {n} searched trial{'s' if n != 1 else ''}: {_fmt(searched['loss'])} (trial {searched['trial']})")
+    start = result.baseline["loss"]
+    if result.start_is_best:
+        verdict = "best.yaml = the starting point (trial 0)"
+    else:
+        verdict = (f"best.yaml = trial {result.best_trial}, f {100 * (start - result.best_loss) / start:.0f} % below the start"
+                   if start > 0 else f"best.yaml = trial {result.best_trial}")
+    return f"{result.layer}: f at the starting point (trial 0) {_fmt(start)}; {best}; {verdict}"
+
+
 def register(app: typer.Typer) -> None:
     """Add the `optimise` command to `app`."""
 
@@ -78,7 +94,8 @@ def register(app: typer.Typer) -> None:
     def optimise(experiment: Path = typer.Argument(..., help="An experiment config (kind: experiment)."),
                  layer: Optional[str] = typer.Option(None, "--layer", "-l", help="mf | gc | pc | dcn"),
                  all_layers: bool = typer.Option(False, "--all", help="Run the stages in order MF, GC, PC, DCN."),
-                 trials: Optional[int] = typer.Option(None, "--trials", min=1, help="Trial budget (default: the stage's n_trials)."),
+                 trials: Optional[int] = typer.Option(None, "--trials", min=1, help="Trial budget, trial 0 (the config as given) "
+                                       "included (default: the stage's n_trials)."),
                  spark_on: bool = typer.Option(False, "--spark", help="Evaluate trials with hyperopt's SparkTrials "
                                                "on MASTER (default local[2]): --spark [MASTER]."),
                  master: Optional[str] = typer.Argument(None, metavar="[MASTER]",
@@ -144,6 +161,11 @@ def register(app: typer.Typer) -> None:
                 out.print(f"run directory: {result.run_dir}", markup=False, highlight=False)
             for table in result_tables(result):
                 out.print(table)
+            out.print(start_comparison(result), markup=False, highlight=False)
+            if result.start_is_best:
+                err.print(f"[bold red]warning:[/] optimise {name}: no searched trial beat the starting point "
+                          f"(trial 0, the config as given): best.yaml holds its values unchanged. More trials "
+                          "(--trials N) or another search space may find better.", highlight=False)
             out.print(f"{name}: {result.wall_s:.1f} s, {result.trial_wall_s:.3f} s per trial evaluation, "
                       f"{result.suggest_wall_s:.3f} s per suggestion"
                       + (f", {result.resumed} trials resumed" if result.resumed else "")

@@ -48,12 +48,17 @@ def to_overrides(params: Mapping[str, float]) -> list[str]:
     return [f"{path}={format_value(v)}" for path, v in params.items()]
 
 
-def write_overlay(path: str | os.PathLike, params: Mapping[str, float], **info: Any) -> Path:
-    """Write an overlay file: `info` fields (experiment, layer, loss, terms …) then ``set``."""
+def write_overlay(path: str | os.PathLike, params: Mapping[str, float], note: str | None = None,
+                  **info: Any) -> Path:
+    """Write an overlay file: `info` fields (experiment, layer, loss, terms …) then ``set``; a
+    `note` goes into the file both as a comment at its top and as its ``note`` field."""
     path = Path(path)
-    doc = {"kind": "overlay", **info, "set": {k: float(v) for k, v in params.items()}}
-    path.write_text("# neurocb optimise: winning hyperparameters; apply with --overlay " + path.name + "\n"
-                    + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    doc = {"kind": "overlay", **({"note": note} if note else {}), **info,
+           "set": {k: float(v) for k, v in params.items()}}
+    head = "# neurocb optimise: winning hyperparameters; apply with --overlay " + path.name + "\n"
+    if note:
+        head += f"# NOTE: {note}\n"
+    path.write_text(head + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True), encoding="utf-8")
     return path
 
 

@@ -7,14 +7,18 @@
    ``optimise-<layer>``) is applied as overrides; a stage not yet run keeps the config's values;
 2. keys the stage by a content hash of that frozen experiment (less its ``optimise`` section),
    the layer and the stage's settings (less ``n_trials``), so the same study can be extended;
-3. evaluates the baseline (the frozen config's own values), then runs trials until `n_trials`,
-   appending every finished trial to ``trials.jsonl`` in the run directory. A study that was
+3. evaluates the starting point (the frozen config's own values) as trial 0, then the searcher's
+   suggestions as trials 1, 2, … until `n_trials` trials in all, appending every finished trial
+   to ``trials.jsonl`` in the run directory. Trial 0 is scored like any other trial and can be
+   the best; it is not shown to the searcher, whose space it may lie outside. A study that was
    interrupted (or ran fewer trials) under the same hash is resumed: its records are copied into
    the new run and the search continues where it stopped, with the same suggestions an
    uninterrupted study makes (see `search`). Failed trials (invalid config, non-finite network
    state, NaN loss, any exception) are recorded with ``status: fail`` and the study goes on;
-4. writes ``best.yaml`` (an overlay, see `overlay`) and ``metrics.json`` (before/after terms and
-   statistics, timings).
+4. writes ``best.yaml`` (an overlay, see `overlay`) of the best trial, so never one worse than
+   the starting point: when no suggestion beat it, ``best.yaml`` holds the starting values and
+   says so (`StudyResult.start_is_best`, which the command prints as a warning), and
+   ``metrics.json`` (before/after terms and statistics, the best searched trial, timings).
 
 The DCN stage scores simulated reaches (`reach_layer`): before the baseline it finds or runs the
 babbling and DM stages of the frozen experiment in the same runs root (cached by key, shared with
@@ -73,10 +77,11 @@ def stage_name(layer: str) -> str:
 def stage_hash(experiment: ExperimentConfig, layer: str) -> str:
     """Hash of everything a stage's trials depend on: the frozen experiment less `optimise`, the
     layer, and the stage settings less `n_trials` (so a finished study can be extended); for DCN
-    also the trials' camera mode and the PC threshold its O4⁶ borrows (`reach_layer`)."""
+    also the trials' camera mode and the PC threshold its O4⁶ borrows (`reach_layer`). ``trial_0``
+    marks logs whose trial 0 is the starting point, so an older log is never resumed as one."""
     stage = getattr(experiment.optimise, layer)
     key = {"experiment": experiment.model_dump(mode="json", exclude={"optimise"}), "layer": layer,
-           "stage": stage.model_dump(mode="json", exclude={"n_trials"})}
+           "stage": stage.model_dump(mode="json", exclude={"n_trials"}), "trial_0": "start"}
     if layer == "dcn":
         from .reach_layer import TRIAL_CAMERA_MODE
 
@@ -279,10 +284,18 @@ class StudyResult:
     reused: bool = False
     missing_previous: list[str] = field(default_factory=list)
     overlays: list[str] = field(default_factory=list)
+    best_trial: int = 0
+    best_searched: dict[str, Any] | None = None
+    """The best of the searched trials (1, 2, …) as ``{"trial", "loss"}``; None when none succeeded."""
 
     @property
     def best_loss(self) -> float:
         return self.best["loss"]
+
+    @property
+    def start_is_best(self) -> bool:
+        """No searched trial beat the starting point: ``best.yaml`` holds the starting values."""
+        return self.best_trial == 0
 
 
 def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides: Sequence[str] = (),
@@ -307,8 +320,10 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
         Spark master URL (e.g. ``local[2]``): evaluate with `SparkTrials`.
     fresh : bool
         Ignore earlier runs of this stage (start from trial 0).
+    n_trials : int, optional
+        (see above) counts trial 0, the starting point: N trials are it and N − 1 suggestions.
     progress : callable(done, total, best_loss), optional
-        Called after the baseline and every trial.
+        Called after every trial, trial 0 included.
     stop_after : int, optional
         Stop (as if interrupted, raising KeyboardInterrupt) after this many new trials; for tests.
 
@@ -321,6 +336,8 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
     """
     if layer not in LAYERS:
         raise StudyError(f"unknown layer {layer!r}; expected one of {', '.join(LAYERS)}")
+    if spark is not None:
+        _require_pyspark()
     experiment_path = Path(experiment_path)
     base = overlay.load_experiment(experiment_path, (), overrides)
     if getattr(base.optimise, layer) is None:
@@ -366,9 +383,13 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
         log = run.path / TRIALS_LOG
         for r in records:
             _append(log, r)
-        baseline = objective(baseline_params)
+        if not records:
+            start = {"tid": 0, "params": baseline_params, "start": True, **objective(baseline_params)}
+            _append(log, start)
+            records.append(start)
+        baseline = records[0]
         if baseline["status"] != STATUS_OK:
-            raise StudyError(f"the baseline config fails on {layer}: {baseline.get('error')}")
+            raise StudyError(f"the starting point (the config as given) fails on {layer}: {baseline.get('error')}")
         best = min((r for r in records if r["status"] == STATUS_OK), key=lambda r: r["loss"], default=None)
         if progress is not None:
             progress(len(records), budget, best["loss"] if best else None)
@@ -385,18 +406,23 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
             if progress is not None:
                 progress(len(records), budget, best["loss"] if best else None)
 
-        if spark is not None:
-            _run_spark(objective, space, algo, budget, spark, finished)
-        else:
+        if spark is not None and budget > len(records):
+            _run_spark(objective, space, algo, budget - len(records), spark, finished)
+        elif spark is None:
             _run_local(objective, space, algo, budget, records, finished, timing, stop_after, stage.batch, jobs)
         wall = time.perf_counter() - t0
         ok = [r for r in records if r["status"] == STATUS_OK]
         if not ok:
             raise StudyError(f"all {len(records)} trials failed; first error: {records[0].get('error')}")
         best = min(ok, key=lambda r: (r["loss"], r["tid"]))
+        searched = min((r for r in ok if r["tid"] > 0), key=lambda r: (r["loss"], r["tid"]), default=None)
+        best_searched = None if searched is None else {"trial": searched["tid"], "loss": searched["loss"]}
         weights = dict(zip(best["terms"], stage.weights))
-        overlay.write_overlay(run.artefact(BEST_YAML), best["params"], experiment=frozen.name, layer=layer,
-                              loss=best["loss"], trial=best["tid"], terms=best["terms"],
+        note = None if best["tid"] else (
+            "no searched trial beat the starting point (trial 0): these are the config's own values"
+            + ("" if searched is None else f"; the best searched trial, {searched['tid']}, scored {searched['loss']:.6g}"))
+        overlay.write_overlay(run.artefact(BEST_YAML), best["params"], note=note, experiment=frozen.name, layer=layer,
+                              loss=best["loss"], trial=best["tid"], start_loss=baseline["loss"], terms=best["terms"],
                               frozen=[str(p) for p in found])
         result = StudyResult(layer, run.path, best["params"], baseline_params,
                              {"loss": best["loss"], "terms": best["terms"], "stats": best["stats"]},
@@ -404,7 +430,8 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
                              weights, len(records), len(records) - len(ok), meta["resumed_trials"], wall,
                              _mean([r.get("wall_s") for r in records[meta["resumed_trials"]:]]),
                              timing["suggest"] / max(1, len(records) - meta["resumed_trials"]),
-                             missing_previous=missing, overlays=[str(p) for p in found])
+                             missing_previous=missing, overlays=[str(p) for p in found],
+                             best_trial=best["tid"], best_searched=best_searched)
         run.write_metrics(_metrics(result))
         run.update(best_loss=best["loss"], n_trials=len(records), n_failed=result.n_failed)
     return result
@@ -427,7 +454,8 @@ def _metrics(r: StudyResult) -> dict[str, Any]:
             "best": r.best, "baseline": r.baseline, "weights": r.weights, "n_trials": r.n_trials,
             "n_failed": r.n_failed, "resumed_trials": r.resumed, "wall_s": r.wall_s,
             "trial_wall_s": r.trial_wall_s, "suggest_wall_s": r.suggest_wall_s,
-            "overlays": r.overlays, "missing_previous": r.missing_previous}
+            "overlays": r.overlays, "missing_previous": r.missing_previous, "best_trial": r.best_trial,
+            "best_searched": r.best_searched, "start_is_best": r.start_is_best}
 
 
 def _reuse(run: Path, layer: str, budget: int, found, missing) -> StudyResult:
@@ -435,16 +463,17 @@ def _reuse(run: Path, layer: str, budget: int, found, missing) -> StudyResult:
     return StudyResult(layer, run, m["best_params"], m["baseline_params"], m["best"], m["baseline"], m["weights"],
                        m["n_trials"], m["n_failed"], m["resumed_trials"], m["wall_s"], m["trial_wall_s"],
                        m["suggest_wall_s"], reused=True, missing_previous=list(missing),
-                       overlays=[str(p) for p in found])
+                       overlays=[str(p) for p in found], best_trial=m["best_trial"], best_searched=m["best_searched"])
 
 
 def _run_local(objective: TrialObjective, space, algo: search.SeededSuggest, budget: int, records: list[dict],
                finished: Callable[[dict], None], timing: dict, stop_after: int | None, batch: int = 1,
                jobs: int = 1) -> None:
-    """Trials `len(records)` … `budget − 1`, in batches of `batch`: every suggestion of a batch
-    from the trials before the batch began (so a batch cut short by Ctrl-C is finished, on
-    resume, with the suggestions it would have had), then the batch evaluated in up to `jobs`
-    worker processes, its records kept in trial order."""
+    """Trials `len(records)` … `budget − 1` (after trial 0, the starting point, in `records`), in
+    batches of `batch` counted from trial 1: every suggestion of a batch from the searched trials
+    before the batch began (so a batch cut short by Ctrl-C is finished, on resume, with the
+    suggestions it would have had), then the batch evaluated in up to `jobs` worker processes,
+    its records kept in trial order. Trial 0 is left out of the searcher's history."""
     from ..protocols.parallel import WorkerPool
 
     domain = Domain(objective, space)
@@ -452,10 +481,10 @@ def _run_local(objective: TrialObjective, space, algo: search.SeededSuggest, bud
     pool = WorkerPool(min(jobs, batch), [__name__]) if jobs > 1 and batch > 1 else None
     with pool or contextlib.nullcontext():
         while len(records) < budget:
-            start = len(records) // batch * batch
+            start = 1 + (len(records) - 1) // batch * batch
             tids = range(len(records), min(start + batch, budget))
             t0 = time.perf_counter()
-            proposals = [search.propose(records[:start], domain, algo, tid) for tid in tids]
+            proposals = [search.propose(records[1:start], domain, algo, tid) for tid in tids]
             timing["suggest"] += time.perf_counter() - t0
             if pool is not None and len(proposals) > 1:
                 results = pool.run(_evaluate_trial, [(objective, params) for params in proposals])
@@ -474,12 +503,19 @@ def _evaluate_trial(task: tuple[TrialObjective, dict[str, float]], report: Calla
     return objective(params)
 
 
-def spark_session(master: str):
-    """A Spark session for `SparkTrials`; a clear error when pyspark is missing."""
+def _require_pyspark() -> None:
+    """A clear error, before anything runs, when pyspark is missing."""
     try:
-        from pyspark.sql import SparkSession
+        import pyspark.sql  # noqa: F401
     except ImportError:
         raise StudyError("--spark needs pyspark (and Java): pip install 'neurocb[spark]'") from None
+
+
+def spark_session(master: str):
+    """A Spark session for `SparkTrials`; a clear error when pyspark is missing."""
+    _require_pyspark()
+    from pyspark.sql import SparkSession
+
     spark = (SparkSession.builder.master(master).appName("neurocb-optimise")
              .config("spark.ui.enabled", "false").config("spark.ui.showConsoleProgress", "false").getOrCreate())
     spark.sparkContext.setLogLevel("ERROR")
@@ -502,7 +538,7 @@ def _run_spark(objective: TrialObjective, space, algo: search.SeededSuggest, bud
         for r in search.trials_to_records(trials_):
             if r["tid"] not in logged:
                 logged.add(r["tid"])
-                finished(r)
+                finished({**r, "tid": r["tid"] + 1})     # after trial 0, the starting point
         return False, args
 
     fmin(objective, space, algo=algo, max_evals=budget, trials=trials, rstate=np.random.default_rng(algo.study_seed),

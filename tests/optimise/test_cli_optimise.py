@@ -58,3 +58,27 @@ def test_unconfigured_stage_and_bad_config_are_one_line_errors(tmp_path):
     exp.write_text(exp.read_text().replace("n_test: 3", "n_tests: 3"))
     res = runner.invoke(app, ["optimise", str(exp), "--layer", "mf", "--runs-dir", str(tmp_path)])
     assert res.exit_code == 2 and "optimise.mf.n_tests: unknown field" in res.output
+
+
+def test_the_start_is_compared_and_a_study_that_found_nothing_better_warns(tmp_path, monkeypatch):
+    from neurocb.optimise import layers, load_experiment
+    from neurocb.optimise.objectives import Objective
+
+    exp = write_experiment(tmp_path, n=4)
+    start_d = load_experiment(exp).cerebellum.populations["MF"].d
+    best_d = {"d": start_d}
+
+    def fake(experiment, layer, tests, backend="auto"):
+        loss = (experiment.cerebellum.populations["MF"].d - best_d["d"]) ** 2 + 1.0
+        return Objective({"O1_1": loss, "O1_2": 0.0}, {"O1_1": 1.0, "O1_2": 0.0})
+
+    monkeypatch.setattr(layers, "evaluate_layer", fake)
+    res = runner.invoke(app, ["optimise", str(exp), "--layer", "mf", "--runs-dir", str(tmp_path / "a")])
+    assert res.exit_code == 0, res.output
+    assert "f at the starting point (trial 0) 1;" in res.output and "best of 3 searched trials:" in res.output
+    assert "best.yaml = the starting point (trial 0)" in res.output
+    assert "warning: optimise mf: no searched trial beat the starting point" in " ".join(res.output.split())
+    best_d["d"] = 8.0 if start_d != 8.0 else 9.0                     # now the search can win
+    res = runner.invoke(app, ["optimise", str(exp), "--layer", "mf", "--runs-dir", str(tmp_path / "b")])
+    assert res.exit_code == 0, res.output
+    assert "warning" not in res.output and "below the start" in res.output

@@ -129,10 +129,10 @@ def test_two_trial_dcn_study_writes_best_yaml_and_reuses_the_cached_dm(tiny):
 
 def test_an_interrupted_dcn_study_resumes_to_the_same_trials(tiny, tmp_path):
     path, _, runs = tiny
-    whole = optimise_layer(path, "dcn", overrides=TINY_REACH, runs_dir=runs)
+    whole = optimise_layer(path, "dcn", overrides=TINY_REACH, runs_dir=runs, n_trials=3)
     with pytest.raises(KeyboardInterrupt):
-        optimise_layer(path, "dcn", overrides=TINY_REACH, runs_dir=runs, fresh=True, stop_after=1)
-    resumed = optimise_layer(path, "dcn", overrides=TINY_REACH, runs_dir=runs)
-    assert resumed.resumed == 1 and not resumed.reused
+        optimise_layer(path, "dcn", overrides=TINY_REACH, runs_dir=runs, fresh=True, stop_after=1, n_trials=3)
+    resumed = optimise_layer(path, "dcn", overrides=TINY_REACH, runs_dir=runs, n_trials=3)
+    assert resumed.resumed == 2 and not resumed.reused               # trial 0 and one suggestion
     strip = lambda rs: [(r["params"], r["loss"], r["terms"]) for r in rs]  # noqa: E731
     assert strip(read_log(resumed.run_dir / TRIALS_LOG)) == strip(read_log(whole.run_dir / TRIALS_LOG))

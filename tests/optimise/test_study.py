@@ -29,9 +29,9 @@ def test_interrupted_study_resumes_to_the_same_best(tmp_path, experiment):
         optimise_layer(experiment, "mf", runs_dir=tmp_path / "b", stop_after=5)
     (cut,) = (tmp_path / "b" / "tiny").iterdir()
     assert json.loads((cut / "run.json").read_text())["status"] == "interrupted"
-    assert len(_records(cut)) == 5
+    assert len(_records(cut)) == 6                                  # trial 0 and 5 suggestions
     resumed = optimise_layer(experiment, "mf", runs_dir=tmp_path / "b")
-    assert resumed.resumed == 5 and resumed.n_trials == whole.n_trials == 12
+    assert resumed.resumed == 6 and resumed.n_trials == whole.n_trials == 12
     assert resumed.best_loss == whole.best_loss
     assert resumed.best_params == whole.best_params
     strip = lambda rs: [(r["params"], r["status"], r["loss"]) for r in rs]  # noqa: E731
@@ -53,7 +53,7 @@ def test_a_batch_of_suggestions_is_the_same_study_in_workers_in_process_and_resu
     with pytest.raises(KeyboardInterrupt):
         optimise_layer(experiment, "mf", overrides=batched, runs_dir=tmp_path / "c", n_trials=n, stop_after=10)
     resumed = optimise_layer(experiment, "mf", overrides=batched, runs_dir=tmp_path / "c", n_trials=n, jobs=2)
-    assert resumed.resumed == 10 and strip(resumed) == strip(here)
+    assert resumed.resumed == 11 and strip(resumed) == strip(here)
     one = optimise_layer(experiment, "mf", runs_dir=tmp_path / "d", n_trials=n)
     assert [x[1] for x in strip(one)] != [x[1] for x in strip(here)]  # later trials see fewer results
 
@@ -81,8 +81,8 @@ def test_failed_and_nan_trials_are_recorded_and_the_study_goes_on(tmp_path, monk
     monkeypatch.setattr(layers, "evaluate_layer", fake)
     result = optimise_layer(exp, "mf", runs_dir=tmp_path / "runs")
     records = _records(result.run_dir)
-    assert [r["status"] for r in records][:3] == ["fail", "fail", "fail"]
-    assert "simulated crash" in records[0]["error"] and "nan" in records[1]["error"].lower()
+    assert [r["status"] for r in records][:4] == ["ok", "fail", "fail", "fail"]      # trial 0: the start
+    assert "simulated crash" in records[1]["error"] and "nan" in records[2]["error"].lower()
     assert len(records) == 8 and result.n_failed == 3
     ok = [r for r in records if r["status"] == "ok"]
     assert result.best_loss == min(r["loss"] for r in ok)
@@ -207,3 +207,46 @@ def test_same_seed_same_trials_and_same_best_yaml(tmp_path):
     assert (a.run_dir / "best.yaml").read_text() == (b.run_dir / "best.yaml").read_text()
     other = optimise_layer(exp, "mf", runs_dir=tmp_path / "c", overrides=["seed=4"])
     assert [r["params"] for r in _records(other.run_dir)] != [r["params"] for r in _records(a.run_dir)]
+
+
+def _fake_objective(monkeypatch, best_d: float):
+    """Score MF by (d − best_d)², so the searcher's task is known in advance."""
+    def fake(experiment, layer, tests, backend="auto"):
+        loss = (experiment.cerebellum.populations["MF"].d - best_d) ** 2
+        return Objective({"O1_1": loss, "O1_2": 0.0}, {"O1_1": 1.0, "O1_2": 0.0})
+
+    monkeypatch.setattr(layers, "evaluate_layer", fake)
+
+
+def test_trial_0_is_the_starting_point_and_best_yaml_is_never_worse(tmp_path, monkeypatch):
+    exp = write_experiment(tmp_path, n=6)
+    start_d = load_experiment(exp).cerebellum.populations["MF"].d
+    _fake_objective(monkeypatch, best_d=8.0)
+    assert start_d != 8.0
+    result = optimise_layer(exp, "mf", runs_dir=tmp_path / "runs")
+    records = _records(result.run_dir)
+    assert records[0]["tid"] == 0 and records[0]["start"] is True
+    assert records[0]["params"] == result.baseline_params
+    assert records[0]["params"]["cerebellum.populations.MF.d"] == start_d
+    assert records[0]["loss"] == result.baseline["loss"] == (start_d - 8.0) ** 2
+    assert not any(r.get("start") for r in records[1:]) and len(records) == 6
+    assert result.best_loss == min(r["loss"] for r in records) <= records[0]["loss"]
+    if not result.start_is_best:
+        assert result.best_searched == {"trial": result.best_trial, "loss": result.best_loss}
+    metrics = json.loads((result.run_dir / "metrics.json").read_text())
+    assert metrics["best_trial"] == result.best_trial and metrics["start_is_best"] == result.start_is_best
+
+
+def test_a_study_that_finds_nothing_better_keeps_the_start_and_says_so(tmp_path, monkeypatch):
+    exp = write_experiment(tmp_path, n=5)
+    start_d = load_experiment(exp).cerebellum.populations["MF"].d
+    _fake_objective(monkeypatch, best_d=start_d)                    # nothing can beat the start
+    result = optimise_layer(exp, "mf", runs_dir=tmp_path / "runs")
+    assert result.start_is_best and result.best_trial == 0 and result.best_loss == 0.0
+    assert result.best_params == result.baseline_params
+    assert result.best_searched["loss"] > 0 and result.best_searched["trial"] >= 1
+    text = (result.run_dir / "best.yaml").read_text()
+    doc = yaml.safe_load(text)
+    assert doc["trial"] == 0 and doc["start_loss"] == 0.0 and "no searched trial beat the starting point" in doc["note"]
+    assert text.splitlines()[1].startswith("# NOTE: no searched trial beat the starting point")
+    assert read_overlay(result.run_dir / "best.yaml") == result.baseline_params
