@@ -50,6 +50,9 @@ def _checked_force(force) -> set[str]:
 
 
 def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jobs: int = 1):
+    """The experiment's `Pipeline`, each stage a task of `bar` and its messages printed through the
+    bar's console: a line written past a live progress display would be glued to its last bar,
+    and the display then redrawn below it (finished bars shown two or three times)."""
     from ..protocols.stages import Pipeline
 
     cfg = _experiment_config(experiment, overrides, overlays)
@@ -59,7 +62,7 @@ def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jo
         return lambda n: bar.advance(task, n)
 
     return Pipeline(cfg, root=runs_dir, progress=progress, force=_checked_force(force), jobs=jobs,
-                    log=lambda m: out.print(m, markup=False, highlight=False))
+                    log=lambda m: bar.console.print(m, markup=False, highlight=False))
 
 
 def _guard(body):
@@ -255,7 +258,7 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
         with progress() as bar:
             p = _pipeline(experiment, [*(overrides or ()), point], runs_dir, force, bar, overlay, jobs)
             p0 = p0 or p
-            out.print(f"sweep point {point}", markup=False, highlight=False)
+            bar.console.print(f"sweep point {point}", markup=False, highlight=False)
             return _guard(lambda: radial_stage(p))
 
     rows = run_sweep(field, values, radial_for)
