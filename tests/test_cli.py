@@ -235,13 +235,15 @@ def test_a_stage_killed_midway_is_crashed_then_redone_alone_to_the_same_numbers(
 
 
 def test_cli_modules_form_a_tree_under_common():
-    """`neurocb.cli.common` (shared options, errors) imports no command module, and no command
-    module imports another: the package's only edges are command → common and __init__ → all."""
+    """The shared modules (`common`: options, errors, progress; `tables`: what a stage's results
+    print as) import no command module, and no command module imports another: the package's
+    only edges are command → shared and __init__ → all."""
     import ast
 
     package = ROOT / "neurocb" / "cli"
-    commands = {p.stem for p in package.glob("*.py")} - {"__init__", "__main__", "common"}
-    assert {"validate", "simulate", "inspect", "render", "experiment", "optimise", "plot"} <= commands
+    shared = {"common", "tables"}
+    commands = {p.stem for p in package.glob("*.py")} - {"__init__", "__main__"} - shared
+    assert commands == {"validate", "simulate", "inspect", "render", "experiment", "optimise", "plot"}
     for path in package.glob("*.py"):
         if path.stem in ("__init__", "__main__"):
             continue
@@ -251,7 +253,8 @@ def test_cli_modules_form_a_tree_under_common():
                 imported |= {node.module} if node.module else {a.name for a in node.names}
             elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("neurocb.cli"):
                 imported.add(node.module.removeprefix("neurocb.cli").lstrip(".") or "__init__")
-        assert imported <= {"common"} - {path.stem}, f"{path.name} imports {sorted(imported)}"
+        allowed = set() if path.stem == "common" else {"common"} if path.stem in shared else shared
+        assert imported <= allowed, f"{path.name} imports {sorted(imported)}"
 
 
 def test_every_command_is_on_the_console_script_and_python_m():
@@ -260,3 +263,36 @@ def test_every_command_is_on_the_console_script_and_python_m():
     assert res.returncode == 0, res.stderr
     for command in ("validate", "simulate", "inspect", "render", "babble", "train", "eval", "optimise", "plot"):
         assert re.search(rf"│ {command} ", res.stdout), command
+
+
+def test_inspect_and_plot_find_a_run_under_the_runs_folder(tmp_path):
+    """RUN_DIR relative to --runs-dir ($NEUROCB_RUNS_DIR): the same run as its full path."""
+    runs = tmp_path / "runs"
+    assert runner.invoke(app, ["simulate", str(CEREBELLUM), "--duration", "200ms", "--runs-dir", str(runs)]).exit_code == 0
+    (run_dir,) = (runs / "cerebellum").iterdir()
+    name = f"cerebellum/{run_dir.name}"
+    by_path = runner.invoke(app, ["inspect", str(run_dir)])
+    by_name = runner.invoke(app, ["inspect", name, "--runs-dir", str(runs)])
+    assert by_name.exit_code == 0 and by_name.output == by_path.output and "firing rates" in by_name.output
+    from_env = runner.invoke(app, ["inspect", name], env={"NEUROCB_RUNS_DIR": str(runs)})
+    assert from_env.exit_code == 0 and from_env.output == by_path.output
+    missing = runner.invoke(app, ["inspect", "cerebellum/nothing", "--runs-dir", str(runs)])
+    assert missing.exit_code == 2 and "cerebellum/nothing: not a run directory" in missing.output
+    plotted = runner.invoke(app, ["plot", name, "--runs-dir", str(runs), "--no-table", "-p", "MF"])
+    assert plotted.exit_code == 0, plotted.output
+    assert all(Path(line).is_file() and Path(line).parent == run_dir / "figures" for line in plotted.stdout.split())
+
+
+def test_validate_accepts_the_optimisers_overlays_and_places_their_mistakes(tmp_path):
+    from neurocb.optimise.overlay import write_overlay
+
+    good = write_overlay(tmp_path / "best.yaml", {"cerebellum.populations.MF.d": 9.0}, note="a note",
+                         experiment="radial", layer="mf", loss=0.5, trial=0, start_loss=0.5, terms={"O1_1": 0.5},
+                         frozen=[])
+    res = runner.invoke(app, ["validate", str(good)])
+    assert res.exit_code == 0 and "ok (overlay" in res.output, res.output
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("kind: overlay\nlayer: mf\nset:\n  cerebellum.populations.MF.d: fast\n")
+    res = runner.invoke(app, ["validate", str(bad)])
+    assert res.exit_code == 2
+    assert re.search(r"bad\.yaml:4: set\.cerebellum\.populations\.MF\.d: expected a number", res.output), res.output

@@ -82,3 +82,48 @@ def test_force_with_an_unknown_stage_lists_the_stages(tmp_path):
     assert result.exit_code == 2
     assert "--force: no stage 'bable'; the stages are babble, dm, cb, cb-golgi" in result.stderr
     assert "Traceback" not in result.output and not (tmp_path / "radial").exists()
+
+
+def test_inspect_shows_what_each_stage_of_an_experiment_measured(tmp_path):
+    """`inspect` on each of a radial experiment's runs, named relative to --runs-dir: the figures
+    its metrics.json holds, as the command that ran it printed them."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent / "protocols"))
+    from budget import TINY
+
+    runs = tmp_path / "runs"
+    result = runner.invoke(app, ["eval", "radial", str(RADIAL), "--runs-dir", str(runs), "--jobs", "1",
+                                 *[a for kv in TINY for a in ("--set", kv)]])
+    assert result.exit_code == 0, result.output
+    shown = {}
+    for stage in ("babble", "dm", "cb", "radial"):
+        (run_dir,) = (runs / "radial").glob(f"*-{stage}")
+        res = runner.invoke(app, ["inspect", f"radial/{run_dir.name}", "--runs-dir", str(runs)], env={"COLUMNS": "200"})
+        assert res.exit_code == 0, res.output
+        shown[stage] = (json.loads((run_dir / "metrics.json").read_text()), res.output)
+    babble, text = shown["babble"]
+    assert f"babbling: {babble['targets']} targets, {babble['cycles']} control cycles" in text
+    dm, text = shown["dm"]
+    assert f"DM trained on {dm['samples']} samples" in text and f"mean {dm['map_check']['mean_deg']:.1f}°" in text
+    cb, text = shown["cb"]
+    assert ", ".join(f"{x:.1f}" for x in cb["e_pred_by_repetition_deg"]) in text
+    assert "firing rates during training" in text and f"mean {cb['rates']['DCN']['mean_hz']:.3g}" in text
+    radial, text = shown["radial"]
+    assert "radial reaching, per direction" in text and "firing rates during the test" in text
+    assert f"mean {radial['rates']['cerebellum_test']['PC']['mean_hz']:.3g}" in text
+    share = radial["cerebellum_share"]
+    assert (f"better in {share['max_deviation']['directions_better']} of 2 directions by max deviation, "
+            f"{share['execution_time']['directions_better']} of 2 by execution time") in " ".join(text.split())
+
+
+def test_force_help_names_every_stage():
+    from neurocb.cli.experiment import STAGES_HELP
+    from neurocb.protocols.pipeline import stage_names
+
+    named = [w.strip(",;:()") for w in STAGES_HELP.split()]
+    assert [s for s in named if s in stage_names()] == list(stage_names())
+    res = runner.invoke(app, ["eval", "radial", "--help"], env={"COLUMNS": "200"})
+    assert all(stage in res.output for stage in stage_names())
+    top = runner.invoke(app, ["--help"], env={"COLUMNS": "200"})
+    assert all(f"{stage} (" in top.output for stage in ("babble", "dm", "cb", "radial"))

@@ -20,13 +20,15 @@ from .common import describe_os_error, interrupted_status, parse_duration_ms, te
 
 __all__ = ["app", "main", "describe_os_error", "interrupted_status", "parse_duration_ms"]
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
-                  help="A spiking cerebellar controller for a camera-guided robot arm.")
+HELP = ("A spiking cerebellar controller for a camera-guided robot arm. An experiment runs in stages, "
+        "each cached in the runs folder: babble (motor babbling), dm (DM training), cb (cerebellum "
+        "training), radial (the test); `neurocb eval radial` runs them all.")
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, help=HELP)
 
 
-@app.callback()
+@app.callback(help=HELP)
 def _main() -> None:
-    """A spiking cerebellar controller for a camera-guided robot arm."""
     signal.signal(signal.SIGTERM, terminate)
 
 

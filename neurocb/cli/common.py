@@ -1,5 +1,5 @@
 """What every `neurocb` command shares: the consoles, the `--set` and `--runs-dir` options, one-line
-errors and exit statuses, config loading, progress bars and the rate table.
+errors and exit statuses, config loading and progress bars.
 
 It imports none of the command modules (they import it), so the commands form a tree rather than
 a circle. User errors (a bad config, a missing file) print `file:line: field: what was expected`
@@ -17,7 +17,6 @@ from pathlib import Path
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-from rich.table import Table
 
 from ..config import ConfigError, load_config
 
@@ -27,6 +26,10 @@ err = Console(stderr=True)
 SetOption = typer.Option(None, "--set", help="Override a config value: path.to.field=value (repeatable).")
 RunsDirOption = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR",
                              help="Where run directories go (default ./runs).")
+
+RunsDirLookupOption = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR",
+                                   help="The runs folder RUN_DIR may also be given relative to, e.g. "
+                                   "radial/20261215-103754-radial (default ./runs).")
 
 
 class Terminated(KeyboardInterrupt):
@@ -97,11 +100,24 @@ def progress() -> Progress:
                     TimeElapsedColumn(), TimeRemainingColumn(), console=err, transient=False)
 
 
-def rates_table(populations: dict, title: str) -> Table:
-    """Per-population mean and max rate and the active fraction, as `metrics.json` holds them."""
-    table = Table(title=title)
-    for col in ("population", "mean (Hz)", "max (Hz)", "active"):
-        table.add_column(col, justify="left" if col == "population" else "right")
-    for pop, r in populations.items():
-        table.add_row(pop, f"{r['mean_hz']:.1f}", f"{r['max_hz']:.1f}", f"{100 * r['active_frac']:.0f} %")
-    return table
+def narrate(bar: Progress):
+    """A function printing a message while `bar` may be live: on stdout, as results are, except
+    where stdout is the terminal the bars are drawn on; there it goes through the bars' console,
+    which prints it above them. Written past the live display instead, the message was glued to
+    the last bar and the display then drawn again below it (finished bars shown two or three
+    times)."""
+    if out.is_terminal and bar.console.is_terminal:
+        return lambda message: bar.console.print(message, markup=False, highlight=False)
+    return lambda message: out.print(message, markup=False, highlight=False)
+
+
+def find_run_dir(run_dir: Path, runs_dir: Path | None) -> Path:
+    """RUN_DIR as given when it is a run directory from here, else the one of that name under the
+    runs folder (`--runs-dir`, ``$NEUROCB_RUNS_DIR``, ``./runs``); as given when neither exists,
+    for the command to say so."""
+    from ..runs import default_runs_root
+
+    if (run_dir / "run.json").is_file() or run_dir.is_absolute():
+        return run_dir
+    under = (Path(runs_dir) if runs_dir is not None else default_runs_root()) / run_dir
+    return under if (under / "run.json").is_file() else run_dir

@@ -11,11 +11,14 @@ from pathlib import Path
 from typing import Optional
 
 import typer
-from rich.table import Table
-
-from .common import RunsDirOption, SetOption, fail, interrupted_status, load, out, progress
+from . import tables
+from .common import RunsDirOption, SetOption, fail, interrupted_status, load, narrate, out, progress
 
 DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
+STAGES_HELP = ("babble (motor babbling), dm (DM training), cb (cerebellum training; cb-golgi, cb-basket, "
+               "cb-pf-plasticity, cb-io-dcn-plasticity, cb-mf-dcn-plasticity: the lesioned cerebella of "
+               "experiments/radial_lesions.yaml), radial (the test)")
+"""The stages `--force` takes, as `protocols.pipeline.stage_names` lists them (a test checks)."""
 
 
 def _experiment_path(path: Path) -> Path:
@@ -50,9 +53,7 @@ def _checked_force(force) -> set[str]:
 
 
 def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jobs: int = 1):
-    """The experiment's `Pipeline`, each stage a task of `bar` and its messages printed through the
-    bar's console: a line written past a live progress display would be glued to its last bar,
-    and the display then redrawn below it (finished bars shown two or three times)."""
+    """The experiment's `Pipeline`, each stage a task of `bar`, its messages `narrate`d."""
     from ..protocols.stages import Pipeline
 
     cfg = _experiment_config(experiment, overrides, overlays)
@@ -62,7 +63,7 @@ def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jo
         return lambda n: bar.advance(task, n)
 
     return Pipeline(cfg, root=runs_dir, progress=progress, force=_checked_force(force), jobs=jobs,
-                    log=lambda m: bar.console.print(m, markup=False, highlight=False))
+                    log=narrate(bar))
 
 
 def _guard(body):
@@ -85,8 +86,9 @@ def _guard(body):
 
 
 def register(app: typer.Typer) -> None:
-
-    force_option = typer.Option(None, "--force", help="Redo this stage even if cached (repeatable).")
+    """Add `babble`, `train` and `eval radial` to `app`."""
+    force_option = typer.Option(None, "--force", metavar="STAGE",
+                                help=f"Redo STAGE even if cached (repeatable). The stages: {STAGES_HELP}.")
     overlay_option = typer.Option(None, "--overlay", help="best.yaml of `neurocb optimise` to apply, "
                                   "before --set (repeatable, in stage order)")
 
@@ -94,24 +96,24 @@ def register(app: typer.Typer) -> None:
     def babble(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
                overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
                force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
-        """Motor babbling: random joint targets, straight joint-space moves, every cycle sensed (a
-        finished babbling run of the same config is reused; --force babble redoes it)."""
+        """Stage babble, motor babbling: random joint targets, straight joint-space moves, every cycle
+        sensed (a finished babbling run of the same config is reused; --force babble redoes it)."""
         from ..protocols.pipeline import babble_stage
 
         with progress() as bar:
             p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
             run_dir = _guard(lambda: babble_stage(p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
-        out.print(f"babbling: {metrics['targets']} targets, {metrics['cycles']} control cycles "
-                  f"({metrics['simulated_s']:.1f} s simulated) → {run_dir}", markup=False, highlight=False)
+        out.print(f"{tables.babble_summary(metrics)} → {run_dir}", markup=False, highlight=False)
 
     @app.command()
     def train(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
-              stage: str = typer.Option("dm", "--stage", help="dm (the differential map) or cb (the cerebellum)"),
+              stage: str = typer.Option("dm", "--stage", help="dm (the differential map, after babble) or cb "
+                                        "(the cerebellum, after babble and dm)"),
               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
-        """Train a stage, running or reusing the stages before it; a finished run of the same stage,
-        config and inputs is reused (--force STAGE redoes it)."""
+        """Stage dm or cb: train DM or the cerebellum, running or reusing the stages before it; a
+        finished run of the same stage, config and inputs is reused (--force STAGE redoes it)."""
         from ..protocols.pipeline import cb_stage, dm_stage
 
         stages = {"dm": dm_stage, "cb": cb_stage}
@@ -121,16 +123,9 @@ def register(app: typer.Typer) -> None:
             p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
             run_dir = _guard(lambda: stages[stage](p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
-        if stage == "dm":
-            check = metrics["map_check"]
-            out.print(f"DM trained on {metrics['samples']} samples → {run_dir}", markup=False, highlight=False)
-            out.print(f"map check (q̇ through MuJoCo's Jacobian vs v*): mean {check['mean_deg']:.1f}°, "
-                      f"median {check['median_deg']:.1f}°, 90th percentile {check['p90_deg']:.1f}°, "
-                      f"speed {check['speed_ratio_median']:.2f} × reference", markup=False, highlight=False)
-        else:
-            e = ", ".join(f"{x:.1f}" for x in metrics["e_pred_by_repetition_deg"])
-            out.print(f"cerebellum trained on {len(metrics['trials'])} reaches → {run_dir}", markup=False, highlight=False)
-            out.print(f"mean e_pred per training repetition (deg): {e}", markup=False, highlight=False)
+        first, *rest = tables.dm_summary(metrics) if stage == "dm" else tables.cb_summary(metrics)
+        for line in [f"{first} → {run_dir}", *rest]:
+            out.print(line, markup=False, highlight=False)
 
     evaluate = typer.Typer(help="Run an evaluation experiment end to end.", no_args_is_help=True)
     app.add_typer(evaluate, name="eval")
@@ -146,7 +141,8 @@ def register(app: typer.Typer) -> None:
                jobs: Optional[int] = typer.Option(
                    None, "--jobs", min=1, help="Worker processes for the test's conditions (default: the cores "
                    "available; 1: all in this process). The results do not depend on it.")) -> None:
-        """The radial (8-target star) experiment: every stage it needs, then the reaches, every condition paired reach by reach."""
+        """The radial (8-target star) experiment: its stages babble, dm, cb and radial (the test, every
+        condition paired reach by reach), each reused when a finished run of it matches."""
         from ..analysis.radial_report import write_radial_figures
         from ..protocols.evaluate import radial_stage
         from ..protocols.parallel import default_jobs
@@ -159,80 +155,11 @@ def register(app: typer.Typer) -> None:
             run_dir = _guard(lambda: radial_stage(p))
         metrics = json.loads((run_dir / "metrics.json").read_text())
         figures = write_radial_figures(run_dir)
-        out.print(_radial_table(metrics))
-        out.print(_improvement_table(metrics))
-        out.print(_rates_table(metrics["rates"]["cerebellum_test"]))
+        for table in tables.radial_tables(metrics):
+            out.print(table)
         out.print("figures: " + ", ".join(str(f) for f in figures), markup=False, highlight=False)
         out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
                   markup=False, highlight=False)
-
-
-def _rates_table(measured: dict) -> Table:
-    from ..analysis.plots import rate_table_vs_paper
-
-    table = Table(title="cerebellar firing rates during the test, beside the paper's")
-    for col in ("population", "ours", "paper's model", "biology cited"):
-        table.add_column(col)
-    for row in rate_table_vs_paper(measured):
-        table.add_row(*row)
-    return table
-
-
-def _num(x, scale: float = 1.0, fmt: str = ".2f", unit: str = "") -> str:
-    """A figure for a table, or "–" where it does not exist (nothing reached, nothing to compare)."""
-    if x is None or x != x:
-        return "–"
-    return f"{x * scale:{fmt}}{unit}"
-
-
-def _improvement_table(metrics: dict) -> Table:
-    """Ours beside the paper's: "reduced by" as (DM − DMCB)/DMCB, the plain ratio, e_pred; then the
-    controls: the lesioned cerebellum, the ideal model and the cerebellum's share of its gain."""
-    n = len(metrics["targets_m"])
-    table = Table(title="what the cerebellum buys, beside the paper")
-    for col in ("figure", "DM", "DM+CB", "reduced by", "ratio DM/DMCB", "directions better", "paper"):
-        table.add_column(col, justify="left" if col == "figure" else "right")
-    for key, unit, scale, paper in (("max_deviation", "mm", 1000.0, "max_deviation_improvement_pct"),
-                                     ("execution_time", "s", 1.0, "execution_time_improvement_pct")):
-        m = metrics["improvement"][key]
-        table.add_row(f"{key.replace('_', ' ')} ({unit})", _num(m["dm"], scale), _num(m["dmcb"], scale),
-                      _num(m["reduction_pct"], fmt=".0f", unit=" %"), _num(m["ratio"]),
-                      f"{m['directions_better']} of {n}", f"≈ {metrics['paper'][paper]:.0f} %")
-    e = ", ".join(_num(x, fmt=".0f", unit="°") for x in metrics["e_pred_by_training_repetition_deg"])
-    lines = [f"mean e_pred per training repetition: {e}"]
-    for name, label in (("cerebellum_share", "lesioned"), ("ideal_vs_intact", "ideal")):
-        share = metrics.get(name)
-        if share:
-            dev, time = share["max_deviation"], share["execution_time"]
-            lines.append(f"{'cerebellum lesioned (ṽ ≡ 0)' if label == 'lesioned' else 'ideal forward model'}: "
-                         f"{_num(dev[label], 1000)} mm, {_num(time[label])} s; the intact cerebellum is better in "
-                         f"{dev['directions_better']} and {time['directions_better']} of {n} directions")
-    soi = metrics.get("share_of_ideal")
-    if soi:
-        lines.append(f"share of the ideal model's gain over the lesion: deviation {_num(soi['max_deviation'])}, "
-                     f"time {_num(soi['execution_time'])} (– where the ideal model gains nothing)")
-    table.caption = "\n".join(lines)
-    return table
-
-
-def _radial_table(metrics: dict) -> Table:
-    """One row per direction; each cell holds every condition's figure, in the caption's order."""
-    conditions = list(metrics["conditions"])
-    table = Table(title="radial reaching, per direction", caption="each cell: " + " / ".join(conditions))
-    for col in ("direction", "success (%)", "max deviation (mm)", "execution time (s)"):
-        table.add_column(col, justify="right")
-    n = len(metrics["conditions"][conditions[0]]["per_direction"])
-    fmt = lambda x, scale=1.0, p=1: "-" if x is None or x != x else f"{x * scale:.{p}f}"  # noqa: E731
-
-    def cells(rows: list[dict]) -> list[str]:
-        return [" / ".join(f"{100 * r['success']:.0f}" for r in rows),
-                " / ".join(fmt(r["max_deviation_m"], 1000) for r in rows),
-                " / ".join(fmt(r["execution_time_s"], p=2) for r in rows)]
-
-    for k in range(n):
-        table.add_row(f"{360 * k // n}°", *cells([metrics["conditions"][c]["per_direction"][k] for c in conditions]))
-    table.add_row("mean", *cells([metrics["conditions"][c]["mean"] for c in conditions]), style="bold")
-    return table
 
 
 def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, jobs: int = 1) -> None:
@@ -258,7 +185,7 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
         with progress() as bar:
             p = _pipeline(experiment, [*(overrides or ()), point], runs_dir, force, bar, overlay, jobs)
             p0 = p0 or p
-            bar.console.print(f"sweep point {point}", markup=False, highlight=False)
+            narrate(bar)(f"sweep point {point}")
             return _guard(lambda: radial_stage(p))
 
     rows = run_sweep(field, values, radial_for)

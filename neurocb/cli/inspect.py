@@ -1,22 +1,29 @@
-"""`neurocb inspect RUN_DIR`: a run's status, provenance, log topics and firing rates."""
+"""`neurocb inspect RUN_DIR`: a run's status, provenance, log topics, and what it measured: a
+simulation's firing rates, an experiment stage's results as the command that ran it printed them
+(`tables.stage_report`), an optimiser stage's tables."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional
 
 import typer
 from rich.table import Table
 
-from .common import fail, out, rates_table
+from . import tables
+from .common import RunsDirLookupOption, fail, find_run_dir, out
 
 
 def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
             repair: bool = typer.Option(False, "--repair", help="Rewrite a log cut short (its process killed) "
-                                        "into a complete one, keeping the cut file as log.mcap.truncated.")) -> None:
-    """Summarise a run: status, provenance, MCAP topics with message counts, firing rates."""
+                                        "into a complete one, keeping the cut file as log.mcap.truncated."),
+            runs_dir: Optional[Path] = RunsDirLookupOption) -> None:
+    """Summarise a run: status, provenance, MCAP topics with message counts, and what it measured
+    (firing rates; a babble, dm, cb or radial stage's results; an optimise stage's tables)."""
     from ..runs import load_run, observed_status, summarize
     from ..runs.mcapread import repair as repair_log
 
+    run_dir = find_run_dir(run_dir, runs_dir)
     if not (run_dir / "run.json").is_file():
         fail(f"{run_dir}: not a run directory (no run.json)")
     info = load_run(run_dir)
@@ -53,9 +60,8 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
         if summary.get("attachments"):
             out.print("attachments: " + ", ".join(a if isinstance(a, str) else a.get("name", "?")
                                                   for a in summary["attachments"]), highlight=False)
-    metrics = info.get("metrics") or {}
-    if "populations" in metrics:
-        out.print(rates_table(metrics["populations"], "firing rates"))
+    for item in tables.stage_report(info.get("stage"), info.get("metrics") or {}):
+        out.print(item, **({"markup": False, "highlight": False} if isinstance(item, str) else {}))
 
 
 def register(app: typer.Typer) -> None:

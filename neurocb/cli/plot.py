@@ -1,6 +1,6 @@
 """`neurocb plot RUN_DIR`: figures of a run (raster, rates, trajectory) and rates vs the paper.
 
-Self-contained (it imports no other command module); matplotlib is imported only when the
+It imports no other command module, only `common`; matplotlib is imported only when the
 command runs.
 """
 
@@ -13,6 +13,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from .common import RunsDirLookupOption, find_run_dir
+
 _out = Console()
 
 
@@ -24,11 +26,13 @@ def plot(
     t0: Optional[float] = typer.Option(None, "--t0", help="Window start in s of simulated time (default 0)."),
     t1: Optional[float] = typer.Option(None, "--t1", help="Window end in s (default: end of the run)."),
     table: bool = typer.Option(True, help="Print measured firing rates next to the paper's."),
+    runs_dir: Optional[Path] = RunsDirLookupOption,
 ) -> None:
     """Write RUN_DIR/figures/*.png (raster, rates, trajectory); print their paths and a rate table."""
     from ..analysis.plots import rate_table_vs_paper
     from ..analysis.report import FIGURES_DIR, figures_from_data, load_run_data, measured_rates
 
+    run_dir = find_run_dir(run_dir, runs_dir)
     try:
         data = load_run_data(run_dir, populations, t0, t1)
     except ValueError as exc:

@@ -8,7 +8,8 @@ from typing import Optional
 import typer
 
 from ..config import NetworkConfig, config_hash, dump_yaml
-from .common import RunsDirOption, SetOption, fail, interrupted_status, load, out, parse_duration_ms, progress, rates_table
+from .common import RunsDirOption, SetOption, fail, interrupted_status, load, out, parse_duration_ms, progress
+from .tables import population_rates
 
 
 def simulate(config: Path = typer.Argument(..., help="A network config (kind: network)."),
@@ -51,7 +52,7 @@ def simulate(config: Path = typer.Argument(..., help="A network config (kind: ne
         fail(f"simulation failed: {exc}", 1)
     except KeyboardInterrupt as exc:
         fail("interrupted: the run directory is marked interrupted and its log is readable", interrupted_status(exc))
-    out.print(rates_table(metrics["populations"], f"{cfg.name}: {metrics['duration_s']:g} s simulated"))
+    out.print(population_rates(metrics["populations"], f"{cfg.name}: {metrics['duration_s']:g} s simulated"))
     out.print(f"{metrics['neurons']} neurons, {metrics['synapses']} synapses, backend {metrics['backend']}: "
               f"{metrics['run_wall_s']:.2f} s wall, {metrics['realtime_factor']:.1f}× real time",
               markup=False, highlight=False)

@@ -13,7 +13,8 @@ from .common import SetOption
 
 def validate(files: list[Path] = typer.Argument(..., help="Config files to check."),
              overrides: Optional[list[str]] = SetOption) -> None:
-    """Check config files; print every problem as file:line: field: message."""
+    """Check config files of any kind (network, robot, dm, experiment, optimise-<layer>, overlay: the
+    best.yaml of `neurocb optimise`); print every problem as file:line: field: message."""
     problems = 0
     for path in files:
         try:

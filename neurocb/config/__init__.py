@@ -1,7 +1,7 @@
 """Declarative configs: pydantic schemas and a YAML loader with `file:line` errors.
 
 `load_config(path)` reads any top-level config file and validates it against the schema its
-`kind` names (`network`, `robot`, `dm`, `experiment`), including the cross-reference checks a schema declares with
+`kind` names (`network`, `robot`, `dm`, `experiment`, `optimise-<layer>`, `overlay`), including the cross-reference checks a schema declares with
 a `reference_issues()` method.
 """
 
@@ -15,12 +15,12 @@ from pydantic import BaseModel
 from .load import ConfigError, ConfigIssue, config_hash, dump_yaml, locate_issues, read_yaml, validate_data
 from .dm import DMConfig
 from .experiment import ExperimentConfig
-from .optimise import STAGE_KINDS
+from .optimise import STAGE_KINDS, Overlay
 from .robot import RobotConfig
 from .schema import NetworkConfig
 
 KINDS: dict[str, type[BaseModel]] = {"network": NetworkConfig, "robot": RobotConfig, "experiment": ExperimentConfig,
-                                    "dm": DMConfig, **STAGE_KINDS}
+                                    "dm": DMConfig, "overlay": Overlay, **STAGE_KINDS}
 
 __all__ = ["KINDS", "ConfigError", "ConfigIssue", "DMConfig", "ExperimentConfig", "NetworkConfig", "RobotConfig", "config_hash",
            "dump_yaml", "load_config"]

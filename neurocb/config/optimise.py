@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, StrictFloat, StrictInt, model_validator
 
 from .schema import Strict
 
@@ -147,6 +147,23 @@ class OptimiseConfig(Strict):
     gc: GCStage | None = None
     pc: PCStage | None = None
     dcn: DCNStage | None = None
+
+
+class Overlay(Strict):
+    """A stage's winners, ``best.yaml`` of `neurocb optimise` (`neurocb.optimise.overlay`), or one
+    written by hand: experiment paths → numbers, applied as ``--set path=value`` by ``--overlay``.
+    Only `kind` and `set` are needed; the rest is what the optimiser records of the winner."""
+
+    kind: Literal["overlay"] = "overlay"
+    values: dict[str, StrictFloat | StrictInt] = Field(alias="set")
+    note: str | None = None
+    experiment: str | None = None
+    layer: Literal["mf", "gc", "pc", "dcn"] | None = None
+    loss: float | None = None
+    trial: int | None = Field(None, ge=0)
+    start_loss: float | None = None
+    terms: dict[str, float] = Field(default_factory=dict)
+    frozen: list[str] = Field(default_factory=list)
 
 
 STAGE_KINDS.update({"optimise-mf": MFStage, "optimise-gc": GCStage, "optimise-pc": PCStage, "optimise-dcn": DCNStage})

@@ -25,8 +25,8 @@ from typing import Any
 
 import yaml
 
-from ..config import ConfigError, ExperimentConfig, load_config
-from ..config.load import ConfigIssue
+from ..config import ExperimentConfig, load_config
+from ..config.optimise import Overlay
 
 __all__ = ["format_value", "to_overrides", "write_overlay", "read_overlay", "overlay_overrides", "load_experiment"]
 
@@ -63,27 +63,16 @@ def write_overlay(path: str | os.PathLike, params: Mapping[str, float], note: st
 
 
 def read_overlay(path: str | os.PathLike) -> dict[str, float]:
-    """The ``set`` mapping of an overlay file.
+    """The ``set`` mapping of an overlay file, checked by the config loader (`config.optimise.Overlay`).
 
     Raises
     ------
     ConfigError
-        When the file is missing, not an overlay, or its ``set`` is not a mapping of numbers.
+        When the file is missing, not an overlay, or its ``set`` is not a mapping of numbers;
+        each issue names the file, line and field.
     """
-    shown = str(path)
-    try:
-        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError([ConfigIssue(shown, None, "", "overlay file not found")]) from None
-    except yaml.YAMLError as exc:
-        raise ConfigError([ConfigIssue(shown, None, "", f"invalid YAML: {exc}")]) from None
-    if not isinstance(doc, dict) or doc.get("kind") != "overlay":
-        raise ConfigError([ConfigIssue(shown, None, "kind", "expected an overlay file (kind: overlay)")])
-    entries = doc.get("set")
-    if not isinstance(entries, dict) or not all(
-            isinstance(k, str) and isinstance(v, (int, float)) and not isinstance(v, bool) for k, v in entries.items()):
-        raise ConfigError([ConfigIssue(shown, None, "set", "expected a mapping of config path → number")])
-    return {k: float(v) for k, v in entries.items()}
+    cfg = load_config(path, expect=Overlay)
+    return {k: float(v) for k, v in cfg.values.items()}
 
 
 def overlay_overrides(paths: Sequence[str | os.PathLike]) -> list[str]:
