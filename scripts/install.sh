@@ -26,10 +26,15 @@ else
   fi
   py=".venv/bin/python"
 fi
+# A .venv/ left without pip (a venv made before python3.X-venv was installed) is made again.
+make_venv=""
+if [ -z "${VIRTUAL_ENV:-}" ] && ! "$py" -m pip --version >/dev/null 2>&1; then
+  make_venv=1
+fi
 
 DEBIAN_PACKAGES=(libegl1 libgl1-mesa-dri libopengl0)
 # Debian splits venv's pip bootstrap (ensurepip) out of its python3 into python3.X-venv.
-if [ ! -x "$py" ] && ! "$base" -c 'import ensurepip' >/dev/null 2>&1; then
+if [ -n "$make_venv" ] && ! "$base" -c 'import ensurepip' >/dev/null 2>&1; then
   DEBIAN_PACKAGES+=("$("$base" -c 'import sys; print("python%d.%d-venv" % sys.version_info[:2])')")
 fi
 
@@ -48,13 +53,13 @@ else
   echo "not a Debian system: install EGL + Mesa (libEGL, libGL DRI drivers, libOpenGL) yourself" >&2
 fi
 
-if [ ! -x "$py" ]; then
+if [ -n "$make_venv" ]; then
   "$base" -c 'import sys; sys.exit(sys.version_info < (3, 10))' || {
     echo "error: $base is Python $("$base" -c 'import platform; print(platform.python_version())'); neurocb needs >= 3.10 (set PYTHON=...)" >&2
     exit 1
   }
   echo "creating the project's virtual environment .venv/ with $base"
-  "$base" -m venv .venv
+  "$base" -m venv --clear .venv
 fi
 
 "$py" -m pip install -q --disable-pip-version-check -e ".[$extras]"
