@@ -60,11 +60,15 @@ def population_rates(populations: Mapping[str, Mapping[str, float]], title: str)
     return table
 
 
-def rates_vs_paper(measured: Mapping[str, Mapping[str, Any]], title: str) -> Table:
-    """Our rates beside the paper's model and the biology it cites (docs/model.md §10)."""
+def rates_vs_paper(measured: Mapping[str, Mapping[str, Any]], during: str,
+                   over: Mapping[str, Any] | None = None) -> Table:
+    """Our rates beside the paper's model and the biology it cites (docs/model.md §10), titled with
+    the window they were measured over: `over` (``metrics.json``'s ``rates_over``, where the run
+    states it: what and how many seconds of network time), else `during` ("the test")."""
     from ..analysis.plots import rate_table_vs_paper
 
-    table = Table(title=title)
+    window = f"over {over['what']} ({over['network_time_s']:.1f} s of network time)" if over else f"during {during}"
+    table = Table(title=f"cerebellar firing rates {window}, beside the paper's")
     for col in ("population", "ours", "paper's model", "biology cited"):
         table.add_column(col)
     for row in rate_table_vs_paper(measured):
@@ -148,8 +152,9 @@ def radial_table(metrics: Mapping[str, Any]) -> Table:
 
 def radial_tables(metrics: Mapping[str, Any]) -> list[Table]:
     """What `eval radial` prints of its test: per direction, against the paper, the test's rates."""
+    over = (metrics.get("rates_over") or {}).get("cerebellum_test")
     return [radial_table(metrics), improvement_table(metrics),
-            rates_vs_paper(metrics["rates"]["cerebellum_test"], "cerebellar firing rates during the test, beside the paper's")]
+            rates_vs_paper(metrics["rates"]["cerebellum_test"], "the test", over)]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -219,7 +224,7 @@ def stage_report(stage: str | None, metrics: Mapping[str, Any]) -> list[Table | 
     if stage.startswith("cb") and "e_pred_by_repetition_deg" in metrics:
         out: list[Table | str] = cb_summary(metrics)
         if metrics.get("rates"):
-            out.append(rates_vs_paper(metrics["rates"], "cerebellar firing rates during training, beside the paper's"))
+            out.append(rates_vs_paper(metrics["rates"], "training", metrics.get("rates_over")))
         return out
     if stage == "radial" and "conditions" in metrics:
         return radial_tables(metrics)
