@@ -96,8 +96,10 @@ def register(app: typer.Typer) -> None:
     def babble(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
                overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
                force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
-        """Stage babble, motor babbling: random joint targets, straight joint-space moves, every cycle
-        sensed (a finished babbling run of the same config is reused; --force babble redoes it)."""
+        """Stage babble: motor babbling, random joint targets, every cycle sensed.
+
+        Straight joint-space moves to random joint targets; a finished babbling run of the same
+        config is reused (--force babble redoes it)."""
         from ..protocols.pipeline import babble_stage
 
         with progress() as bar:
@@ -112,8 +114,10 @@ def register(app: typer.Typer) -> None:
                                         "(the cerebellum, after babble and dm)"),
               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
-        """Stage dm or cb: train DM or the cerebellum, running or reusing the stages before it; a
-        finished run of the same stage, config and inputs is reused (--force STAGE redoes it)."""
+        """Stage dm or cb: train DM or the cerebellum, after the stages before it.
+
+        The stages before it are run or reused; a finished run of the same stage, config and inputs
+        is reused (--force STAGE redoes it)."""
         from ..protocols.pipeline import cb_stage, dm_stage
 
         stages = {"dm": dm_stage, "cb": cb_stage}
@@ -141,8 +145,10 @@ def register(app: typer.Typer) -> None:
                jobs: Optional[int] = typer.Option(
                    None, "--jobs", min=1, help="Worker processes for the test's conditions (default: the cores "
                    "available; 1: all in this process). The results do not depend on it.")) -> None:
-        """The radial (8-target star) experiment: its stages babble, dm, cb and radial (the test, every
-        condition paired reach by reach), each reused when a finished run of it matches."""
+        """The radial (8-target star) experiment: stages babble, dm, cb, radial (the test).
+
+        Each stage is reused when a finished run of it matches; the test pairs every condition
+        reach by reach."""
         from ..analysis.radial_report import write_radial_figures
         from ..protocols.evaluate import radial_stage
         from ..protocols.parallel import default_jobs

@@ -18,8 +18,10 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
             repair: bool = typer.Option(False, "--repair", help="Rewrite a log cut short (its process killed) "
                                         "into a complete one, keeping the cut file as log.mcap.truncated."),
             runs_dir: Optional[Path] = RunsDirLookupOption) -> None:
-    """Summarise a run: status, provenance, MCAP topics with message counts, and what it measured
-    (firing rates; a babble, dm, cb or radial stage's results; an optimise stage's tables)."""
+    """Summarise a run: status, provenance, MCAP topics with message counts, what it measured.
+
+    What it measured: a simulation's firing rates; a babble, dm, cb or radial stage's results, as
+    the command that ran it printed them; an optimise stage's tables."""
     from ..runs import load_run, observed_status, summarize
     from ..runs.mcapread import repair as repair_log
 

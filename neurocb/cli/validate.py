@@ -13,8 +13,10 @@ from .common import SetOption
 
 def validate(files: list[Path] = typer.Argument(..., help="Config files to check."),
              overrides: Optional[list[str]] = SetOption) -> None:
-    """Check config files of any kind (network, robot, dm, experiment, optimise-<layer>, overlay: the
-    best.yaml of `neurocb optimise`); print every problem as file:line: field: message."""
+    """Check config files; print every problem as file:line: field: message.
+
+    Any kind: network, robot, dm, experiment, optimise-<layer>, and overlay (the best.yaml of
+    `neurocb optimise`)."""
     problems = 0
     for path in files:
         try:
