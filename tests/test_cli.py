@@ -296,3 +296,22 @@ def test_validate_accepts_the_optimisers_overlays_and_places_their_mistakes(tmp_
     res = runner.invoke(app, ["validate", str(bad)])
     assert res.exit_code == 2
     assert re.search(r"bad\.yaml:4: set\.cerebellum\.populations\.MF\.d: expected a number", res.output), res.output
+
+
+def test_every_relative_import_of_the_cli_resolves():
+    """Imports inside the commands' functions (made lazily, so a broken one would surface only
+    when the command runs) name modules and names that exist: `..analysis`, not `.analysis`,
+    from `neurocb.cli`."""
+    import ast
+    import importlib
+    import importlib.util
+
+    for path in (ROOT / "neurocb" / "cli").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = "neurocb.cli" if node.level == 1 else "neurocb.cli".rsplit(".", node.level - 1)[0]
+                name = f"{base}.{node.module}" if node.module else base
+                module = importlib.import_module(name)
+                for alias in node.names:
+                    assert hasattr(module, alias.name) or importlib.util.find_spec(f"{name}.{alias.name}"), \
+                        f"{path.name}:{node.lineno}: {name} has no {alias.name}"
