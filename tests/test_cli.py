@@ -156,14 +156,17 @@ def test_a_killed_run_shows_as_crashed(tmp_path):
     assert runner.invoke(app, ["inspect", str(run_dir)]).output.count("status: running") == 1
     live = runner.invoke(app, ["inspect", str(run_dir), "--repair"])
     assert live.exit_code == 2 and "still running" in live.output and not (run_dir / "log.mcap.truncated").exists()
+    from neurocb.runs import summarize
+
+    deadline = time.time() + 60                 # a busy machine may take a while to finish a chunk
+    while time.time() < deadline and summarize(run_dir / "log.mcap")["message_count"] == 0:
+        time.sleep(0.5)
     proc.kill()
     proc.communicate(timeout=60)
     assert json.loads((run_dir / "run.json").read_text())["status"] == "running"
     result = runner.invoke(app, ["inspect", str(run_dir)])
     assert result.exit_code == 0, result.output
     assert "status: crashed" in result.output and f"process {proc.pid}" in result.output
-    from neurocb.runs import summarize
-
     cut = summarize(run_dir / "log.mcap")
     assert cut["truncated"] and cut["message_count"] > 0
     repaired = runner.invoke(app, ["inspect", str(run_dir), "--repair"])
