@@ -108,9 +108,12 @@ def test_inspect_shows_what_each_stage_of_an_experiment_measured(tmp_path):
     assert f"DM trained on {dm['samples']} samples" in text and f"mean {dm['map_check']['mean_deg']:.1f}°" in text
     cb, text = shown["cb"]
     assert ", ".join(f"{x:.1f}" for x in cb["e_pred_by_repetition_deg"]) in text
-    assert "firing rates during training" in text and f"mean {cb['rates']['DCN']['mean_hz']:.3g}" in text
+    window = f"over {cb['rates_over']['what']}" if cb.get("rates_over") else "during training"
+    assert f"firing rates {window}" in text and f"mean {cb['rates']['DCN']['mean_hz']:.3g}" in text
     radial, text = shown["radial"]
-    assert "radial reaching, per direction" in text and "firing rates during the test" in text
+    over = (radial.get("rates_over") or {}).get("cerebellum_test")
+    window = f"over {over['what']}" if over else "during the test"
+    assert "radial reaching, per direction" in text and f"firing rates {window}" in text
     assert f"mean {radial['rates']['cerebellum_test']['PC']['mean_hz']:.3g}" in text
     share = radial["cerebellum_share"]
     assert (f"better in {share['max_deviation']['directions_better']} of 2 directions by max deviation, "
