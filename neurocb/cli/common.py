@@ -1,5 +1,6 @@
-"""What every `neurocb` command shares: the consoles, the `--set` and `--runs-dir` options, one-line
-errors and exit statuses, config loading and progress bars.
+"""What every `neurocb` command shares: the consoles, the `--set` and `--runs-dir` options (and
+`find_run_dir` for the commands that read a run), one-line errors and exit statuses, config
+loading, progress bars and the messages printed beside them (`narrate`).
 
 It imports none of the command modules (they import it), so the commands form a tree rather than
 a circle. User errors (a bad config, a missing file) print `file:line: field: what was expected`
@@ -26,7 +27,6 @@ err = Console(stderr=True)
 SetOption = typer.Option(None, "--set", help="Override a config value: path.to.field=value (repeatable).")
 RunsDirOption = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR",
                              help="Where run directories go (default ./runs).")
-
 RunsDirLookupOption = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR",
                                    help="The runs folder RUN_DIR may also be given relative to, e.g. "
                                    "radial/20261215-103754-radial (default ./runs).")
