@@ -156,14 +156,17 @@ def test_a_killed_run_shows_as_crashed(tmp_path):
     assert runner.invoke(app, ["inspect", str(run_dir)]).output.count("status: running") == 1
     live = runner.invoke(app, ["inspect", str(run_dir), "--repair"])
     assert live.exit_code == 2 and "still running" in live.output and not (run_dir / "log.mcap.truncated").exists()
+    from neurocb.runs import summarize
+
+    deadline = time.time() + 60                 # a busy machine may take a while to finish a chunk
+    while time.time() < deadline and summarize(run_dir / "log.mcap")["message_count"] == 0:
+        time.sleep(0.5)
     proc.kill()
     proc.communicate(timeout=60)
     assert json.loads((run_dir / "run.json").read_text())["status"] == "running"
     result = runner.invoke(app, ["inspect", str(run_dir)])
     assert result.exit_code == 0, result.output
     assert "status: crashed" in result.output and f"process {proc.pid}" in result.output
-    from neurocb.runs import summarize
-
     cut = summarize(run_dir / "log.mcap")
     assert cut["truncated"] and cut["message_count"] > 0
     repaired = runner.invoke(app, ["inspect", str(run_dir), "--repair"])
@@ -232,3 +235,86 @@ def test_a_stage_killed_midway_is_crashed_then_redone_alone_to_the_same_numbers(
     assert all(f"{s}: reusing" in again.stdout for s in before) and f"{stage}: running" in again.stdout
     completed = [d for d in tmp_path.glob("radial/*-radial") if json.loads((d / "run.json").read_text())["status"] == "completed"]
     assert (completed[0] / "metrics.json").read_bytes() == uninterrupted
+
+
+def test_cli_modules_form_a_tree_under_common():
+    """The shared modules (`common`: options, errors, progress; `tables`: what a stage's results
+    print as) import no command module, and no command module imports another: the package's
+    only edges are command → shared and __init__ → all."""
+    import ast
+
+    package = ROOT / "neurocb" / "cli"
+    shared = {"common", "tables"}
+    commands = {p.stem for p in package.glob("*.py")} - {"__init__", "__main__"} - shared
+    assert commands == {"validate", "simulate", "inspect", "render", "experiment", "optimise", "plot"}
+    for path in package.glob("*.py"):
+        if path.stem in ("__init__", "__main__"):
+            continue
+        imported = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                imported |= {node.module} if node.module else {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("neurocb.cli"):
+                imported.add(node.module.removeprefix("neurocb.cli").lstrip(".") or "__init__")
+        allowed = set() if path.stem == "common" else {"common"} if path.stem in shared else shared
+        assert imported <= allowed, f"{path.name} imports {sorted(imported)}"
+
+
+def test_every_command_is_on_the_console_script_and_python_m():
+    res = subprocess.run([os.sys.executable, "-m", "neurocb.cli", "--help"], capture_output=True, text=True,
+                         cwd=ROOT, timeout=120, env={**os.environ, "COLUMNS": "200"})
+    assert res.returncode == 0, res.stderr
+    for command in ("validate", "simulate", "inspect", "render", "babble", "train", "eval", "optimise", "plot"):
+        assert re.search(rf"│ {command} ", res.stdout), command
+
+
+def test_inspect_and_plot_find_a_run_under_the_runs_folder(tmp_path):
+    """RUN_DIR relative to --runs-dir ($NEUROCB_RUNS_DIR): the same run as its full path."""
+    runs = tmp_path / "runs"
+    assert runner.invoke(app, ["simulate", str(CEREBELLUM), "--duration", "200ms", "--runs-dir", str(runs)]).exit_code == 0
+    (run_dir,) = (runs / "cerebellum").iterdir()
+    name = f"cerebellum/{run_dir.name}"
+    by_path = runner.invoke(app, ["inspect", str(run_dir)])
+    by_name = runner.invoke(app, ["inspect", name, "--runs-dir", str(runs)])
+    assert by_name.exit_code == 0 and by_name.output == by_path.output and "firing rates" in by_name.output
+    from_env = runner.invoke(app, ["inspect", name], env={"NEUROCB_RUNS_DIR": str(runs)})
+    assert from_env.exit_code == 0 and from_env.output == by_path.output
+    missing = runner.invoke(app, ["inspect", "cerebellum/nothing", "--runs-dir", str(runs)])
+    assert missing.exit_code == 2 and "cerebellum/nothing: not a run directory" in missing.output
+    plotted = runner.invoke(app, ["plot", name, "--runs-dir", str(runs), "--no-table", "-p", "MF"])
+    assert plotted.exit_code == 0, plotted.output
+    assert all(Path(line).is_file() and Path(line).parent == run_dir / "figures" for line in plotted.stdout.split())
+
+
+def test_validate_accepts_the_optimisers_overlays_and_places_their_mistakes(tmp_path):
+    from neurocb.optimise.overlay import write_overlay
+
+    good = write_overlay(tmp_path / "best.yaml", {"cerebellum.populations.MF.d": 9.0}, note="a note",
+                         experiment="radial", layer="mf", loss=0.5, trial=0, start_loss=0.5, terms={"O1_1": 0.5},
+                         frozen=[])
+    res = runner.invoke(app, ["validate", str(good)])
+    assert res.exit_code == 0 and "ok (overlay" in res.output, res.output
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("kind: overlay\nlayer: mf\nset:\n  cerebellum.populations.MF.d: fast\n")
+    res = runner.invoke(app, ["validate", str(bad)])
+    assert res.exit_code == 2
+    assert re.search(r"bad\.yaml:4: set\.cerebellum\.populations\.MF\.d: expected a number", res.output), res.output
+
+
+def test_every_relative_import_of_the_cli_resolves():
+    """Imports inside the commands' functions (made lazily, so a broken one would surface only
+    when the command runs) name modules and names that exist: `..analysis`, not `.analysis`,
+    from `neurocb.cli`."""
+    import ast
+    import importlib
+    import importlib.util
+
+    for path in (ROOT / "neurocb" / "cli").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = "neurocb.cli" if node.level == 1 else "neurocb.cli".rsplit(".", node.level - 1)[0]
+                name = f"{base}.{node.module}" if node.module else base
+                module = importlib.import_module(name)
+                for alias in node.names:
+                    assert hasattr(module, alias.name) or importlib.util.find_spec(f"{name}.{alias.name}"), \
+                        f"{path.name}:{node.lineno}: {name} has no {alias.name}"

@@ -25,8 +25,8 @@ from typing import Any
 
 import yaml
 
-from ..config import ConfigError, ExperimentConfig, load_config
-from ..config.load import ConfigIssue
+from ..config import ExperimentConfig, load_config
+from ..config.optimise import Overlay
 
 __all__ = ["format_value", "to_overrides", "write_overlay", "read_overlay", "overlay_overrides", "load_experiment"]
 
@@ -48,37 +48,31 @@ def to_overrides(params: Mapping[str, float]) -> list[str]:
     return [f"{path}={format_value(v)}" for path, v in params.items()]
 
 
-def write_overlay(path: str | os.PathLike, params: Mapping[str, float], **info: Any) -> Path:
-    """Write an overlay file: `info` fields (experiment, layer, loss, terms …) then ``set``."""
+def write_overlay(path: str | os.PathLike, params: Mapping[str, float], note: str | None = None,
+                  **info: Any) -> Path:
+    """Write an overlay file: `info` fields (experiment, layer, loss, terms …) then ``set``; a
+    `note` goes into the file both as a comment at its top and as its ``note`` field."""
     path = Path(path)
-    doc = {"kind": "overlay", **info, "set": {k: float(v) for k, v in params.items()}}
-    path.write_text("# neurocb optimise: winning hyperparameters; apply with --overlay " + path.name + "\n"
-                    + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    doc = {"kind": "overlay", **({"note": note} if note else {}), **info,
+           "set": {k: float(v) for k, v in params.items()}}
+    head = "# neurocb optimise: winning hyperparameters; apply with --overlay " + path.name + "\n"
+    if note:
+        head += f"# NOTE: {note}\n"
+    path.write_text(head + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True), encoding="utf-8")
     return path
 
 
 def read_overlay(path: str | os.PathLike) -> dict[str, float]:
-    """The ``set`` mapping of an overlay file.
+    """The ``set`` mapping of an overlay file, checked by the config loader (`config.optimise.Overlay`).
 
     Raises
     ------
     ConfigError
-        When the file is missing, not an overlay, or its ``set`` is not a mapping of numbers.
+        When the file is missing, not an overlay, or its ``set`` is not a mapping of numbers;
+        each issue names the file, line and field.
     """
-    shown = str(path)
-    try:
-        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError([ConfigIssue(shown, None, "", "overlay file not found")]) from None
-    except yaml.YAMLError as exc:
-        raise ConfigError([ConfigIssue(shown, None, "", f"invalid YAML: {exc}")]) from None
-    if not isinstance(doc, dict) or doc.get("kind") != "overlay":
-        raise ConfigError([ConfigIssue(shown, None, "kind", "expected an overlay file (kind: overlay)")])
-    entries = doc.get("set")
-    if not isinstance(entries, dict) or not all(
-            isinstance(k, str) and isinstance(v, (int, float)) and not isinstance(v, bool) for k, v in entries.items()):
-        raise ConfigError([ConfigIssue(shown, None, "set", "expected a mapping of config path → number")])
-    return {k: float(v) for k, v in entries.items()}
+    cfg = load_config(path, expect=Overlay)
+    return {k: float(v) for k, v in cfg.values.items()}
 
 
 def overlay_overrides(paths: Sequence[str | os.PathLike]) -> list[str]:

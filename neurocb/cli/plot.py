@@ -1,9 +1,8 @@
 """`neurocb plot RUN_DIR`: figures of a run (raster, rates, trajectory) and rates vs the paper;
 `neurocb report RUN_DIR|EXPERIMENT`: the figures to compare with the paper's, with an index.
 
-Kept apart from ``cli.py`` (which calls :func:`register` at its end) and self-contained: it
-imports nothing from ``cli.py``, so importing either module first works. matplotlib is imported
-only when the command runs.
+It imports no other command module, only `common`; matplotlib is imported only when the
+command runs.
 """
 
 from __future__ import annotations
@@ -14,6 +13,8 @@ from typing import Optional
 import typer
 from rich.console import Console
 from rich.table import Table
+
+from .common import RunsDirLookupOption, find_run_dir
 
 _out = Console()
 
@@ -26,6 +27,7 @@ def plot(
     t0: Optional[float] = typer.Option(None, "--t0", help="Window start in s of simulated time (default 0)."),
     t1: Optional[float] = typer.Option(None, "--t1", help="Window end in s (default: end of the run)."),
     table: bool = typer.Option(True, help="Print measured firing rates next to the paper's."),
+    runs_dir: Optional[Path] = RunsDirLookupOption,
 ) -> None:
     """Write RUN_DIR/figures/*.png and print their paths and a rate table.
 
@@ -34,9 +36,10 @@ def plot(
     every reach's distance to target; other runs as a raster, rates over time
     and the trajectory. The rates are over the network time recorded, the same
     windows as metrics.json's (stated above the table)."""
-    from .analysis.plots import rate_table_vs_paper
-    from .analysis.report import FIGURES_DIR, figures_from_data, load_run_data, measured_rates
+    from ..analysis.plots import rate_table_vs_paper
+    from ..analysis.report import FIGURES_DIR, figures_from_data, load_run_data, measured_rates
 
+    run_dir = find_run_dir(run_dir, runs_dir)
     try:
         data = load_run_data(run_dir, populations, t0, t1)
     except ValueError as exc:
@@ -73,7 +76,7 @@ def report(
     and in the test (every condition), rates beside the paper's and biology's,
     and the optimiser's progress where a study exists. The README's images:
     neurocb report runs/radial --out docs/img"""
-    from .analysis.paper_report import ReportError, find_radial_run, write_report
+    from ..analysis.paper_report import ReportError, find_radial_run, write_report
 
     try:
         radial = find_radial_run(target, runs_dir)

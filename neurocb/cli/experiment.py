@@ -1,0 +1,227 @@
+"""Experiment commands: `neurocb babble`, `neurocb train --stage dm`, `neurocb eval radial`.
+
+Each runs the stages it needs through a `protocols.stages.Pipeline`, reusing every completed
+stage whose key matches (pass `--force STAGE` to redo one), with a progress bar per stage.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+from . import tables
+from .common import RunsDirOption, SetOption, fail, interrupted_status, load, narrate, out, progress
+
+DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
+STAGES_HELP = ("babble (motor babbling), dm (DM training), cb (cerebellum training; cb-golgi, cb-basket, "
+               "cb-pf-plasticity, cb-io-dcn-plasticity, cb-mf-dcn-plasticity: the lesioned cerebella of "
+               "experiments/radial_lesions.yaml), radial (the test)")
+"""The stages `--force` takes, as `protocols.pipeline.stage_names` lists them (a test checks)."""
+
+
+def _experiment_path(path: Path) -> Path:
+    """`path` as given; the default also resolves from a source checkout when run elsewhere."""
+    if path == DEFAULT_EXPERIMENT and not path.exists():
+        checkout = Path(__file__).resolve().parents[2] / DEFAULT_EXPERIMENT
+        if checkout.exists():
+            return checkout
+    return path
+
+
+def _experiment_config(experiment: Path, overrides, overlays=()):
+    """The experiment as the command line gives it: the optimiser's overlays, then `--set`."""
+    from ..config import ConfigError, ExperimentConfig
+    from ..optimise.overlay import overlay_overrides
+
+    try:
+        tuned = overlay_overrides(overlays or ())
+    except ConfigError as exc:
+        fail(str(exc))
+    return load(_experiment_path(experiment), [*tuned, *(overrides or ())], expect=ExperimentConfig)
+
+
+def _checked_force(force) -> set[str]:
+    """The stages `--force` names, each one that exists (else a one-line error listing them)."""
+    from ..protocols.pipeline import stage_names
+
+    unknown = sorted(set(force or ()) - set(stage_names()))
+    if unknown:
+        fail(f"--force: no stage {', '.join(map(repr, unknown))}; the stages are {', '.join(stage_names())}")
+    return set(force or ())
+
+
+def _pipeline(experiment: Path, overrides, runs_dir, force, bar, overlays=(), jobs: int = 1):
+    """The experiment's `Pipeline`, each stage a task of `bar`, its messages `narrate`d."""
+    from ..protocols.stages import Pipeline
+
+    cfg = _experiment_config(experiment, overrides, overlays)
+
+    def progress(description: str, total: int):
+        task = bar.add_task(description, total=total)
+        return lambda n: bar.advance(task, n)
+
+    return Pipeline(cfg, root=runs_dir, progress=progress, force=_checked_force(force), jobs=jobs,
+                    log=narrate(bar))
+
+
+def _guard(body):
+    """Run a command body; user-facing failures become one line and an exit status."""
+    from ..models.ideal import IdealFitError
+    from ..models.smith import LoopDesignError
+    from ..robot import MarkerNotSeen, UnreachableError
+    from ..robot import SimulationError as PhysicsError
+    from ..snn import NetworkTooLarge, SimulationError
+
+    try:
+        return body()
+    except KeyboardInterrupt as exc:
+        fail("interrupted: the running stage is marked interrupted; finished stages are kept and "
+              "the next run resumes from them", interrupted_status(exc))
+    except NetworkTooLarge as exc:
+        fail(str(exc))
+    except (SimulationError, PhysicsError, MarkerNotSeen, UnreachableError, LoopDesignError, IdealFitError) as exc:
+        fail(f"failed: {type(exc).__name__}: {exc}", 1)
+
+
+def register(app: typer.Typer) -> None:
+    """Add `babble`, `train` and `eval radial` to `app`."""
+    force_option = typer.Option(None, "--force", metavar="STAGE",
+                                help=f"Redo STAGE even if cached (repeatable). The stages: {STAGES_HELP}.")
+    overlay_option = typer.Option(None, "--overlay", help="best.yaml of `neurocb optimise` to apply, "
+                                  "before --set (repeatable, in stage order)")
+
+    @app.command()
+    def babble(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
+               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
+               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
+        """Stage babble: motor babbling, random joint targets, every cycle sensed.
+
+        Straight joint-space moves to random joint targets; a finished babbling run of the same
+        config is reused (--force babble redoes it)."""
+        from ..protocols.pipeline import babble_stage
+
+        with progress() as bar:
+            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
+            run_dir = _guard(lambda: babble_stage(p))
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        out.print(f"{tables.babble_summary(metrics)} → {run_dir}", markup=False, highlight=False)
+
+    @app.command()
+    def train(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
+              stage: str = typer.Option("dm", "--stage", help="dm (the differential map, after babble) or cb "
+                                        "(the cerebellum, after babble and dm)"),
+              overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
+              force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
+        """Stage dm or cb: train DM or the cerebellum, after the stages before it.
+
+        The stages before it are run or reused; a finished run of the same stage, config and inputs
+        is reused (--force STAGE redoes it)."""
+        from ..protocols.pipeline import cb_stage, dm_stage
+
+        stages = {"dm": dm_stage, "cb": cb_stage}
+        if stage not in stages:
+            fail(f"--stage: expected one of {', '.join(stages)}, got {stage!r}")
+        with progress() as bar:
+            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
+            run_dir = _guard(lambda: stages[stage](p))
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        first, *rest = tables.dm_summary(metrics) if stage == "dm" else tables.cb_summary(metrics)
+        for line in [f"{first} → {run_dir}", *rest]:
+            out.print(line, markup=False, highlight=False)
+
+    evaluate = typer.Typer(help="Run an evaluation experiment end to end.", no_args_is_help=True)
+    app.add_typer(evaluate, name="eval")
+
+    @evaluate.command("radial")
+    def radial(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
+               overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
+               force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option,
+               sweep: Optional[str] = typer.Option(
+                   None, "--sweep", help="FIELD=V1,V2,...: the whole experiment at each value (stages cached "
+                   "per point), then a table and a figure of every condition against the value, e.g. "
+                   "robot.sensors.dead_time_cycles=1,2,4,6,8"),
+               jobs: Optional[int] = typer.Option(
+                   None, "--jobs", min=1, help="Worker processes for the test's conditions (default: the cores "
+                   "available; 1: all in this process). The results do not depend on it.")) -> None:
+        """The radial (8-target star) experiment: stages babble, dm, cb, radial (the test).
+
+        Each stage is reused when a finished run of it matches; the test pairs every condition
+        reach by reach."""
+        from ..analysis.radial_report import write_radial_figures
+        from ..protocols.evaluate import radial_stage
+        from ..protocols.parallel import default_jobs
+
+        if sweep is not None:
+            _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep, jobs or default_jobs())
+            return
+        with progress() as bar:
+            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay, jobs or default_jobs())
+            run_dir = _guard(lambda: radial_stage(p))
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        figures = write_radial_figures(run_dir)
+        for table in tables.radial_tables(metrics):
+            out.print(table)
+        out.print("figures: " + ", ".join(str(f) for f in figures), markup=False, highlight=False)
+        out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
+                  markup=False, highlight=False)
+
+
+def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, jobs: int = 1) -> None:
+    """`eval radial --sweep`: every point through the cached pipeline, then one sweep run directory
+    with `sweep.json`, `sweep.md` and `figures/sweep.png`."""
+    import yaml
+
+    from ..analysis import plots
+    from ..protocols.evaluate import radial_stage
+    from ..analysis.tables import sweep_markdown
+    from ..protocols.sweep import parse_sweep, run_sweep
+    from ..runs import start_run
+
+    try:
+        field, values = parse_sweep(sweep)
+    except ValueError as exc:
+        fail(str(exc))
+    _check_sweep_points(experiment, overrides, overlay, field, values)
+    p0 = None
+
+    def radial_for(point: str) -> Path:
+        nonlocal p0
+        with progress() as bar:
+            p = _pipeline(experiment, [*(overrides or ()), point], runs_dir, force, bar, overlay, jobs)
+            p0 = p0 or p
+            narrate(bar)(f"sweep point {point}")
+            return _guard(lambda: radial_stage(p))
+
+    rows = run_sweep(field, values, radial_for)
+    exp = p0.experiment
+    table = sweep_markdown(field, rows)
+    spec = {"field": field, "values": [yaml.safe_load(v) for v in values], "overrides": list(overrides or ())}
+    with start_run(exp.name, "sweep", config_yaml=yaml.safe_dump(spec, sort_keys=False), config_hash="sweep",
+                   seeds={"experiment": exp.seed}, root=runs_dir, mcap=False, metadata=spec) as run:
+        (run.path / "sweep.md").write_text(table)
+        figures = run.path / "figures"
+        figures.mkdir(exist_ok=True)
+        plots.sweep(field, rows).savefig(figures / "sweep.png")
+        run.write_metrics({"field": field, "rows": rows})
+    out.print(table, markup=False, highlight=False)
+    out.print(f"sweep → {run.path}", markup=False, highlight=False)
+
+
+def _check_sweep_points(experiment, overrides, overlay, field: str, values: list[str]) -> None:
+    """Every point's config and control-law design, checked before any point runs: a bad value
+    must not surface after the earlier points have spent minutes."""
+    from ..models.smith import LoopDesignError
+    from ..protocols.pipeline import check_task, law_gains
+    from ..protocols.stages import Pipeline
+    from ..robot import UnreachableError
+    from ..snn import NetworkTooLarge
+
+    for text in values:
+        cfg = _experiment_config(experiment, [*(overrides or ()), f"{field}={text}"], overlay)
+        try:
+            law_gains(cfg)
+            check_task(Pipeline(cfg))
+        except (LoopDesignError, UnreachableError, NetworkTooLarge) as exc:
+            fail(f"--sweep point {field}={text}: {exc}")
