@@ -2,8 +2,10 @@ kind: robot
 # Deformable task (docs/model.md §9): elbow and wrist 1 move; the camera tracks the blue cable's centroid.
 scene: deformable
 physics:
-  timestep_ms: 1.0
-  settle_ms: 500.0
+  # 3 ms: the discrete integrator keeps the cord's bending stable at 11 steps a cycle, and its
+  # settled shape and swing match 1 ms (docs/robot.md, "Deformable object"); a third of the cost.
+  timestep_ms: 3.0
+  settle_ms: 3000.0
 joints:
   controlled: [elbow, wrist_1]
   range_deg: [[-45.0, -20.0], [-210.0, -180.0]]

@@ -120,10 +120,13 @@ class World:
             self._site_id = self.model.site(cfg.tracking.name).id
         self._place(self.pose_rad)
         self.planar = self._measure_planar()
+        self._settle()
         self._camera: Camera | None = None
         self._depth_m = self._plane_depth()
         if cfg.camera.mode == "render":
             self.camera  # noqa: B018 (create the renderer now, not mid-run)
+            if self.cable is not None:
+                self.camera.depth_m = self._calibrated_depth()
         self.reset()
 
     @classmethod
@@ -138,6 +141,13 @@ class World:
         if self.cable is not None:
             self.cable.place(self.data)
         mujoco.mj_forward(self.model, self.data)
+
+    def _settle(self) -> None:
+        """Hold the arm for `physics.settle_ms` so a deformable object comes to rest (a hanging
+        cord's depth below the camera is where it settles, not where it was laid)."""
+        if self._settle_steps:
+            self.arm.command(self.data, np.zeros(2))
+            mujoco.mj_step(self.model, self.data, nstep=self._settle_steps)
 
     def _measure_planar(self) -> PlanarPair:
         if self.cable is None:
@@ -157,6 +167,21 @@ class World:
         cam = self.model.camera(self.cfg.camera.name).id
         rel = self.data.cam_xmat[cam].reshape(3, 3).T @ (self._true_point3() - self.data.cam_xpos[cam])
         return float(-rel[2])
+
+    def _calibrated_depth(self) -> float:
+        """The plane depth at which the camera's centroid of the settled object at the reference
+        pose back-projects onto the mean of its points, as a rig is calibrated against the object
+        it tracks: a hanging cord is seen by its pixels, which weigh its high ends (near the
+        camera, seen large) above its low middle, so no single geometric depth fits it
+        (docs/robot.md, "Deformable object")."""
+        from neurocb.robot.camera import back_project, centroid_px, segment
+
+        cam = self.camera
+        c = centroid_px(segment(cam.render(self.data), cam.hsv_ranges), cam.min_area_px)
+        origin, mat = self.data.cam_xpos[cam.cam_id], self.data.cam_xmat[cam.cam_id].reshape(3, 3)
+        p0, p1 = (back_project(c, cam.intrinsics, d, origin, mat)[:2] for d in (0.0, 1.0))
+        slope = p1 - p0
+        return float((self.true_point() - p0) @ slope / (slope @ slope))
 
     @property
     def camera(self) -> Camera:
@@ -215,9 +240,7 @@ class World:
         pose = dict(self.pose_rad)
         pose.update(zip(self.joints, q))
         self._place(pose)
-        if self._settle_steps:
-            self.arm.command(self.data, np.zeros(2))
-            mujoco.mj_step(self.model, self.data, nstep=self._settle_steps)
+        self._settle()
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
         self._warnings = np.zeros_like(self.data.warning.number)

@@ -24,12 +24,26 @@ def test_estimate_matches_true_marker_over_workspace_grid():
     world.close()
 
 
-def test_deformable_centroid_estimate_is_close():
+def test_deformable_centroid_follows_the_mean_of_the_cords_points():
+    """The colour-moment centroid of the hanging cord against the mean of its own points over a
+    5 x 5 grid of settled poses: within the bound docs/robot.md reports (pixels weigh the cord's
+    high, near ends above its low middle, so a single camera cannot see the points' mean
+    exactly), and moving with it: the camera's displacements between poses are the points'
+    to within 15 % (a fit through the grid; measured 0.88 across the cord's span)."""
     world = World.from_config(load_robot("ur3_deformable", noise_std_m=0.0, dead_time_cycles=0))
     (a0, a1), (b0, b1) = world.ranges_rad
-    errors = [np.linalg.norm(world.reset(np.array([qa, qb])).x - world.true_point())
-              for qa in (a0, a1) for qb in (b0, b1)]
-    assert max(errors) < 5e-3
+    seen, truth = [], []
+    for qa in np.linspace(a0, a1, 5):
+        for qb in np.linspace(b0, b1, 5):
+            seen.append(world.reset(np.array([qa, qb])).x)
+            truth.append(world.true_point())
+    seen, truth = np.array(seen), np.array(truth)
+    errors = np.linalg.norm(seen - truth, axis=1)
+    assert errors.mean() < 7e-3 and errors.max() < 12e-3, f"mean {errors.mean() * 1e3:.1f}, max {errors.max() * 1e3:.1f} mm"
+    d_seen, d_true = seen - seen.mean(axis=0), truth - truth.mean(axis=0)
+    for i in range(2):
+        slope = (d_seen[:, i] @ d_true[:, i]) / (d_true[:, i] @ d_true[:, i])
+        assert 0.85 < slope < 1.15, f"axis {i}: camera moves {slope:.2f} x the points' mean"
     world.close()
 
 
