@@ -1,4 +1,4 @@
-"""Experiment commands: `neurocb babble`, `neurocb train --stage dm`, `neurocb eval radial`.
+"""Experiment commands: `neurocb babble`, `neurocb train --stage dm`, `neurocb eval radial|deformable`.
 
 Each runs the stages it needs through a `protocols.stages.Pipeline`, reusing every completed
 stage whose key matches (pass `--force STAGE` to redo one), with a progress bar per stage.
@@ -14,12 +14,13 @@ import typer
 from rich.table import Table
 
 DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
+DEFORMABLE_EXPERIMENT = Path("experiments/deformable.yaml")
 
 
 def _experiment_path(path: Path) -> Path:
     """`path` as given; the default also resolves from a source checkout when run elsewhere."""
-    if path == DEFAULT_EXPERIMENT and not path.exists():
-        checkout = Path(__file__).resolve().parents[1] / DEFAULT_EXPERIMENT
+    if path in (DEFAULT_EXPERIMENT, DEFORMABLE_EXPERIMENT) and not path.exists():
+        checkout = Path(__file__).resolve().parents[1] / path
         if checkout.exists():
             return checkout
     return path
@@ -68,6 +69,7 @@ def _guard(body):
     from .cli import _fail, interrupted_status
     from .models.ideal import IdealFitError
     from .models.smith import LoopDesignError
+    from .protocols.deformable import TargetSpacingError
     from .robot import MarkerNotSeen, UnreachableError
     from .robot import SimulationError as PhysicsError
     from .snn import NetworkTooLarge, SimulationError
@@ -79,7 +81,8 @@ def _guard(body):
               "the next run resumes from them", interrupted_status(exc))
     except NetworkTooLarge as exc:
         _fail(str(exc))
-    except (SimulationError, PhysicsError, MarkerNotSeen, UnreachableError, LoopDesignError, IdealFitError) as exc:
+    except (SimulationError, PhysicsError, MarkerNotSeen, UnreachableError, TargetSpacingError, LoopDesignError,
+            IdealFitError) as exc:
         _fail(f"failed: {type(exc).__name__}: {exc}", 1)
 
 
@@ -135,6 +138,28 @@ def register(app: typer.Typer) -> None:
 
     evaluate = typer.Typer(help="Run an evaluation experiment end to end.", no_args_is_help=True)
     app.add_typer(evaluate, name="eval")
+    jobs_option = typer.Option(None, "--jobs", min=1, help="Worker processes for the test's conditions (default: "
+                               "the cores available; 1: all in this process). The results do not depend on it.")
+
+    @evaluate.command("deformable")
+    def deformable(experiment: Path = typer.Argument(DEFORMABLE_EXPERIMENT, help="An experiment config."),
+                   overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
+                   force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option,
+                   jobs: Optional[int] = jobs_option) -> None:
+        """The deformable-object experiment: every stage it needs, then the cord's centroid to 10
+        targets one after another, in every condition of the radial test."""
+        from .analysis.deformable_report import write_deformable_figures
+        from .protocols.deformable_eval import deformable_stage
+
+        with _progress() as bar:
+            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay, jobs or 1)
+            run_dir = _guard(lambda: deformable_stage(p))
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        out.print(_deformable_table(metrics))
+        out.print(_rates_table(metrics["rates"]["cerebellum_test"]))
+        out.print("figures: " + ", ".join(str(f) for f in write_deformable_figures(run_dir)), markup=False, highlight=False)
+        out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
+                  markup=False, highlight=False)
 
     @evaluate.command("radial")
     def radial(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
@@ -144,9 +169,7 @@ def register(app: typer.Typer) -> None:
                    None, "--sweep", help="FIELD=V1,V2,...: the whole experiment at each value (stages cached "
                    "per point), then a table and a figure of every condition against the value, e.g. "
                    "robot.sensors.dead_time_cycles=1,2,4,6,8"),
-               jobs: Optional[int] = typer.Option(
-                   None, "--jobs", min=1, help="Worker processes for the test's conditions (default: the cores "
-                   "available; 1: all in this process). The results do not depend on it.")) -> None:
+               jobs: Optional[int] = jobs_option) -> None:
         """The radial (8-target star) experiment: every stage it needs, then the reaches, every condition paired reach by reach."""
         from .analysis.radial_report import write_radial_figures
         from .protocols.evaluate import radial_stage
@@ -166,6 +189,33 @@ def register(app: typer.Typer) -> None:
         out.print("figures: " + ", ".join(str(f) for f in figures), markup=False, highlight=False)
         out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
                   markup=False, highlight=False)
+
+
+def _deformable_table(metrics: dict) -> Table:
+    """One row per target; each cell holds every condition's figure, in the caption's order; then
+    each condition's totals beside the paper's."""
+    conditions = list(metrics["conditions"])
+    table = Table(title="deformable object: the centroid to each target, one after another")
+    for col in ("target", "reached", "final error (mm)", "time (s)", "path (mm)"):
+        table.add_column(col, justify="right")
+    n = len(metrics["targets_m"])
+    for k in range(n):
+        rows = [metrics["conditions"][c]["per_target"][k] for c in conditions]
+        table.add_row(str(k), " / ".join("yes" if r["reached"] else "no" for r in rows),
+                      " / ".join(_num(r["final_error_m"], 1000, ".1f") for r in rows),
+                      " / ".join(_num(r["time_s"]) for r in rows),
+                      " / ".join(_num(r["path_length_m"], 1000, ".0f") for r in rows))
+    lines = [f"each cell: {' / '.join(conditions)}; reached: the camera's centroid within "
+             f"{metrics['success_tolerance_m'] * 1000:g} mm before {metrics['timeout_s']:g} s"]
+    for c in conditions:
+        m = metrics["conditions"][c]
+        paper = metrics["paper"].get(c)
+        beside = f" (paper: {paper['reached']} of {paper['targets']}, {paper['reading']})" if paper else ""
+        lines.append(f"{c}: {m['reached']} of {m['targets']} reached, mean final error "
+                     f"{_num(m['mean']['final_error_m'], 1000, '.1f')} mm (cord's points: "
+                     f"{_num(m['mean']['final_error_true_m'], 1000, '.1f')} mm){beside}")
+    table.caption = "\n".join(lines)
+    return table
 
 
 def _rates_table(measured: dict) -> Table:

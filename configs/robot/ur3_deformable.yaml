@@ -21,7 +21,8 @@ camera:
     - {low: [100, 120, 70], high: [130, 255, 255]}
   min_area_px: 20
 sensors:
-  dead_time_cycles: 2
+  # the reach scene's camera: 3 frames ≈ 100 ms from capture to the controller (ur3_reach.yaml)
+  dead_time_cycles: 3
   command_delay_cycles: 1
   noise_std_m: 0.0005
   velocity_frames: 4

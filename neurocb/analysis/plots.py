@@ -16,6 +16,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
@@ -788,4 +789,45 @@ def predictions(panels: Mapping[str, Mapping[str, np.ndarray]], cycle_s: float, 
     axes[0, 0].legend(fontsize=7, frameon=False)
     for ax in axes[-1]:
         ax.set_xlabel("time in the reach (s)")
+    return fig
+
+
+def centroid_distances(panels: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]], tolerance_m: float) -> Figure:
+    """The deformable test (docs/model.md §10): per condition, the centroid's distance to each
+    target (mm) over the time since that target was set, one line per target, the success
+    tolerance dashed."""
+    fig = _new_figure(3.2 * len(panels), 3.0)
+    axes = fig.subplots(1, len(panels), sharey=True, squeeze=False)[0]
+    for ax, (label, curves) in zip(axes, panels.items()):
+        cmap = colormaps["viridis"]
+        for k, (t, d) in enumerate(curves):
+            ax.plot(t, 1e3 * np.asarray(d), color=cmap(k / max(1, len(curves) - 1)), lw=1.0, label=f"{k}")
+        ax.axhline(1e3 * tolerance_m, **_PAPER_STYLE)
+        ax.set_title(label)
+        ax.set_xlabel("time since the target was set (s)")
+    axes[0].set_ylabel("centroid distance to target (mm)")
+    axes[-1].legend(title="target", fontsize="x-small", title_fontsize="x-small", ncol=2)
+    return fig
+
+
+def centroid_paths(rgb: np.ndarray, targets_px: np.ndarray, paths: Mapping[str, Sequence[np.ndarray]]) -> Figure:
+    """The deformable test over the camera's image (docs/model.md §10): the targets (numbered
+    circles) and each condition's centroid path as the camera saw it, in the image's pixels."""
+    fig = _new_figure(6.0, 4.6)
+    ax = fig.subplots()
+    ax.imshow(rgb)
+    for label, per_target in paths.items():
+        colour = REACH_COLOURS.get(label, None)
+        for k, px in enumerate(per_target):
+            px = np.asarray(px)
+            ax.plot(px[:, 0], px[:, 1], color=colour, lw=1.0, label=label if k == 0 else None)
+    for k, (x, y) in enumerate(np.asarray(targets_px)):
+        ax.plot(x, y, "o", mfc="none", mec="yellow", ms=8)
+        ax.annotate(str(k), (x, y), xytext=(4, 4), textcoords="offset points", color="yellow", fontsize="small")
+    lo, hi = np.asarray(targets_px).min(axis=0) - 40, np.asarray(targets_px).max(axis=0) + 40
+    ax.set_xlim(max(0, lo[0]), min(rgb.shape[1], hi[0]))
+    ax.set_ylim(min(rgb.shape[0], hi[1]), max(0, lo[1]))
+    ax.set_title("centroid paths over the camera image")
+    ax.legend(fontsize="small", loc="lower right")
+    ax.set_axis_off()
     return fig

@@ -34,13 +34,9 @@ class ReachProtocol(Strict):
     timeout_s: float = Field(10.0, gt=0)
 
 
-class RadialProtocol(Strict):
-    """The radial (8-target star) experiment of docs/model.md §10 (Fortier 2002)."""
+class Controls(Strict):
+    """Which controls a task's test runs beside DM alone and DM + CB (protocols.conditions)."""
 
-    radius_m: float = Field(0.07, gt=0)
-    directions: int = Field(8, gt=0)
-    test_repetitions: int = Field(10, gt=0, description="reaches per direction in each test")
-    train_repetitions: int = Field(6, gt=0, description="CB training reaches per direction, direction by direction")
     lesion_control: bool = Field(True, description="also test DM + CB with the cerebellum lesioned (ṽ ≡ 0, "
                                  "models.cerebellum.LesionedCerebellum): the Smith predictor's error path alone")
     ideal_control: bool = Field(True, description="also test the same Smith predictor with an ideal forward "
@@ -50,6 +46,30 @@ class RadialProtocol(Strict):
     cell_lesions: list[Literal["golgi", "basket", "pf_plasticity", "io_dcn_plasticity", "mf_dcn_plasticity"]] = Field(
         default_factory=list, description="lesions by cell type (models.lesions), each trained and tested "
                                           "like the intact cerebellum")
+
+
+class RadialProtocol(Controls):
+    """The radial (8-target star) experiment of docs/model.md §10 (Fortier 2002)."""
+
+    radius_m: float = Field(0.07, gt=0)
+    directions: int = Field(8, gt=0)
+    test_repetitions: int = Field(10, gt=0, description="reaches per direction in each test")
+    train_repetitions: int = Field(6, gt=0, description="CB training reaches per direction, direction by direction")
+
+
+class DeformableProtocol(Controls):
+    """The deformable-object experiment of docs/model.md §10: the cord's centroid servoed to
+    `targets` points of its reachable set, visited one after another."""
+
+    targets: int = Field(10, gt=1, description="test targets per seed, visited one after another")
+    min_spacing_m: float = Field(0.05, gt=0, description="each target at least this far from every other "
+                                 "(the paper's 5 cm; the generator fails, naming the largest spacing the "
+                                 "reachable set allows, rather than shrink it)")
+    margin_m: float = Field(0.005, gt=0, description="a target is a centroid seen in babbling with other "
+                            "seen centroids within this distance in each of 8 directions around it (inside "
+                            "the reachable set, not on its edge; protocols.deformable.reachable_points)")
+    train_passes: int = Field(3, gt=0, description="CB training: this many sets of `targets` targets (drawn "
+                              "like the test's, each its own), each visited one after another")
 
 
 class ExperimentConfig(Strict):
@@ -64,7 +84,10 @@ class ExperimentConfig(Strict):
     cb: CBConfig = Field(default_factory=CBConfig)
     babble: BabbleProtocol = Field(default_factory=BabbleProtocol)
     reach: ReachProtocol = Field(default_factory=ReachProtocol)
+    task: Literal["radial", "deformable"] = Field("radial", description="which task CB trains on and "
+                                                  "`neurocb eval` tests: the radial star or the deformable object")
     radial: RadialProtocol = Field(default_factory=RadialProtocol)
+    deformable: DeformableProtocol = Field(default_factory=DeformableProtocol)
     optimise: OptimiseConfig = Field(default_factory=OptimiseConfig)
 
     def reference_issues(self):
@@ -80,5 +103,12 @@ class ExperimentConfig(Strict):
                 yield ("cb", "gated", i), f"unknown projection '{name}' of the cerebellum"
             elif self.cerebellum.projections[name].plasticity is None:
                 yield ("cb", "gated", i), f"projection '{name}' of the cerebellum is not plastic: nothing to gate"
-        if len(set(self.radial.cell_lesions)) != len(self.radial.cell_lesions):
-            yield ("radial", "cell_lesions"), "a lesion is listed twice"
+        for section in ("radial", "deformable"):
+            lesions = getattr(self, section).cell_lesions
+            if len(set(lesions)) != len(lesions):
+                yield (section, "cell_lesions"), "a lesion is listed twice"
+
+    @property
+    def test(self) -> Controls:
+        """The section of the task `neurocb eval` tests (its conditions)."""
+        return getattr(self, self.task)

@@ -49,11 +49,11 @@ def conditions(exp) -> list[Condition]:
 
     learn = exp.cb.learn_in_test
     out = [Condition("DM", "dm"), Condition("DM+CB", "cb", learns=learn)]
-    if exp.radial.lesion_control:
+    if exp.test.lesion_control:
         out.append(Condition(LESIONED, "lesioned"))
-    if exp.radial.ideal_control:
+    if exp.test.ideal_control:
         out.append(Condition(IDEAL, "ideal"))
-    out += [Condition(LABELS[name], "cb", lesion=name, learns=learn) for name in exp.radial.cell_lesions]
+    out += [Condition(LABELS[name], "cb", lesion=name, learns=learn) for name in exp.test.cell_lesions]
     return out
 
 
@@ -98,3 +98,28 @@ def history_free_cerebellum(exp) -> bool:
     state is reset at every reach (`Smith.reset`) and its inputs are the protocol's (the model
     drops their schedules), so then each reach, or each direction's, may run anywhere."""
     return not exp.cb.learn_in_test and _quiet(exp.cerebellum)
+
+
+def run_in_process(p: Pipeline, logger, world_name: str, task, reaches: int, what: str) -> tuple[dict, dict, dict]:
+    """Every condition of the test on one world (`make_world(p, world_name)`), one after another
+    on one log clock: `task(world, controller, clock_s=…, progress=…, on_reach=…)` runs one
+    condition's reaches and returns them and the log clock after them. Returns the reaches by
+    condition label, and the intact cerebellum's mean rates and PC–DCN correlation over its
+    reaches. Shared by the radial and the deformable test."""
+    exp = p.experiment
+    dm = pl.trained_dm(p)
+    cb = pl.trained_cerebellum(p)
+    networks = {c.lesion: cb if c.intact else pl.trained_cerebellum(p, c.lesion)
+                for c in conditions(exp) if c.spiking}
+    world = pl.make_world(p, world_name)
+    results, clock = {}, 0.0
+    cb.clear_rates()
+    recorder = pl.spike_recorder(cb, logger)
+    for c in conditions(exp):
+        ctl = controller(p, dm, c, networks.get(c.lesion))
+        results[ctl.label], clock = task(world, ctl, clock_s=clock, progress=p.progress(f"{what}, {ctl.label}", reaches),
+                                         on_reach=recorder.align if recorder is not None and c.intact else None)
+    if recorder is not None:
+        recorder.close()
+    world.close()
+    return results, cb.mean_rates(), cb.pc_dcn_correlation()

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import pipeline as pl
 from . import radial_parallel
-from .conditions import IDEAL, LESIONED, conditions, controller, history_free_dm, reach_noise
+from .conditions import IDEAL, LESIONED, history_free_dm, reach_noise, run_in_process
 from .radial import run_star, star, summarise
 from .stages import Pipeline, stage_key
 
@@ -161,30 +161,16 @@ def radial_stage(p: Pipeline):
 
 
 def _run_in_process(p: Pipeline, logger, centre: np.ndarray, targets: np.ndarray) -> tuple[dict, dict, dict]:
-    """Every condition on one world, one after another on one log clock: the reaches by label,
-    [direction][repetition], and the intact cerebellum's mean rates and PC–DCN correlation."""
+    """Every condition on one world, one after another on one log clock (`conditions.run_in_process`):
+    the reaches by label, [direction][repetition], and the intact cerebellum's mean rates and
+    PC–DCN correlation."""
     exp = p.experiment
-    dm = pl.trained_dm(p)
-    cb = pl.trained_cerebellum(p)
-    networks = {c.lesion: cb if c.intact else pl.trained_cerebellum(p, c.lesion)
-                for c in conditions(exp) if c.spiking}
-    world = pl.make_world(p, "radial")
-    results, clock = {}, 0.0
-    cb.clear_rates()
-    recorder = pl.spike_recorder(cb, logger)
 
     def noise(k: int, r: int):
         return reach_noise(exp.seed, k, r)
 
-    for c in conditions(exp):
-        ctl = controller(p, dm, c, networks.get(c.lesion))
-        n = exp.radial.directions * exp.radial.test_repetitions
-        results[ctl.label], clock = run_star(
-            world, ctl, centre, targets, exp.radial.test_repetitions, tolerance_m=exp.reach.tolerance_m,
-            timeout_s=exp.reach.timeout_s, logger=logger, clock_s=clock,
-            progress=p.progress(f"radial test, {ctl.label}", n),
-            on_reach=recorder.align if recorder is not None and c.intact else None, noise=noise)
-    if recorder is not None:
-        recorder.close()
-    world.close()
-    return results, cb.mean_rates(), cb.pc_dcn_correlation()
+    def task(world, ctl, **kw):
+        return run_star(world, ctl, centre, targets, exp.radial.test_repetitions, tolerance_m=exp.reach.tolerance_m,
+                        timeout_s=exp.reach.timeout_s, logger=logger, noise=noise, **kw)
+
+    return run_in_process(p, logger, "radial", task, exp.radial.directions * exp.radial.test_repetitions, "radial test")

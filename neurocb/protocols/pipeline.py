@@ -32,14 +32,17 @@ def make_world(p: Pipeline, *names: str) -> World:
 
 def check_task(p: Pipeline) -> None:
     """What must hold before any stage runs: both networks fit this machine's memory
-    (`snn.size.check_size`), and the radial star lies in the robot's reach (`radial.check_star`,
-    on the kinematics alone: no renderer)."""
+    (`snn.size.check_size`), and, for the radial task, the star lies in the robot's reach
+    (`radial.check_star`, on the kinematics alone: no renderer). The deformable task's targets
+    are checked when they are drawn, from the babbling (`deformable_targets`)."""
     from ..snn.size import check_size
     from .radial import check_star
 
     exp = p.experiment
     for net in (exp.dm.network, exp.cerebellum):
         check_size(net)
+    if exp.task != "radial":
+        return
     robot = exp.robot.model_copy(update={"camera": exp.robot.camera.model_copy(update={"mode": "ideal"})})
     world = World.from_config(robot)
     try:
@@ -127,13 +130,59 @@ CB_FILE = "cerebellum.npz"
 CB_TRAINING_FILE = "cb_training.npz"
 
 
+def task_parts(p: Pipeline) -> tuple:
+    """What the CB training reaches depend on, besides the networks: the radial star's geometry
+    and repetitions, or the deformable task's section and the babbling its targets come from."""
+    exp = p.experiment
+    if exp.task == "radial":
+        return exp.radial.train_repetitions, exp.radial.radius_m, exp.radial.directions, exp.reach
+    return "deformable", exp.deformable, exp.reach
+
+
 def cb_key(p: Pipeline, lesion: str | None = None) -> str:
     """The CB stage's key: its config, and the trained DM it runs with (config and content; DM's
-    key holds the babbling the mossy centres are fitted to)."""
+    key holds the babbling the mossy centres are fitted to, and the deformable task's targets
+    are drawn from)."""
     exp = p.experiment
     return stage_key("cb", dm_key(p), p.digest(dm_stage(p)), exp.seed, exp.cerebellum, exp.cb.model_dump(mode="json", exclude={"learn_in_test"}),
-                     exp.radial.train_repetitions, exp.radial.radius_m, exp.radial.directions, exp.reach,
-                     *(() if lesion is None else (lesion,)))
+                     *task_parts(p), *(() if lesion is None else (lesion,)))
+
+
+def deformable_targets(p: Pipeline, use: str) -> np.ndarray:
+    """A set of `deformable.targets` targets for one named use ("test", "training-0", …), drawn
+    from the centroid's reachable set measured in this experiment's babbling
+    (`protocols.deformable`): a new set per seed and use, the same for the same seed and use."""
+    from .deformable import draw_targets, reachable_points
+
+    exp = p.experiment
+    cfg = exp.deformable
+    data = BabbleData.load(babble_stage(p) / BABBLE_FILE)
+    points = reachable_points(data.x, data.seen, cfg.margin_m)
+    return draw_targets(points, cfg.targets, cfg.min_spacing_m, rng_for(exp.seed, "deformable", "targets", use))
+
+
+def training_plan(p: Pipeline) -> list[tuple[int, int, np.ndarray, bool]]:
+    """The CB training reaches in order, each (target index, repetition, target, from rest):
+    radial: `train_repetitions` reaches per direction, direction by direction, each from rest
+    at the centre; deformable: `train_passes` sets of targets of their own, each visited one
+    after another from rest at the config pose."""
+    exp = p.experiment
+    if exp.task == "radial":
+        from .radial import star
+
+        targets = star(np.asarray(exp.robot.workspace.centre_m, float), exp.radial.radius_m, exp.radial.directions)
+        return [(k, r, target, True) for k, target in enumerate(targets) for r in range(exp.radial.train_repetitions)]
+    return [(k, r, target, k == 0) for r in range(exp.deformable.train_passes)
+            for k, target in enumerate(deformable_targets(p, f"training-{r}"))]
+
+
+def start_pose(p: Pipeline, world: World) -> np.ndarray:
+    """Where the task's reaches start from rest: the radial star's centre, or the deformable
+    task's config pose."""
+    exp = p.experiment
+    if exp.task == "radial":
+        return world.ik(np.asarray(exp.robot.workspace.centre_m, float))
+    return world.planar.q_ref.copy()
 
 
 def new_cerebellum(p: Pipeline, lesion: str | None = None):
@@ -242,58 +291,56 @@ def stage_names() -> tuple[str, ...]:
     """Every stage an experiment command may run (what `--force` accepts)."""
     from ..models.lesions import CELL_LESIONS
 
-    return ("babble", "dm", cb_stage_name(), *(cb_stage_name(k) for k in CELL_LESIONS), "radial")
+    return ("babble", "dm", cb_stage_name(), *(cb_stage_name(k) for k in CELL_LESIONS), "radial", "deformable")
 
 
 def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
-    """CB training (docs/model.md §10): `train_repetitions` reaches per direction, direction by direction,
-    with DM + CB learning; artefacts `cerebellum.npz`, the training reaches (with every cycle's
-    signals and sensed velocity, what the forward model learnt from), and (intact network only)
-    the ideal forward model fitted to the same cycles (`models.ideal`)."""
+    """CB training (docs/model.md §10): the task's training reaches (`training_plan`) with DM + CB
+    learning; artefacts `cerebellum.npz`, the training reaches (with every cycle's signals and
+    sensed velocity, what the forward model learnt from), and (intact network only) the ideal
+    forward model fitted to the same cycles (`models.ideal`)."""
     from ..models.controller import Controller
     from ..models.ideal import fit_ideal, matured_pairs
     from ..models.smith import SIGNALS
-    from .radial import star
     from .reach import Shifted, reach
 
     exp = p.experiment
     dm = trained_dm(p)
     name = cb_stage_name(lesion)
+    plan = training_plan(p)
 
     def compute(run) -> dict:
         cb = new_cerebellum(p, lesion)
         predictor = smith(p, cb, learn=True)
         controller = Controller(dm, predictor)
         world = make_world(p, "cb-training")
-        centre = np.asarray(exp.robot.workspace.centre_m, float)
-        targets = star(centre, exp.radial.radius_m, exp.radial.directions)
-        start_q = world.ik(centre)
-        reps = exp.radial.train_repetitions
-        advance = p.progress("training CB" if lesion is None else f"training CB, {lesion}", len(targets) * reps)
+        start_q = start_pose(p, world)
+        reps = 1 + max(r for _, r, _, _ in plan)
+        advance = p.progress("training CB" if lesion is None else f"training CB, {lesion}", len(plan))
         trials, arrays, clock = [], {}, 0.0
         inputs, matured = [], []
         recorder = spike_recorder(cb, run.log)
-        for k, target in enumerate(targets):
-            for r in range(reps):
-                log = Shifted(run.log, clock) if run.log is not None else None
-                if recorder is not None:
-                    recorder.align(clock)
-                done = reach(world, controller, start_q, target, tolerance_m=exp.reach.tolerance_m,
-                             timeout_s=exp.reach.timeout_s, logger=log)
-                clock += float(done.t_s[-1]) + 0.5
-                x, y = matured_pairs([cb.encode(s) for s in predictor.inputs], predictor.sensed, predictor.tau)
-                inputs.append(x)
-                matured.append(y)
-                for signal in SIGNALS:
-                    if predictor.inputs and signal in predictor.inputs[0]:
-                        arrays[f"{k}/{r}/signal/{signal}"] = np.array([s[signal] for s in predictor.inputs])
-                arrays[f"{k}/{r}/v_sensed"] = np.asarray(predictor.sensed, float).reshape(-1, 2)
-                trials.append({"direction": k, "repetition": r, "reached": done.reached,
-                               "e_pred_deg": float(np.nanmean(predictor.e_pred)) if predictor.e_pred else float("nan"),
-                               "max_deviation_m": done.max_deviation_m(), "execution_time_s": done.duration_s})
-                for field in ("t_s", "x_true"):
-                    arrays[f"{k}/{r}/{field}"] = getattr(done, field)
-                advance(1)
+        done = None
+        for i, (k, r, target, from_rest) in enumerate(plan):
+            log = Shifted(run.log, clock) if run.log is not None else None
+            if recorder is not None:
+                recorder.align(clock)
+            done = reach(world, controller, start_q if from_rest else None, target, tolerance_m=exp.reach.tolerance_m,
+                         timeout_s=exp.reach.timeout_s, logger=log, after=done)
+            clock += float(done.t_s[-1]) + (0.5 if i + 1 == len(plan) or plan[i + 1][3] else 0.0)
+            x, y = matured_pairs([cb.encode(s) for s in predictor.inputs], predictor.sensed, predictor.tau)
+            inputs.append(x)
+            matured.append(y)
+            for signal in SIGNALS:
+                if predictor.inputs and signal in predictor.inputs[0]:
+                    arrays[f"{k}/{r}/signal/{signal}"] = np.array([s[signal] for s in predictor.inputs])
+            arrays[f"{k}/{r}/v_sensed"] = np.asarray(predictor.sensed, float).reshape(-1, 2)
+            trials.append({"direction": k, "repetition": r, "reached": done.reached,
+                           "e_pred_deg": float(np.nanmean(predictor.e_pred)) if predictor.e_pred else float("nan"),
+                           "max_deviation_m": done.max_deviation_m(), "execution_time_s": done.duration_s})
+            for field in ("t_s", "x_true"):
+                arrays[f"{k}/{r}/{field}"] = getattr(done, field)
+            advance(1)
         world.close()
         if recorder is not None:
             recorder.close()

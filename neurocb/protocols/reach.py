@@ -43,6 +43,8 @@ class Reach:
     reached: bool
     trace: dict = field(default_factory=dict)
     """Per-cycle prediction and sensed velocity of a Smith predictor, if one ran (`Controller.trace`)."""
+    end: object = field(default=None, repr=False, compare=False)
+    """The last observation, for a reach that goes on from where this one ended (not saved)."""
 
     @property
     def duration_s(self) -> float:
@@ -65,27 +67,37 @@ class Reach:
         return float(np.clip((self.x_true[k] - self.start) @ d / (d @ d), 0.0, 1.0))
 
 
-def reach(world, controller, start_q: np.ndarray, target: np.ndarray, *, tolerance_m: float,
-          timeout_s: float, logger=None) -> Reach:
-    """Run one reach of `controller` in `world` from joint pose `start_q` to point `target`."""
+def reach(world, controller, start_q: np.ndarray | None, target: np.ndarray, *, tolerance_m: float,
+          timeout_s: float, logger=None, after: Reach | None = None) -> Reach:
+    """Run one reach of `controller` in `world` from rest at joint pose `start_q` to point
+    `target`; with `start_q` None, from wherever reach `after` left the world (the arm and the
+    object as they are, possibly moving: targets visited one after another). Either way the
+    controller starts afresh and the reach's time runs from 0 at its start."""
     target = np.asarray(target, float)
-    obs = world.reset(start_q)
+    if start_q is not None:
+        obs, t0 = world.reset(start_q), 0.0
+    elif after is None or after.end is None:
+        raise ValueError("a reach with no start pose goes on from an earlier reach: pass `after`")
+    else:
+        obs = after.end
+        t0 = obs.t_s
     controller.reset()
     start = world.true_point()
-    rows = {"t_s": [obs.t_s], "x_seen": [obs.x], "x_true": [start], "q": [obs.q], "u": [np.zeros(2)]}
+    rows = {"t_s": [obs.t_s - t0], "x_seen": [obs.x], "x_true": [start], "q": [obs.q], "u": [np.zeros(2)]}
     reached = False
-    while obs.t_s < timeout_s:
+    while obs.t_s - t0 < timeout_s:
         if np.linalg.norm(obs.x - target) < tolerance_m:
             reached = True
             break
         u = controller.command(obs, target)
         obs = world.step(u)
-        for key, value in (("t_s", obs.t_s), ("x_seen", obs.x), ("x_true", world.true_point()), ("q", obs.q), ("u", u)):
+        t = obs.t_s - t0
+        for key, value in (("t_s", t), ("x_seen", obs.x), ("x_true", world.true_point()), ("q", obs.q), ("u", u)):
             rows[key].append(value)
         if logger is not None:
-            logger.joints(obs.t_s, list(world.joints), obs.q, obs.qdot)
-            logger.pose("/arm/ee", obs.t_s, (*obs.x, 0.0))
+            logger.joints(t, list(world.joints), obs.q, obs.qdot)
+            logger.pose("/arm/ee", t, (*obs.x, 0.0))
     if not reached and np.linalg.norm(obs.x - target) < tolerance_m:
         reached = True
-    return Reach(start=start, target=target, reached=reached, trace=controller.trace(),
+    return Reach(start=start, target=target, reached=reached, trace=controller.trace(), end=obs,
                  **{k: np.asarray(v, float) for k, v in rows.items()})

@@ -1,0 +1,43 @@
+# The deformable-object experiment (docs/model.md §10): the hanging cord's centroid, seen by the
+# camera, servoed to 10 targets drawn from its own reachable set, one after another; DM alone vs
+# DM + cerebellum, with the radial test's controls (the cerebellum lesioned, an ideal model).
+# Networks, cerebellum and control law are the radial experiment's (experiments/radial.yaml).
+kind: experiment
+name: deformable
+task: deformable
+seed: 0
+robot: !include ../configs/robot/ur3_deformable.yaml
+dm: !include ../configs/network/dm.yaml
+cerebellum: !include ../configs/network/cerebellum_efference.yaml
+cb:
+  dcn_max_hz: 100
+  v_max: 1.2
+  learn_in_test: false
+  smoothing_cycles: 2
+  gated: [GC_PC, IO_DCN, MF_DCN]
+  control_law: smith
+  integral_gain: 0.11
+  error_filter_cycles: 1
+babble:
+  # The paper's 300 targets: small joint moves shift the centroid a lot, DM needs more data.
+  n_targets: 300
+  joint_speed_deg_s: 30
+  tolerance_deg: 0.5
+  max_cycles_per_target: 200
+reach:
+  # success: the centroid the camera sees within 4 mm of the target before the timeout
+  tolerance_m: 0.004
+  timeout_s: 10
+deformable:
+  targets: 10
+  # Not the paper's 5 cm: over these joint ranges the cord's centroid reaches a curved strip
+  # about 8 x 15 cm, which holds 10 targets at most ≈ 18-19 mm apart (4 at 5.7 cm; measured from
+  # the babbling, docs/robot.md); with 0.05 the draw fails and says so.
+  min_spacing_m: 0.015
+  margin_m: 0.005
+  train_passes: 3
+optimise:
+  mf: !include ../configs/optimise/mf.yaml
+  gc: !include ../configs/optimise/gc.yaml
+  pc: !include ../configs/optimise/pc.yaml
+  dcn: !include ../configs/optimise/dcn.yaml

@@ -1,0 +1,40 @@
+"""Figures of a deformable run (docs/model.md §10), read back from its run directory: the
+paper's figure of the centroid's distance to each of the targets over time, per condition, and
+the centroid's paths over the camera image; the cerebellum's rates beside the paper's.
+Everything comes from the stage's artefacts (`deformable.npz`, metrics.json).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import plots
+
+
+def write_deformable_figures(run_dir: str | Path) -> list[Path]:
+    """Write `figures/deformable_distance.png`, `deformable_paths.png` and `rates.png` of a
+    deformable run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    run_dir = Path(run_dir)
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    n = len(metrics["targets_m"])
+    labels = list(metrics["conditions"])
+    out = run_dir / "figures"
+    out.mkdir(exist_ok=True)
+    written = [out / name for name in ("deformable_distance.png", "deformable_paths.png", "rates.png")]
+    with np.load(run_dir / "deformable.npz") as data:
+        targets = np.asarray(metrics["targets_m"])
+        panels = {label: [(data[f"{label}/{k}/t_s"], np.linalg.norm(data[f"{label}/{k}/x_seen"] - targets[k], axis=1))
+                          for k in range(n)] for label in labels}
+        plots.centroid_distances(panels, metrics["success_tolerance_m"]).savefig(written[0])
+        shown = [label for label in labels if label in ("DM", "DM+CB")] or labels[:1]
+        paths = {label: [data[f"picture/{label}/{k}/px"] for k in range(n)] for label in shown}
+        plots.centroid_paths(data["picture/rgb"], data["picture/targets_px"], paths).savefig(written[1])
+    plots.rates_vs_paper(metrics["rates"]["cerebellum_test"],
+                         title="Cerebellar firing rates during the DM + CB test").savefig(written[2])
+    return written
