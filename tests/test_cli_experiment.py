@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import json
+import shutil
+import signal
+import subprocess
+import time
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from neurocb.cli import app
@@ -82,3 +87,65 @@ def test_force_with_an_unknown_stage_lists_the_stages(tmp_path):
     assert result.exit_code == 2
     assert "--force: no stage 'bable'; the stages are babble, dm, cb, cb-golgi" in result.stderr
     assert "Traceback" not in result.output and not (tmp_path / "radial").exists()
+
+
+DEFORMABLE = RADIAL.parent / "deformable.yaml"
+DEFORMABLE_TINY = ["babble.n_targets=12", "deformable.targets=3", "deformable.min_spacing_m=0.01",
+                   "deformable.margin_m=0.02", "deformable.train_passes=1", "reach.timeout_s=1",
+                   "robot.camera.mode=ideal", "cb.soa_iterations=200"]
+
+
+def _tiny(root: Path, budget=DEFORMABLE_TINY) -> list[str]:
+    return [str(DEFORMABLE), "--runs-dir", str(root), *[a for kv in budget for a in ("--set", kv)]]
+
+
+def test_babble_train_and_eval_deformable_share_the_cached_stages(tmp_path):
+    """`neurocb babble` and `train --stage cb` on the deformable experiment, then `eval deformable`
+    reuses them and runs only its test; a second `eval deformable` reuses everything."""
+    assert runner.invoke(app, ["babble", *_tiny(tmp_path)]).exit_code == 0
+    trained = runner.invoke(app, ["train", *_tiny(tmp_path), "--stage", "cb"])
+    assert trained.exit_code == 0 and "cerebellum trained on 3 reaches" in trained.output, trained.output
+    first = runner.invoke(app, ["eval", "deformable", *_tiny(tmp_path)])
+    assert first.exit_code == 0, first.output
+    assert "reused: babble, dm, cb; ran: deformable" in first.output.replace("\n", " ")
+    squeezed = "".join(first.output.split())
+    assert "DM+CB:" in squeezed and "(paper:10of10,<4mm)" in squeezed and "(paper:3of10,≈7mm)" in squeezed
+    again = runner.invoke(app, ["eval", "deformable", *_tiny(tmp_path)])
+    assert again.exit_code == 0 and "ran: nothing" in again.output, again.output
+
+
+def test_targets_the_reachable_set_cannot_space_are_one_clear_failure(tmp_path):
+    result = runner.invoke(app, ["eval", "deformable", *_tiny(tmp_path, [*DEFORMABLE_TINY, "deformable.min_spacing_m=0.5"])])
+    assert result.exit_code == 1 and "Traceback" not in result.output
+    assert "TargetSpacingError" in result.stderr and "not 500.0 mm (deformable.min_spacing_m" in result.stderr
+
+
+@pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
+def test_ctrl_c_in_the_deformable_test_then_resume_gives_the_uninterrupted_numbers(tmp_path):
+    """Ctrl-C while the deformable test runs: exit status 130, the test marked interrupted and the
+    stages before it completed; the next `eval deformable` reuses them, redoes the test alone and
+    writes the metrics of a run never interrupted, byte for byte."""
+    budget = [*DEFORMABLE_TINY, "reach.timeout_s=3"]
+    clean = subprocess.run(["neurocb", "eval", "deformable", *_tiny(tmp_path / "clean", budget)],
+                           capture_output=True, text=True, timeout=600)
+    assert clean.returncode == 0, clean.stderr
+    (reference,) = (tmp_path / "clean" / "deformable").glob("*-deformable")
+    root = tmp_path / "cut"
+    proc = subprocess.Popen(["neurocb", "eval", "deformable", *_tiny(root, budget)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and not list(root.glob("deformable/*-deformable/log.mcap")):
+        time.sleep(0.05)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    _out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    statuses = {json.loads(f.read_text())["stage"]: json.loads(f.read_text())["status"]
+                for f in root.glob("deformable/*/run.json")}
+    assert statuses == {"babble": "completed", "dm": "completed", "cb": "completed", "deformable": "interrupted"}
+    again = subprocess.run(["neurocb", "eval", "deformable", *_tiny(root, budget)], capture_output=True, text=True,
+                           timeout=600)
+    assert again.returncode == 0, again.stderr
+    assert all(f"{s}: reusing" in again.stdout for s in ("babble", "dm", "cb")) and "deformable: running" in again.stdout
+    done = [d for d in root.glob("deformable/*-deformable") if json.loads((d / "run.json").read_text())["status"] == "completed"]
+    assert (done[0] / "metrics.json").read_bytes() == (reference / "metrics.json").read_bytes()
