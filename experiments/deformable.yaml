@@ -30,9 +30,9 @@ reach:
   timeout_s: 10
 deformable:
   targets: 10
-  # Not the paper's 5 cm: over these joint ranges the cord's centroid reaches a curved strip
-  # about 8 x 15 cm, which holds 10 targets at most ≈ 18-19 mm apart (4 at 5.7 cm; measured from
-  # the babbling, docs/robot.md); with 0.05 the draw fails and says so.
+  # Not the paper's 5 cm: over these joint ranges the cord's centroid reaches a narrow curved
+  # strip about 15 cm long, which holds 10 targets ≈ 18 mm apart at best (never 37 mm; 4 fit at
+  # 5 cm; measured from the babbling, docs/model.md §10); with 0.05 the draw fails and says so.
   min_spacing_m: 0.015
   margin_m: 0.005
   train_passes: 3

@@ -120,6 +120,7 @@ def test_targets_the_reachable_set_cannot_space_are_one_clear_failure(tmp_path):
     assert "TargetSpacingError" in result.stderr and "not 500.0 mm (deformable.min_spacing_m" in result.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
 def test_ctrl_c_in_the_deformable_test_then_resume_gives_the_uninterrupted_numbers(tmp_path):
     """Ctrl-C while the deformable test runs: exit status 130, the test marked interrupted and the

@@ -34,7 +34,8 @@ def write_deformable_figures(run_dir: str | Path) -> list[Path]:
         plots.centroid_distances(panels, metrics["success_tolerance_m"]).savefig(written[0])
         shown = [label for label in labels if label in ("DM", "DM+CB")] or labels[:1]
         paths = {label: [data[f"picture/{label}/{k}/px"] for k in range(n)] for label in shown}
-        plots.centroid_paths(data["picture/rgb"], data["picture/targets_px"], paths).savefig(written[1])
+        reachable = data["picture/reachable_px"] if "picture/reachable_px" in data.files else None
+        plots.centroid_paths(data["picture/rgb"], data["picture/targets_px"], paths, reachable).savefig(written[1])
     plots.rates_vs_paper(metrics["rates"]["cerebellum_test"],
                          title="Cerebellar firing rates during the DM + CB test").savefig(written[2])
     return written

@@ -810,12 +810,17 @@ def centroid_distances(panels: Mapping[str, Sequence[tuple[np.ndarray, np.ndarra
     return fig
 
 
-def centroid_paths(rgb: np.ndarray, targets_px: np.ndarray, paths: Mapping[str, Sequence[np.ndarray]]) -> Figure:
+def centroid_paths(rgb: np.ndarray, targets_px: np.ndarray, paths: Mapping[str, Sequence[np.ndarray]],
+                   reachable_px: np.ndarray | None = None) -> Figure:
     """The deformable test over the camera's image (docs/model.md §10): the targets (numbered
-    circles) and each condition's centroid path as the camera saw it, in the image's pixels."""
+    circles), each condition's centroid path as the camera saw it and, if given, the reachable
+    set's points the targets were drawn from (grey dots), in the image's pixels."""
     fig = _new_figure(6.0, 4.6)
     ax = fig.subplots()
     ax.imshow(rgb)
+    if reachable_px is not None and len(reachable_px):
+        ax.plot(reachable_px[:, 0], reachable_px[:, 1], ".", color="white", ms=1.5, alpha=0.6,
+                label="reachable (babbling)")
     for label, per_target in paths.items():
         colour = REACH_COLOURS.get(label, None)
         for k, px in enumerate(per_target):
@@ -824,7 +829,8 @@ def centroid_paths(rgb: np.ndarray, targets_px: np.ndarray, paths: Mapping[str, 
     for k, (x, y) in enumerate(np.asarray(targets_px)):
         ax.plot(x, y, "o", mfc="none", mec="yellow", ms=8)
         ax.annotate(str(k), (x, y), xytext=(4, 4), textcoords="offset points", color="yellow", fontsize="small")
-    lo, hi = np.asarray(targets_px).min(axis=0) - 40, np.asarray(targets_px).max(axis=0) + 40
+    shown = np.concatenate([np.asarray(targets_px), *(np.asarray(px) for per in paths.values() for px in per)])
+    lo, hi = shown.min(axis=0) - 25, shown.max(axis=0) + 25
     ax.set_xlim(max(0, lo[0]), min(rgb.shape[1], hi[0]))
     ax.set_ylim(min(rgb.shape[0], hi[1]), max(0, lo[1]))
     ax.set_title("centroid paths over the camera image")

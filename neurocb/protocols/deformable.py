@@ -50,31 +50,31 @@ def reachable_points(x: np.ndarray, seen: np.ndarray, margin_m: float, *, stride
 
 def widest_spacing(points: np.ndarray, n: int, rng: np.random.Generator, starts: int = 50) -> float:
     """The largest smallest distance between `n` of `points` that greedy farthest-point selection
-    finds, each run starting from the point farthest from one of `starts` random points (an
-    extreme of the set): about how far apart the set can hold n targets."""
+    finds, started from each of `starts` random points and from the point farthest from each:
+    how far apart the set can hold n targets, to within a factor 2 (farthest-point selection is
+    a 2-approximation: no n of the points are more than twice this far apart)."""
     points = np.asarray(points, float)
     if len(points) < n:
         return 0.0
     best = 0.0
     for seed in rng.choice(len(points), size=min(starts, len(points)), replace=False):
-        first = int(np.argmax(np.linalg.norm(points - points[seed], axis=1)))
-        chosen = [first]
-        d = np.linalg.norm(points - points[first], axis=1)
-        for _ in range(n - 1):
-            k = int(np.argmax(d))
-            chosen.append(k)
-            d = np.minimum(d, np.linalg.norm(points - points[k], axis=1))
-        sel = points[chosen]
-        gaps = np.linalg.norm(sel[:, None] - sel[None], axis=-1)[np.triu_indices(n, 1)]
-        best = max(best, float(gaps.min()))
+        for first in (int(seed), int(np.argmax(np.linalg.norm(points - points[seed], axis=1)))):
+            chosen = [first]
+            d = np.linalg.norm(points - points[first], axis=1)
+            for _ in range(n - 1):
+                k = int(np.argmax(d))
+                chosen.append(k)
+                d = np.minimum(d, np.linalg.norm(points - points[k], axis=1))
+            sel = points[chosen]
+            best = max(best, float(np.linalg.norm(sel[:, None] - sel[None], axis=-1)[np.triu_indices(n, 1)].min()))
     return best
 
 
 def draw_targets(points: np.ndarray, n: int, min_spacing_m: float, rng: np.random.Generator,
                  tries: int = 200) -> np.ndarray:
     """`n` of `points` in random order, each at least `min_spacing_m` from every other: the first
-    of `tries` random greedy passes that finds n. Raises `TargetSpacingError` naming the largest
-    spacing the set allows (`widest_spacing`) when none does."""
+    of `tries` random greedy passes that finds n. Raises `TargetSpacingError` naming the widest
+    spacing found for n and its bound (`widest_spacing`) when none does."""
     points = np.asarray(points, float)
     for _ in range(tries):
         chosen: list[np.ndarray] = []
@@ -85,10 +85,11 @@ def draw_targets(points: np.ndarray, n: int, min_spacing_m: float, rng: np.rando
                     return np.array(chosen)
     lo, hi = points.min(axis=0) if len(points) else (0, 0), points.max(axis=0) if len(points) else (0, 0)
     size = np.asarray(hi) - np.asarray(lo)
+    w = widest_spacing(points, n, rng)
     raise TargetSpacingError(
         f"the centroid's reachable set ({len(points)} interior babbling points spanning "
-        f"{size[0] * 1e3:.0f} x {size[1] * 1e3:.0f} mm) holds {n} targets at most about "
-        f"{widest_spacing(points, n, rng) * 1e3:.1f} mm apart, not {min_spacing_m * 1e3:.1f} mm "
+        f"{size[0] * 1e3:.0f} x {size[1] * 1e3:.0f} mm) holds {n} targets about {w * 1e3:.1f} mm apart at "
+        f"best found (and never more than {2 * w * 1e3:.1f} mm), not {min_spacing_m * 1e3:.1f} mm "
         f"(deformable.min_spacing_m, deformable.targets)")
 
 

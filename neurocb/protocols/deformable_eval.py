@@ -54,9 +54,10 @@ def _save(path, results: dict, picture: dict) -> None:
     np.savez_compressed(path, **arrays)
 
 
-def camera_picture(p: Pipeline, targets: np.ndarray, results: dict) -> dict:
-    """What the camera sees at the start pose (the whole scene), with the targets and every
-    condition's centroid paths (as the camera saw them) in its pixels, for the paper's figure."""
+def camera_picture(p: Pipeline, targets: np.ndarray, results: dict, reachable: np.ndarray) -> dict:
+    """What the camera sees at the start pose (the whole scene), with the targets, every
+    condition's centroid paths (as the camera saw them) and the reachable set's points the
+    targets were drawn from, in its pixels, for the paper's figure."""
     world = pl.make_world(p, "picture")
     try:
         world.reset(pl.start_pose(p, world))
@@ -66,7 +67,8 @@ def camera_picture(p: Pipeline, targets: np.ndarray, results: dict) -> dict:
         def px(points: np.ndarray) -> np.ndarray:
             return np.array([cam.project(np.array([x, y, z]), world.data) for x, y in np.asarray(points)]).reshape(-1, 2)
 
-        out = {"picture/rgb": world.render(scenery=True), "picture/targets_px": px(targets)}
+        out = {"picture/rgb": world.render(scenery=True), "picture/targets_px": px(targets),
+               "picture/reachable_px": px(reachable[::max(1, len(reachable) // 1500)])}
         for label, reaches in results.items():
             for k, rec in enumerate(reaches):
                 out[f"picture/{label}/{k}/px"] = px(rec.x_seen)
@@ -99,10 +101,10 @@ def deformable_stage(p: Pipeline):
 
         results, rates, correlation = run_in_process(p, run.log, "deformable", task, len(targets), "deformable test")
         summaries = {label: summarise(reaches) for label, reaches in results.items()}
-        _save(run.artefact(DEFORMABLE_FILE), results, camera_picture(p, targets, results))
-        training = json.loads((cb_dir / "metrics.json").read_text())
         data = BabbleData.load(pl.babble_stage(p) / pl.BABBLE_FILE)
         points = reachable_points(data.x, data.seen, exp.deformable.margin_m)
+        _save(run.artefact(DEFORMABLE_FILE), results, camera_picture(p, targets, results, points))
+        training = json.loads((cb_dir / "metrics.json").read_text())
         metrics = {
             "targets_m": targets.tolist(), "cb_key": pl.cb_key(p), "conditions": summaries,
             "success_tolerance_m": exp.reach.tolerance_m, "timeout_s": exp.reach.timeout_s,

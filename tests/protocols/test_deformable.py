@@ -55,7 +55,7 @@ def test_targets_keep_their_spacing_are_reachable_points_and_repeat_with_their_s
 def test_a_set_too_small_for_the_spacing_fails_and_says_how_far_apart_it_can_hold_them():
     line = np.stack([np.linspace(0.0, 0.08, 801), np.zeros(801)], axis=1)
     assert widest_spacing(line, 5, np.random.default_rng(0)) == pytest.approx(0.02, abs=1e-4)
-    with pytest.raises(TargetSpacingError, match=r"holds 5 targets at most about 20\.0 mm apart, not 50\.0 mm"):
+    with pytest.raises(TargetSpacingError, match=r"holds 5 targets about 20\.0 mm apart at best found \(and never more than 40\.0 mm\), not 50\.0 mm"):
         draw_targets(line, 5, 0.05, np.random.default_rng(0))
 
 
@@ -133,3 +133,18 @@ def test_an_interrupted_test_is_marked_and_resumed_alone(tmp_path, monkeypatch):
     resumed = Pipeline(load_config(DEFORMABLE, TINY), root=tmp_path)
     de.deformable_stage(resumed)
     assert resumed.reused == ["babble", "dm", "cb"] and resumed.ran == ["deformable"]
+
+
+def test_the_table_script_reads_the_run_back(tiny_run):
+    import subprocess
+    import sys
+
+    p, run_dir = tiny_run
+    done = subprocess.run([sys.executable, str(DEFORMABLE.parents[1] / "scripts" / "deformable_table.py"),
+                           str(run_dir.parent)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    dm = metrics["conditions"]["DM"]
+    assert done.stdout.splitlines()[0] == "| seed | DM | DM+CB | CB lesioned | ideal model |"
+    assert f"| 0 | {dm['reached']}/3, {1e3 * dm['mean']['final_error_m']:.1f} mm" in done.stdout
+    assert done.stdout.splitlines()[-1].startswith("| paper | 3/10, ≈ 7 mm | 10/10, < 4 mm |")

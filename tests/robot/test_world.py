@@ -105,7 +105,8 @@ def test_deformable_runs_10s_smoothly_and_repeatably():
     px_m = world.camera.depth_m / world.camera.intrinsics.focal_px
     jerk = np.abs(np.diff(xs, 2, axis=0)).max()
     assert jerk < 2 * px_m, f"centroid jerks by {jerk / px_m:.2f} px between cycles"
-    assert np.abs(xs[2:] - truth[:-2]).max() < 12e-3  # the camera's bound on a hanging cord (test_camera)
+    tau = world.cfg.sensors.dead_time_cycles
+    assert np.abs(xs[tau:] - truth[:-tau]).max() < 12e-3  # the camera's bound on a hanging cord (test_camera)
     again, _ = run()
     assert np.array_equal(xs, again)
     world.close()
