@@ -110,6 +110,9 @@ def test_the_tiny_experiment_runs_every_condition_and_is_reused(tiny_run):
                 if k:
                     assert np.allclose(x_true[0], data[f"{label}/{k - 1}/x_true"][-1]), "each target starts where the last ended"
         assert data["picture/rgb"].shape == (240, 320, 3)
+    assert np.array_equal(pl.deformable_targets(p, "test"), targets), "the same seed draws the same targets"
+    other_seed = Pipeline(load_config(DEFORMABLE, [*TINY, "seed=1"]), root=p.root)
+    assert not np.array_equal(pl.deformable_targets(other_seed, "test"), targets), "a new seed draws a new set"
     figures = write_deformable_figures(run_dir)
     assert all(f.stat().st_size > 10_000 for f in figures)
     again = Pipeline(load_config(DEFORMABLE, TINY), root=p.root)
