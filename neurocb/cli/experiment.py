@@ -1,4 +1,4 @@
-"""Experiment commands: `neurocb babble`, `neurocb train --stage dm`, `neurocb eval radial`.
+"""Experiment commands: `neurocb babble`, `neurocb train --stage dm`, `neurocb eval radial|deformable`.
 
 Each runs the stages it needs through a `protocols.stages.Pipeline`, reusing every completed
 stage whose key matches (pass `--force STAGE` to redo one), with a progress bar per stage.
@@ -15,16 +15,17 @@ from . import tables
 from .common import RunsDirOption, SetOption, fail, interrupted_status, load, narrate, out, progress
 
 DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
+DEFORMABLE_EXPERIMENT = Path("experiments/deformable.yaml")
 STAGES_HELP = ("babble (motor babbling), dm (DM training), cb (cerebellum training; cb-golgi, cb-basket, "
                "cb-pf-plasticity, cb-io-dcn-plasticity, cb-mf-dcn-plasticity: the lesioned cerebella of "
-               "experiments/radial_lesions.yaml), radial (the test)")
+               "experiments/radial_lesions.yaml), radial or deformable (the test)")
 """The stages `--force` takes, as `protocols.pipeline.stage_names` lists them (a test checks)."""
 
 
 def _experiment_path(path: Path) -> Path:
     """`path` as given; the default also resolves from a source checkout when run elsewhere."""
-    if path == DEFAULT_EXPERIMENT and not path.exists():
-        checkout = Path(__file__).resolve().parents[2] / DEFAULT_EXPERIMENT
+    if path in (DEFAULT_EXPERIMENT, DEFORMABLE_EXPERIMENT) and not path.exists():
+        checkout = Path(__file__).resolve().parents[2] / path
         if checkout.exists():
             return checkout
     return path
@@ -70,6 +71,7 @@ def _guard(body):
     """Run a command body; user-facing failures become one line and an exit status."""
     from ..models.ideal import IdealFitError
     from ..models.smith import LoopDesignError
+    from ..protocols.deformable import TargetSpacingError
     from ..robot import MarkerNotSeen, UnreachableError
     from ..robot import SimulationError as PhysicsError
     from ..snn import NetworkTooLarge, SimulationError
@@ -81,12 +83,13 @@ def _guard(body):
               "the next run resumes from them", interrupted_status(exc))
     except NetworkTooLarge as exc:
         fail(str(exc))
-    except (SimulationError, PhysicsError, MarkerNotSeen, UnreachableError, LoopDesignError, IdealFitError) as exc:
+    except (SimulationError, PhysicsError, MarkerNotSeen, UnreachableError, TargetSpacingError, LoopDesignError,
+            IdealFitError) as exc:
         fail(f"failed: {type(exc).__name__}: {exc}", 1)
 
 
 def register(app: typer.Typer) -> None:
-    """Add `babble`, `train` and `eval radial` to `app`."""
+    """Add `babble`, `train` and `eval radial|deformable` to `app`."""
     force_option = typer.Option(None, "--force", metavar="STAGE",
                                 help=f"Redo STAGE even if cached (repeatable). The stages: {STAGES_HELP}.")
     overlay_option = typer.Option(None, "--overlay", help="best.yaml of `neurocb optimise` to apply, "
@@ -133,6 +136,31 @@ def register(app: typer.Typer) -> None:
 
     evaluate = typer.Typer(help="Run an evaluation experiment end to end.", no_args_is_help=True)
     app.add_typer(evaluate, name="eval")
+    jobs_option = typer.Option(None, "--jobs", min=1, help="Worker processes for the test's conditions (default: "
+                               "the cores available; 1: all in this process). The results do not depend on it.")
+
+    @evaluate.command("deformable")
+    def deformable(experiment: Path = typer.Argument(DEFORMABLE_EXPERIMENT, help="An experiment config."),
+                   overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
+                   force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option,
+                   jobs: Optional[int] = jobs_option) -> None:
+        """The deformable-object experiment: stages babble, dm, cb, deformable (the test).
+
+        The cord's centroid is servoed to 10 targets one after another, in every condition of the
+        radial test; each stage is reused when a finished run of it matches."""
+        from ..analysis.deformable_report import write_deformable_figures
+        from ..protocols.deformable_eval import deformable_stage
+
+        with progress() as bar:
+            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay, jobs or 1)
+            run_dir = _guard(lambda: deformable_stage(p))
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        for table in tables.deformable_tables(metrics):
+            out.print(table)
+        out.print("figures: " + ", ".join(str(f) for f in write_deformable_figures(run_dir)), markup=False,
+                  highlight=False)
+        out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
+                  markup=False, highlight=False)
 
     @evaluate.command("radial")
     def radial(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
@@ -142,9 +170,7 @@ def register(app: typer.Typer) -> None:
                    None, "--sweep", help="FIELD=V1,V2,...: the whole experiment at each value (stages cached "
                    "per point), then a table and a figure of every condition against the value, e.g. "
                    "robot.sensors.dead_time_cycles=1,2,4,6,8"),
-               jobs: Optional[int] = typer.Option(
-                   None, "--jobs", min=1, help="Worker processes for the test's conditions (default: the cores "
-                   "available; 1: all in this process). The results do not depend on it.")) -> None:
+               jobs: Optional[int] = jobs_option) -> None:
         """The radial (8-target star) experiment: stages babble, dm, cb, radial (the test).
 
         Each stage is reused when a finished run of it matches; the test pairs every condition

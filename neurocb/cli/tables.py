@@ -157,6 +157,38 @@ def radial_tables(metrics: Mapping[str, Any]) -> list[Table]:
             rates_vs_paper(metrics["rates"]["cerebellum_test"], "the test", over)]
 
 
+def deformable_table(metrics: Mapping[str, Any]) -> Table:
+    """One row per target, each cell every condition's figure in the caption's order; then each
+    condition's totals beside the paper's."""
+    conditions = list(metrics["conditions"])
+    table = Table(title="deformable object: the centroid to each target, one after another")
+    for col in ("target", "reached", "final error (mm)", "time (s)", "path (mm)"):
+        table.add_column(col, justify="right")
+    for k in range(len(metrics["targets_m"])):
+        rows = [metrics["conditions"][c]["per_target"][k] for c in conditions]
+        table.add_row(str(k), " / ".join("yes" if r["reached"] else "no" for r in rows),
+                      " / ".join(_num(r["final_error_m"], 1000, ".1f") for r in rows),
+                      " / ".join(_num(r["time_s"]) for r in rows),
+                      " / ".join(_num(r["path_length_m"], 1000, ".0f") for r in rows))
+    lines = [f"each cell: {' / '.join(conditions)}; reached: the camera's centroid within "
+             f"{metrics['success_tolerance_m'] * 1000:g} mm before {metrics['timeout_s']:g} s"]
+    for c in conditions:
+        m = metrics["conditions"][c]
+        paper = metrics["paper"].get(c)
+        beside = f" (paper: {paper['reached']} of {paper['targets']}, {paper['reading']})" if paper else ""
+        lines.append(f"{c}: {m['reached']} of {m['targets']} reached, mean final error "
+                     f"{_num(m['mean']['final_error_m'], 1000, '.1f')} mm (cord's points: "
+                     f"{_num(m['mean']['final_error_true_m'], 1000, '.1f')} mm){beside}")
+    table.caption = "\n".join(lines)
+    return table
+
+
+def deformable_tables(metrics: Mapping[str, Any]) -> list[Table]:
+    """What `eval deformable` prints of its test: per target, the totals beside the paper's, the rates."""
+    over = (metrics.get("rates_over") or {}).get("cerebellum_test")
+    return [deformable_table(metrics), rates_vs_paper(metrics["rates"]["cerebellum_test"], "the test", over)]
+
+
 # ---------------------------------------------------------------------------------------------
 # The optimiser's stages
 
@@ -228,6 +260,8 @@ def stage_report(stage: str | None, metrics: Mapping[str, Any]) -> list[Table | 
         return out
     if stage == "radial" and "conditions" in metrics:
         return radial_tables(metrics)
+    if stage == "deformable" and "conditions" in metrics:
+        return deformable_tables(metrics)
     if stage.startswith("optimise-") and "best" in metrics:
         return [*study_tables(metrics), *([start_comparison(metrics)] if "best_trial" in metrics else [])]
     if metrics:

@@ -54,3 +54,10 @@ def test_readout_capacity_runs_on_a_cb_stage(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     assert "weights trained" in done.stdout
     assert {"MF", "GC", "PC", "DCN", "MF + GC"} <= {line.split("  ")[0].strip() for line in done.stdout.splitlines()[1:]}
+
+
+def test_the_deformable_object_script_measures_the_cord():
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "deformable_object.py"), "--after", "1"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "taut-string model" in done.stdout and "settles within 1 mm" in done.stdout, done.stdout

@@ -8,7 +8,8 @@ state (no memory held between calls) and ``fig.savefig`` works headless with any
 
 One module per job: ``style`` (colours, line styles, the figure factory), ``activity``
 (rasters, population rates, phase portraits), ``rates`` (our rates beside the paper's),
-``reaching`` (radial star, trajectory, predictions), ``curves`` (series, sweeps).
+``reaching`` (radial star, trajectory, predictions), ``curves`` (series, sweeps), ``deformable``
+(the centroid's distance to each target, its paths over the camera image).
 
 Units: time in s, rates in Hz, positions given in m and drawn in cm, membrane values in mV.
 """
@@ -16,6 +17,7 @@ Units: time in s, rates in Hz, positions given in m and drawn in cm, membrane va
 from ..reference import PAPER_RATES
 from .activity import moving_average, phase_portrait, population_rates, raster, rasters_compared
 from .curves import optimiser_progress, series, sweep
+from .deformable import centroid_distances, centroid_paths
 from .rates import RateRow, rate_table_vs_paper, rates_over_training, rates_vs_paper
 from .reaching import direction_colour, distance_to_target, predictions, radial_star, radial_stars, trajectory
 from .style import CONDITION_NAMES, POP_COLOURS, REACH_COLOURS, pop_colour
@@ -26,6 +28,8 @@ __all__ = [
     "POP_COLOURS",
     "REACH_COLOURS",
     "RateRow",
+    "centroid_distances",
+    "centroid_paths",
     "direction_colour",
     "distance_to_target",
     "moving_average",
