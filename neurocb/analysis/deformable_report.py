@@ -14,9 +14,9 @@ import numpy as np
 from . import plots
 
 
-def write_deformable_figures(run_dir: str | Path) -> list[Path]:
-    """Write `figures/deformable_distance.png`, `deformable_paths.png` and `rates_vs_paper.png`
-    of a deformable run."""
+def write_deformable_figures(run_dir: str | Path, out: str | Path | None = None) -> list[Path]:
+    """Write `deformable_distance.png`, `deformable_paths.png` and `rates_vs_paper.png` of a
+    deformable run into `out` (default: its `figures/`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -24,8 +24,8 @@ def write_deformable_figures(run_dir: str | Path) -> list[Path]:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     n = len(metrics["targets_m"])
     labels = list(metrics["conditions"])
-    out = run_dir / "figures"
-    out.mkdir(exist_ok=True)
+    out = Path(out) if out is not None else run_dir / "figures"
+    out.mkdir(parents=True, exist_ok=True)
     written = [out / name for name in ("deformable_distance.png", "deformable_paths.png", "rates_vs_paper.png")]
     with np.load(run_dir / "deformable.npz") as data:
         targets = np.asarray(metrics["targets_m"])

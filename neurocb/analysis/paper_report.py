@@ -8,8 +8,9 @@ e_pred over training, IO and DCN mean rates over training (`rates`, per repetiti
 star at the start, middle and end of training and in the test (every condition), the test per
 phase (`report`: a reach's raster and rates, every reach's distance to target), the population
 rates beside the paper's and biology's (`reference`), and, where the experiment's runs folder
-holds optimiser studies, their progress. The deformable experiment is not built: the index says
-so, and draws nothing for it.
+holds optimiser studies, their progress; and, where the runs root beside the experiment's folder
+holds a completed deformable experiment (`deformable/`), its centroid's distance to each target
+over time and its paths over the camera image (`deformable_report`).
 """
 
 from __future__ import annotations
@@ -45,9 +46,9 @@ def _info(run: Path) -> dict:
         return {}
 
 
-def newest_radial(folder: Path) -> Path | None:
-    """The newest completed radial run in an experiment's runs folder."""
-    runs = [r for r in folder.iterdir() if r.is_dir() and _info(r).get("stage") == "radial"
+def newest_radial(folder: Path, stage: str = "radial") -> Path | None:
+    """The newest completed run of `stage` (a radial test) in an experiment's runs folder."""
+    runs = [r for r in folder.iterdir() if r.is_dir() and _info(r).get("stage") == stage
             and _info(r).get("status") == "completed"] if folder.is_dir() else []
     return max(runs, key=lambda r: (_info(r).get("start_time") or "", r.name), default=None)
 
@@ -209,10 +210,33 @@ def write_report(target: str | Path, out: str | Path, runs_dir: str | Path | Non
               "The optimiser's progress", "Each trial's loss and the best so far, per stage, from the newest study "
               f"of each stage in {radial.parent.name}/ ({', '.join(r.name for r in studies.values())}).")
 
+    deformable = newest_radial(radial.parent.parent / DEFORMABLE_EXPERIMENT, "deformable")
+    if deformable is not None:
+        from .deformable_report import write_deformable_figures
+
+        written = write_deformable_figures(deformable, out / DEFORMABLE_EXPERIMENT)
+        for path, (heading, caption) in zip(written, _DEFORMABLE_CAPTIONS):
+            figures.append(Figure(f"{DEFORMABLE_EXPERIMENT}/{path.name}", heading,
+                                  caption.format(run=f"{deformable.parent.name}/{deformable.name}")))
+
     index = out / INDEX
-    index.write_text(_index(radial, cb_dir, figures, measured, bool(studies)), encoding="utf-8")
+    index.write_text(_index(radial, cb_dir, figures, measured, bool(studies), deformable is not None), encoding="utf-8")
     return index
 
+
+DEFORMABLE_EXPERIMENT = "deformable"
+"""The folder, beside the radial experiment's, whose newest deformable test the report draws."""
+_DEFORMABLE_CAPTIONS = (
+    ("Deformable object: the centroid's distance to each target",
+     "The deformable test ({run}): per condition, the distance from the camera's centroid of the cord to each of "
+     "the 10 targets, visited one after another, over the time since that target was set; the success tolerance "
+     "dashed (the paper's figure)."),
+    ("Deformable object: the centroid's paths over the camera image",
+     "The deformable test ({run}): DM alone and DM + CB, the centroid as the camera saw it, over the camera's "
+     "image at the start; the numbered targets and the reachable set they were drawn from."),
+    ("Deformable object: rates beside the paper's and biology's",
+     "The deformable test ({run}): the cerebellum's rates over every DM + CB test reach (the window in the title)."),
+)
 
 _RADIAL_CAPTIONS = {
     "radial_training.png": ("The radial star over training", "Desired paths blue, DM alone black (the test's), "
@@ -228,7 +252,7 @@ _RADIAL_CAPTIONS = {
 }
 
 
-def _index(radial: Path, cb_dir: Path, figures: list[Figure], measured, optimised: bool) -> str:
+def _index(radial: Path, cb_dir: Path, figures: list[Figure], measured, optimised: bool, deformable: bool) -> str:
     from .plots import rate_table_vs_paper
 
     lines = [f"# Report of {radial.parent.name}/{radial.name}", "",
@@ -244,8 +268,8 @@ def _index(radial: Path, cb_dir: Path, figures: list[Figure], measured, optimise
     if not optimised:
         lines += ["## The optimiser's progress", "",
                   f"No optimiser study in {radial.parent.name}/ (`neurocb optimise` writes them there).", ""]
-    lines += ["## Deformable object: the centroid's distance to target", "",
-              "Not built yet: the deformable experiment does not exist, so there is nothing to draw. The MuJoCo "
-              "scene is there (`configs/robot/ur3_deformable.yaml`); this report will draw the centroid's distance "
-              "to target once the experiment logs it.", ""]
+    if not deformable:
+        lines += ["## Deformable object: the centroid's distance to target", "",
+                  f"No completed deformable test in {DEFORMABLE_EXPERIMENT}/ beside {radial.parent.name}/ "
+                  "(`neurocb eval deformable` writes one there).", ""]
     return "\n".join(lines)

@@ -42,7 +42,7 @@ def test_every_figure_in_the_index_is_written(reported):
     for name in linked:
         assert (out / name).read_bytes().startswith(b"\x89PNG"), name
     assert {p.name for p in out.glob("*.png")} == set(linked)  # nothing drawn that the index hides
-    assert "Not built yet" in index and "deformable" in index.lower()
+    assert "No completed deformable test in deformable/" in index
 
 
 def test_the_index_tabulates_metrics_json_rates(reported):

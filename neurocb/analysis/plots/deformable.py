@@ -55,6 +55,6 @@ def centroid_paths(rgb: np.ndarray, targets_px: np.ndarray, paths: Mapping[str, 
     ax.set_xlim(max(0, lo[0]), min(rgb.shape[1], hi[0]))
     ax.set_ylim(min(rgb.shape[0], hi[1]), max(0, lo[1]))
     ax.set_title("centroid paths over the camera image (pixels)")
-    fig.legend(loc="outside lower center", ncol=4, fontsize="small")
+    fig.legend(loc="outside lower center", ncol=4, fontsize="small", facecolor="0.8")
     ax.set_axis_off()
     return fig
