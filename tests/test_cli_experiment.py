@@ -174,7 +174,7 @@ def test_ctrl_c_in_the_deformable_test_then_resume_gives_the_uninterrupted_numbe
     """Ctrl-C while the deformable test runs: exit status 130, the test marked interrupted and the
     stages before it completed; the next `eval deformable` reuses them, redoes the test alone and
     writes the metrics of a run never interrupted, byte for byte."""
-    budget = [*DEFORMABLE_TINY, "reach.timeout_s=3"]
+    budget = [*DEFORMABLE_TINY, "reach.timeout_s=3", "deformable.targets=6", "deformable.min_spacing_m=0.005"]
     clean = subprocess.run(["neurocb", "eval", "deformable", *_tiny(tmp_path / "clean", budget)],
                            capture_output=True, text=True, timeout=600)
     assert clean.returncode == 0, clean.stderr
@@ -185,7 +185,7 @@ def test_ctrl_c_in_the_deformable_test_then_resume_gives_the_uninterrupted_numbe
     deadline = time.time() + 300
     while time.time() < deadline and not list(root.glob("deformable/*-deformable/log.mcap")):
         time.sleep(0.05)
-    time.sleep(1.0)
+    time.sleep(0.2)
     proc.send_signal(signal.SIGINT)
     _out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "Traceback" not in err, err
