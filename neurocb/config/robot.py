@@ -150,6 +150,13 @@ class CameraConfig(_Strict):
         only has to exceed a frame's motion to keep the window in use: 8 px is 25 mm in the
         reach scene.  A software-rendered window costs about a third of a frame.  ``null``:
         always the whole frame.
+    log_every_cycles : int
+        A run's log (``/camera/image``, ``foxglove.CompressedImage``) gets the frame the pipeline
+        measures every this many control cycles of a reach or babbling move, and at its start:
+        10 is 3 frames per simulated second at 30 fps, about 2.4 ms of rendering and 0.7 ms of
+        JPEG encoding each. 0: no frames. Only where ``mode`` is ``render``.
+    log_format : {"jpeg", "png"}
+        How logged frames are encoded (JPEG: ≈ 5 kB a frame; PNG: lossless, larger).
     """
 
     name: str = "overhead"
@@ -161,6 +168,8 @@ class CameraConfig(_Strict):
     min_area_px: int = Field(20, ge=1)
     hidden_geom_groups: tuple[Annotated[int, Field(ge=0, le=5)], ...] = (0,)
     window_margin_px: int | None = Field(8, ge=1, le=4096)
+    log_every_cycles: int = Field(10, ge=0)
+    log_format: Literal["jpeg", "png"] = "jpeg"
 
 
 class SensorsConfig(_Strict):

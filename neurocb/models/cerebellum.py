@@ -55,9 +55,12 @@ class Activity:
         return Activity(self.counts + later.counts, self.steps + later.steps, self.pairs + later.pairs)
 
     def mean_rates(self, pops) -> dict[str, dict[str, float]]:
-        """Per population (`Network.pops`), mean and max neuron rate (Hz)."""
+        """Per population (`Network.pops`), mean and max neuron rate (Hz), with the spike count
+        and the time (s) they come from."""
         r = self.counts * (1000.0 / max(self.steps, 1))
-        return {p: {"mean_hz": float(r[v.slice].mean()), "max_hz": float(r[v.slice].max())} for p, v in pops.items()}
+        return {p: {"mean_hz": float(r[v.slice].mean()), "max_hz": float(r[v.slice].max()),
+                    "spikes": int(self.counts[v.slice].sum()), "duration_s": self.steps / 1000.0}
+                for p, v in pops.items()}
 
     def pc_dcn_correlation(self) -> dict:
         """Per-cycle spike-count correlation of each Purkinje assembly with the nucleus it inhibits

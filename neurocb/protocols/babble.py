@@ -15,6 +15,8 @@ from typing import Callable
 
 import numpy as np
 
+from .reach import log_scene, log_state
+
 FIELDS = ("t_s", "q", "qdot", "x", "v", "seen", "u", "target")
 
 
@@ -56,13 +58,19 @@ def babble(world, targets: np.ndarray, *, joint_speed_rad_s: float, tolerance_ra
            max_cycles: int, logger=None, progress: Callable[[int], None] | None = None) -> BabbleData:
     """Visit `targets` in order (rad); returns every cycle's sensor readings.
 
-    `world` is a `neurocb.robot.World`; `logger`, if given, receives joint states, camera poses
-    and the current target (`joints`, `pose`, `event`).
+    `world` is a `neurocb.robot.World`; `logger`, if given, receives joint states, camera poses,
+    the arm's bodies and camera frames (`reach.log_state`), the current target (`event`) and each
+    move as a segment (`segment`).
     """
     obs = world.reset()
     step_rad = joint_speed_rad_s * world.cycle_s
     rows: dict[str, list] = {f: [] for f in FIELDS}
+    cycle = 0
+    if logger is not None:
+        log_scene(logger, world, obs.t_s)
+        log_state(logger, world, obs, cycle)
     for k, q_d in enumerate(targets):
+        start_s = obs.t_s
         if logger is not None:
             logger.event("/protocol/phase", obs.t_s, {"phase": "babble", "target": k, "q_d_rad": q_d.tolist()})
         for _ in range(max_cycles):
@@ -75,9 +83,11 @@ def babble(world, targets: np.ndarray, *, joint_speed_rad_s: float, tolerance_ra
             for f, value in (("t_s", obs.t_s), ("q", obs.q), ("qdot", obs.qdot), ("x", obs.x), ("v", obs.v),
                              ("seen", obs.seen), ("u", u), ("target", k)):
                 rows[f].append(value)
+            cycle += 1
             if logger is not None:
-                logger.joints(obs.t_s, list(world.joints), obs.q, obs.qdot)
-                logger.pose("/arm/ee", obs.t_s, (*obs.x, 0.0))
+                log_state(logger, world, obs, cycle)
+        if logger is not None:
+            logger.segment(start_s, obs.t_s, "babble", {"target": k, "q_d_rad": q_d.tolist()})
         if progress is not None:
             progress(1)
     return BabbleData(targets=np.asarray(targets, float), **{f: np.asarray(v) for f, v in rows.items()})

@@ -8,7 +8,7 @@ from typing import Callable
 
 import numpy as np
 
-from .reach import Reach, Shifted, reach
+from .reach import Reach, Shifted, log_scene, reach
 
 
 def star(centre: np.ndarray, radius_m: float, directions: int) -> np.ndarray:
@@ -67,16 +67,23 @@ def run_star(world, controller, centre: np.ndarray, targets: np.ndarray, repetit
 def star_reach(world, controller, start_q: np.ndarray, target: np.ndarray, k: int, r: int, *, tolerance_m: float,
                timeout_s: float, logger=None,
                noise: Callable[[int, int], np.random.Generator] | None = None) -> Reach:
-    """Repetition `r` of the reach to target `k` of the star: its noise stream, its phase event
-    and target pose at the reach's time 0, then the reach, logged in the reach's own time (a
-    caller shifts `logger` to place it in the run's log)."""
+    """Repetition `r` of the reach to target `k` of the star: its noise stream, its phase event,
+    target pose and 3-D scene at the reach's time 0, then the reach, logged in the reach's own
+    time (a caller shifts `logger` to place it in the run's log), and its segment at its end."""
     if noise is not None:
         world.rng = noise(k, r)
     if logger is not None:
         logger.event("/protocol/phase", 0.0, {"phase": controller.label, "direction": k, "repetition": r,
                                               "target_m": np.asarray(target).tolist()})
         logger.pose("/target", 0.0, (*target, 0.0))
-    return reach(world, controller, start_q, target, tolerance_m=tolerance_m, timeout_s=timeout_s, logger=logger)
+        log_scene(logger, world, 0.0, target, world.fk(start_q))
+    done = reach(world, controller, start_q, target, tolerance_m=tolerance_m, timeout_s=timeout_s, logger=logger)
+    if logger is not None:
+        logger.segment(0.0, float(done.t_s[-1]), "reach", {
+            "condition": controller.label, "direction": k, "repetition": r, "target_m": done.target.tolist(),
+            "start_m": done.start.tolist(), "reached": done.reached, "duration_s": done.duration_s,
+            "max_deviation_m": done.max_deviation_m()})
+    return done
 
 
 def summarise(reaches: list[list[Reach]]) -> dict:

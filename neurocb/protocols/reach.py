@@ -28,6 +28,50 @@ class Shifted:
     def event(self, topic, t_s, payload):
         self.logger.event(topic, t_s + self.offset_s, payload)
 
+    def transforms(self, t_s, *args, **kw):
+        self.logger.transforms(t_s + self.offset_s, *args, **kw)
+
+    def scene(self, t_s, *args, **kw):
+        self.logger.scene(t_s + self.offset_s, *args, **kw)
+
+    def image(self, topic, t_s, *args, **kw):
+        self.logger.image(topic, t_s + self.offset_s, *args, **kw)
+
+    def segment(self, start_s, stop_s, *args, **kw):
+        self.logger.segment(start_s + self.offset_s, stop_s + self.offset_s, *args, **kw)
+
+
+CAMERA_TOPIC = "/camera/image"
+
+
+def log_state(logger, world, obs, cycle: int) -> None:
+    """Log one control cycle: joint states, the seen point (``/arm/ee``), the arm's bodies
+    (``/tf``) and, every ``camera.log_every_cycles`` cycles from the segment's first (`cycle` 0),
+    the camera's frame."""
+    logger.joints(obs.t_s, list(world.joints), obs.q, obs.qdot)
+    logger.pose("/arm/ee", obs.t_s, (*obs.x, 0.0))
+    logger.transforms(obs.t_s, *world.link_poses())
+    cam = world.cfg.camera
+    if cam.mode == "render" and cam.log_every_cycles and cycle % cam.log_every_cycles == 0:
+        logger.image(CAMERA_TOPIC, obs.t_s, world.encoded_frame(), cam.log_format, frame_id=cam.name)
+
+
+def log_scene(logger, world, t_s: float, target=None, start=None) -> None:
+    """Log what Foxglove's 3-D panel draws the arm with (``/scene``): each body's shapes in its
+    frame (following ``/tf``), and, if given, the target (a blue sphere) and the straight path
+    from `start` to it (the plane z = 0 of the tracked point)."""
+    from ..runs.mcaplog import scene_entity
+
+    entities = [scene_entity(f"arm/{body}", body, shapes) for body, shapes in world.link_shapes().items() if shapes]
+    if target is not None:
+        shapes = [{"kind": "sphere", "pos": [*target, 0.0], "quat_xyzw": [0, 0, 0, 1], "size": [0.012] * 3,
+                   "rgba": [0.1, 0.3, 1.0, 0.9]}]
+        if start is not None:
+            shapes.append({"kind": "line", "points": [[*start, 0.0], [*target, 0.0]], "thickness": 0.002,
+                           "rgba": [0.1, 0.3, 1.0, 0.6]})
+        entities.append(scene_entity("target", "world", shapes, frame_locked=False))
+    logger.scene(t_s, entities)
+
 
 @dataclass
 class Reach:
@@ -73,6 +117,8 @@ def reach(world, controller, start_q: np.ndarray, target: np.ndarray, *, toleran
     controller.reset()
     start = world.true_point()
     rows = {"t_s": [obs.t_s], "x_seen": [obs.x], "x_true": [start], "q": [obs.q], "u": [np.zeros(2)]}
+    if logger is not None:
+        log_state(logger, world, obs, 0)
     reached = False
     while obs.t_s < timeout_s:
         if np.linalg.norm(obs.x - target) < tolerance_m:
@@ -83,8 +129,7 @@ def reach(world, controller, start_q: np.ndarray, target: np.ndarray, *, toleran
         for key, value in (("t_s", obs.t_s), ("x_seen", obs.x), ("x_true", world.true_point()), ("q", obs.q), ("u", u)):
             rows[key].append(value)
         if logger is not None:
-            logger.joints(obs.t_s, list(world.joints), obs.q, obs.qdot)
-            logger.pose("/arm/ee", obs.t_s, (*obs.x, 0.0))
+            log_state(logger, world, obs, len(rows["t_s"]) - 1)
     if not reached and np.linalg.norm(obs.x - target) < tolerance_m:
         reached = True
     return Reach(start=start, target=target, reached=reached, trace=controller.trace(),

@@ -4,7 +4,10 @@ The network hands monitors chunks of spikes (`record_chunk`); this one gathers t
 of `batch_ms` (1 s; a batch also ends where a reach ends, at :meth:`McapRecorder.align`) and
 writes, per population and batch, one `/snn/<pop>/spikes` message (every spike, exact) and one
 `/snn/<pop>/rate` message (the population's and each assembly's mean rate in `window_ms` windows,
-with the windows' times, and each neuron's rate over the batch).
+with the windows' start times and lengths, and each neuron's rate over the batch), both logged at
+the batch's start. Before a population's first batch its channels are registered with what they
+describe (`McapLogger.population`: size, assemblies, step, window, units), so a reader needs
+nothing but the log.
 
 Why batches: one message per population per 10 ms window meant ~46 JSON messages per 33 ms
 control cycle, each rate message carrying every neuron's rate (1,500 floats for GC): about a
@@ -26,7 +29,8 @@ STEP_S = 1e-3
 class McapRecorder:
     """Spikes and windowed rates of the chosen populations, written to an MCAP logger in batches.
 
-    `logger` needs `spikes(pop, t0_s, dt_s, neuron, step, step0=...)` and
+    `logger` needs `population(pop, n, dt_s=..., window_s=..., assemblies=..., first_neuron=...)`,
+    `spikes(pop, t0_s, dt_s, neuron, step, step0=...)` and
     `rate_series(pop, t0_s, window_s, t_s, mean_hz, t_end_s=..., assemblies=..., rate_hz=...)`
     (`neurocb.runs.McapLogger`). Log time is network time shifted by a whole number of steps,
     which a protocol moves so that spikes line up with the poses of the reach in progress (`align`).
@@ -53,6 +57,7 @@ class McapRecorder:
         self._batch_start: int | None = None
         self._end = 0
         self.offset = 0
+        self._described: set[str] = set()
 
     def align(self, clock_s: float) -> None:
         """From now on, the network's present step is logged at `clock_s` (e.g. a reach's start),
@@ -86,6 +91,11 @@ class McapRecorder:
         t0_s = (b0 + self.offset) * STEP_S
         for name in self.populations:
             pop = self.net.pops[name]
+            if name not in self._described:
+                self.logger.population(name, pop.N, dt_s=STEP_S, window_s=self.window * STEP_S, first_neuron=pop.start,
+                                       assemblies={a: (sl.start - pop.start, sl.stop - pop.start)
+                                                   for a, sl in pop.assemblies.items()})
+                self._described.add(name)
             keep = (done_n >= pop.start) & (done_n < pop.start + pop.N)
             local, at = done_n[keep] - pop.start, done_s[keep] - b0
             self.logger.spikes(name, t0_s, STEP_S, local, at, step0=int(b0 + self.offset))

@@ -25,7 +25,7 @@ from ..config import ExperimentConfig, dump_yaml
 from ..runs import Run, artefact_digest, default_runs_root, find_completed, start_run, verify_artefacts
 from ..runs.locks import stage_lock
 
-FORMAT = 7
+FORMAT = 8
 """Version of the stages' artefacts and metrics: bump it when their layout changes, so runs
 cached by an older layout are not reused."""
 

@@ -25,11 +25,13 @@ from dataclasses import dataclass
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import cv2  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from neurocb.config.robot import RobotConfig  # noqa: E402
 from neurocb.robot.arm import ARM_JOINTS, Arm  # noqa: E402
+from neurocb.robot.bodies import arm_bodies, body_poses, geom_shapes, site_shape  # noqa: E402
 from neurocb.robot.camera import Camera, MarkerNotSeen  # noqa: E402
 from neurocb.robot.kinematics import PlanarPair  # noqa: E402
 from neurocb.robot.scene import Cable, load_model  # noqa: E402
@@ -119,6 +121,7 @@ class World:
         else:
             self._site_id = self.model.site(cfg.tracking.name).id
         self._place(self.pose_rad)
+        self._arm_bodies = arm_bodies(self.model)
         self.planar = self._measure_planar()
         self._camera: Camera | None = None
         self._depth_m = self._plane_depth()
@@ -259,6 +262,27 @@ class World:
         """What the camera sees now (RGB, uint8): the full scene, or with `scenery` False the
         frame the pipeline measures (``camera.hidden_geom_groups`` left out)."""
         return self.camera.render(self.data, scenery)
+
+    def link_poses(self) -> tuple[list[str], np.ndarray, np.ndarray]:
+        """The arm's bodies now: names, world positions (m) and orientations (x, y, z, w)."""
+        return body_poses(self.model, self.data, self._arm_bodies)
+
+    def link_shapes(self) -> dict[str, list[dict]]:
+        """What each of the arm's bodies is drawn with (`robot.bodies`), by body name; the
+        tracked marker among its body's shapes."""
+        shapes = {self.model.body(b).name: geom_shapes(self.model, b) for b in self._arm_bodies}
+        if self.cable is None:
+            body, marker = site_shape(self.model, self.cfg.tracking.name)
+            shapes.setdefault(body, []).append(marker)
+        return shapes
+
+    def encoded_frame(self) -> bytes:
+        """The frame the pipeline measures now, encoded as ``camera.log_format`` (for a log)."""
+        rgb = self.render(scenery=False)
+        ok, buf = cv2.imencode(".jpg" if self.cfg.camera.log_format == "jpeg" else ".png", rgb[:, :, ::-1])
+        if not ok:
+            raise RuntimeError(f"OpenCV could not encode a {rgb.shape} frame as {self.cfg.camera.log_format}")
+        return buf.tobytes()
 
     def close(self) -> None:
         """Release the renderer."""

@@ -8,12 +8,21 @@ replays identically however fast the simulation ran. Topics:
                        network recorder: 1 s, or up to the end of a reach; the
                        :class:`SpikeBatcher`: 10 ms windows)
 ``/snn/<pop>/rate``    ``neurocb.PopulationRateSeries`` (:meth:`McapLogger.rate_series`: mean
-                       rates per 10 ms window over a batch, with their times) or
-                       ``neurocb.PopulationRate`` (:meth:`McapLogger.rates`: one rate vector)
-``/arm/joints``        ``neurocb.JointState``
+                       rates per 10 ms window over a batch, with their times and lengths) or
+                       ``neurocb.PopulationRate`` (:meth:`McapLogger.rates`: one rate vector
+                       over the window that starts at the log time)
+``/arm/joints``        ``foxglove.JointStates``
 ``/arm/ee``, ``/target`` (any pose topic)  ``foxglove.PoseInFrame``
+``/tf``                ``foxglove.FrameTransforms`` (the arm's bodies in the world frame)
+``/scene``             ``foxglove.SceneUpdate`` (the arm's shapes, the marker, the target)
 camera topics          ``foxglove.CompressedImage``
 ``/protocol/phase`` (any event topic)      ``neurocb.Event``
+``/protocol/segment``  ``neurocb.Segment``: a reach (or babbling move) that ended, with its start
+                       and stop, logged at its stop
+
+Self-description: :meth:`McapLogger.population` registers a population's spike and rate
+channels with MCAP channel metadata (:data:`POPULATION_KEYS`: size, assemblies, step, window,
+units), so a reader needs nothing but the log (:func:`neurocb.runs.mcapread.read_population`).
 """
 
 from __future__ import annotations
@@ -35,6 +44,22 @@ from . import schemas
 from .jsonio import dumps_compact, to_jsonable
 
 IMAGE_FORMATS = ("jpeg", "png", "webp", "avif")
+
+SEGMENT_TOPIC = "/protocol/segment"
+
+POPULATION_KEYS = ("population", "n", "assemblies", "dt_s", "window_s", "first_neuron", "units")
+"""Channel metadata of ``/snn/<pop>/spikes`` and ``/snn/<pop>/rate`` (MCAP metadata values are
+strings; numbers and maps are their JSON text): ``n`` neurons, indexed 0..n-1 in the messages;
+``assemblies`` ``{name: [start, stop)}`` in those indices; ``dt_s`` the simulation step;
+``window_s`` the rate window; ``first_neuron`` the population's first index in the whole network;
+``units`` what each message field is measured in."""
+
+_UNITS = {
+    "/spikes": {"t0": "s", "dt": "s", "step0": "steps of dt", "step": "steps of dt after t0",
+                "neuron": "index within the population"},
+    "/rate": {"t0": "s", "window": "s", "t_end": "s", "t": "s", "length": "s", "mean_hz": "Hz",
+              "rate_hz": "Hz"},
+}
 
 
 def sim_time_ns(t_s: float) -> int:
@@ -114,7 +139,7 @@ class McapLogger:
         """Whether :meth:`close` has been called."""
         return self._closed
 
-    def _channel(self, topic: str, schema_name: str) -> int:
+    def _channel(self, topic: str, schema_name: str, metadata: Mapping[str, str] | None = None) -> int:
         known = self._channels.get(topic)
         if known is not None:
             if known[1] != schema_name:
@@ -125,9 +150,57 @@ class McapLogger:
             data = json.dumps(schemas.SCHEMAS[schema_name]).encode()
             schema_id = self._writer.register_schema(schema_name, "jsonschema", data)
             self._schema_ids[schema_name] = schema_id
-        channel_id = self._writer.register_channel(topic, "json", schema_id)
+        channel_id = self._writer.register_channel(topic, "json", schema_id, dict(metadata or {}))
         self._channels[topic] = (channel_id, schema_name)
         return channel_id
+
+    def population(
+        self,
+        pop: str,
+        n: int,
+        *,
+        dt_s: float,
+        window_s: float,
+        assemblies: Mapping[str, tuple[int, int]] | None = None,
+        first_neuron: int | None = None,
+    ) -> None:
+        """Register ``/snn/<pop>/spikes`` and ``/snn/<pop>/rate`` with what they describe as
+        channel metadata (:data:`POPULATION_KEYS`); call before the population's first message.
+
+        Parameters
+        ----------
+        pop
+            Population name.
+        n
+            Number of neurons; messages index them 0..n-1.
+        dt_s, window_s
+            Simulation step and rate window, s.
+        assemblies
+            ``{name: (start, stop)}``, half-open ranges of population indices.
+        first_neuron
+            Index of the population's neuron 0 in the whole network, if it is part of one.
+
+        Raises
+        ------
+        ValueError
+            If a channel of ``pop`` already exists (its metadata can no longer be set), or an
+            assembly lies outside 0..n.
+        """
+        name = _check_name(pop)
+        ranges = {}
+        for aname, (start, stop) in (assemblies or {}).items():
+            if not 0 <= int(start) <= int(stop) <= n:
+                raise ValueError(f"{pop}: assembly {aname!r} [{start}, {stop}) lies outside 0..{n}")
+            ranges[str(aname)] = [int(start), int(stop)]
+        common = {"population": name, "n": str(int(n)), "assemblies": json.dumps(ranges),
+                  "dt_s": repr(float(dt_s)), "window_s": repr(float(window_s))}
+        if first_neuron is not None:
+            common["first_neuron"] = str(int(first_neuron))
+        for suffix, schema_name in (("/spikes", schemas.SPIKE_BATCH), ("/rate", schemas.POPULATION_RATE_SERIES)):
+            topic = f"/snn/{name}{suffix}"
+            if topic in self._channels:
+                raise ValueError(f"topic {topic!r} is already registered; describe {pop!r} before logging it")
+            self._channel(topic, schema_name, {**common, "units": json.dumps(_UNITS[suffix])})
 
     def _emit(self, topic: str, schema_name: str, ns: int, payload: dict) -> None:
         if self._closed:
@@ -186,11 +259,15 @@ class McapLogger:
         self._batchers.append(batcher)
         return batcher
 
-    def rates(self, pop: str, t_s: float, rates_hz: np.ndarray) -> None:
-        """Log per-neuron firing rates in Hz of ``pop`` at ``t_s`` on ``/snn/<pop>/rate``."""
+    def rates(self, pop: str, t_s: float, rates_hz: np.ndarray, window_s: float) -> None:
+        """Log per-neuron firing rates in Hz of ``pop`` over ``[t_s, t_s + window_s)`` on
+        ``/snn/<pop>/rate``, at log time ``t_s`` (the window's start)."""
+        if not window_s > 0:
+            raise ValueError(f"window_s must be > 0, got {window_s!r}")
         rates = np.asarray(rates_hz, dtype=np.float64).ravel()
         mean = float(rates.mean()) if rates.size else None
-        payload = {"rate_hz": to_jsonable(rates), "mean_hz": to_jsonable(mean)}
+        payload = {"t0": float(t_s), "window": float(window_s), "rate_hz": to_jsonable(rates),
+                   "mean_hz": to_jsonable(mean)}
         topic = f"/snn/{_check_name(pop)}/rate"
         self._emit(topic, schemas.POPULATION_RATE, sim_time_ns(t_s), payload)
 
@@ -223,7 +300,8 @@ class McapLogger:
         t_s, mean_hz
             Start time of each window (s) and the population's mean rate in it (Hz).
         t_end_s
-            End of the batch (s); window k spans ``[t[k], t[k+1])``, the last ends here.
+            End of the batch (s); window k spans ``[t[k], t[k+1])``, the last ends here (so it
+            may be shorter than `window_s`; each window's length is logged as ``length``).
             Default: the last window's start + `window_s`.
         assemblies
             ``{assembly: mean rate per window}`` (Hz), listed as ``{"name", "mean_hz"}``
@@ -241,6 +319,7 @@ class McapLogger:
             "window": float(window_s),
             "t_end": end,
             "t": to_jsonable(t),
+            "length": to_jsonable(np.round(np.diff(np.append(t, end)), 9)),
             "mean_hz": to_jsonable(mean),
             "assemblies": [
                 {"name": str(name), "mean_hz": _floats(values, t.size, f"assembly {name!r}")}
@@ -255,16 +334,50 @@ class McapLogger:
     def joints(
         self, t_s: float, names: Sequence[str], position: np.ndarray, velocity: np.ndarray
     ) -> None:
-        """Log the arm's joint angles (rad) and velocities (rad/s) on ``/arm/joints``."""
+        """Log the arm's joint angles (rad) and velocities (rad/s) on ``/arm/joints`` as
+        ``foxglove.JointStates`` (plot ``/arm/joints.joints[:]{name=="shoulder_pan_joint"}.position``)."""
         names = [str(n) for n in names]
         ns = sim_time_ns(t_s)
+        q = _floats(position, len(names), "position")
+        qdot = _floats(velocity, len(names), "velocity")
         payload = {
             "timestamp": _stamp(ns),
-            "name": names,
-            "position": _floats(position, len(names), "position"),
-            "velocity": _floats(velocity, len(names), "velocity"),
+            "joints": [{"name": n, "position": a, "velocity": v} for n, a, v in zip(names, q, qdot)],
         }
-        self._emit("/arm/joints", schemas.JOINT_STATE, ns, payload)
+        self._emit("/arm/joints", schemas.JOINT_STATES, ns, payload)
+
+    def transforms(
+        self,
+        t_s: float,
+        children: Sequence[str],
+        translation: np.ndarray,
+        rotation_xyzw: np.ndarray,
+        parent: str = "world",
+        topic: str = "/tf",
+    ) -> None:
+        """Log ``foxglove.FrameTransforms``: frame ``children[k]`` at ``translation[k]`` (m) and
+        ``rotation_xyzw[k]`` (unit quaternion) in frame ``parent``; Foxglove's 3-D panel places
+        everything logged in those frames (e.g. :meth:`scene` entities) by them."""
+        children = [str(c) for c in children]
+        ns = sim_time_ns(t_s)
+        p = np.asarray(translation, np.float64).reshape(len(children), 3)
+        r = np.asarray(rotation_xyzw, np.float64).reshape(len(children), 4)
+        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(r))):
+            raise ValueError("transforms must be finite")
+        stamp = _stamp(ns)
+        payload = {"transforms": [
+            {"timestamp": stamp, "parent_frame_id": str(parent), "child_frame_id": c,
+             "translation": dict(zip("xyz", pk.tolist())), "rotation": dict(zip("xyzw", rk.tolist()))}
+            for c, pk, rk in zip(children, p, r)]}
+        self._emit(topic, schemas.FRAME_TRANSFORMS, ns, payload)
+
+    def scene(self, t_s: float, entities: Sequence[Mapping[str, Any]], topic: str = "/scene") -> None:
+        """Log a ``foxglove.SceneUpdate`` that adds or replaces ``entities`` (made with
+        :func:`scene_entity`), stamped ``t_s``."""
+        ns = sim_time_ns(t_s)
+        stamp = _stamp(ns)
+        self._emit(topic, schemas.SCENE_UPDATE, ns,
+                   {"deletions": [], "entities": [{**e, "timestamp": stamp} for e in entities]})
 
     def pose(
         self,
@@ -312,6 +425,24 @@ class McapLogger:
         """Log a free-form JSON object on ``topic``, e.g. ``/protocol/phase``."""
         self._emit(topic, schemas.EVENT, sim_time_ns(t_s), to_jsonable(dict(payload)))
 
+    def segment(self, start_s: float, stop_s: float, kind: str, fields: Mapping[str, Any] | None = None) -> None:
+        """Log a finished segment of the protocol (a reach, a babbling move) on
+        ``/protocol/segment``, at its stop: ``{"kind", "start", "stop", **fields}`` (times in s).
+
+        Raises
+        ------
+        ValueError
+            If ``stop_s`` is before ``start_s`` or ``fields`` reuses ``kind``, ``start`` or ``stop``.
+        """
+        if not stop_s >= start_s:
+            raise ValueError(f"segment stop {stop_s!r} s is before its start {start_s!r} s")
+        extra = dict(fields or {})
+        clash = {"kind", "start", "stop"}.intersection(extra)
+        if clash:
+            raise ValueError(f"segment fields {sorted(clash)} are set by segment() itself")
+        payload = {"kind": str(kind), "start": float(start_s), "stop": float(stop_s), **to_jsonable(extra)}
+        self._emit(SEGMENT_TOPIC, schemas.SEGMENT, sim_time_ns(stop_s), payload)
+
     def attach(self, name: str, data: bytes, media_type: str) -> None:
         """Attach a file (e.g. the resolved config) to the log, at simulated time 0."""
         if self._closed:
@@ -353,6 +484,59 @@ class McapLogger:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _pose(pos: Sequence[float], quat_xyzw: Sequence[float]) -> dict:
+    return {"position": dict(zip("xyz", _floats(pos, 3, "pos"))),
+            "orientation": dict(zip("xyzw", _floats(quat_xyzw, 4, "quat_xyzw")))}
+
+
+def _color(rgba: Sequence[float]) -> dict:
+    return dict(zip("rgba", _floats(np.clip(np.asarray(rgba, float), 0.0, 1.0), 4, "rgba")))
+
+
+SHAPES = {"sphere": "spheres", "cylinder": "cylinders", "cube": "cubes", "line": "lines"}
+"""Shape kinds :func:`scene_entity` draws, and the ``foxglove.SceneEntity`` field of each."""
+
+
+def scene_entity(entity_id: str, frame_id: str, shapes: Sequence[Mapping[str, Any]], *,
+                 frame_locked: bool = True) -> dict:
+    """A ``foxglove.SceneEntity`` (without its time stamp, which :meth:`McapLogger.scene` adds).
+
+    Parameters
+    ----------
+    entity_id
+        Identifier; a later entity with the same id replaces this one.
+    frame_id
+        Frame the shapes' poses are given in (e.g. a body's frame of :meth:`McapLogger.transforms`).
+    shapes
+        Mappings with ``kind`` (:data:`SHAPES`), ``rgba`` (0-1) and, for a solid, ``pos``,
+        ``quat_xyzw`` and ``size`` (m: a sphere's or a cylinder's diameters and length, a cube's
+        edges); for a ``line``, ``points`` (m, an (n, 3) strip) and ``thickness`` (m).
+    frame_locked
+        Follow the frame as it moves (the arm's links), rather than stay where it was.
+    """
+    entity: dict[str, Any] = {"frame_id": str(frame_id), "id": str(entity_id), "lifetime": {"sec": 0, "nsec": 0},
+                              "frame_locked": bool(frame_locked), "metadata": [],
+                              **{k: [] for k in ("arrows", "cubes", "spheres", "cylinders", "lines", "triangles",
+                                                 "texts", "models")}}
+    for shape in shapes:
+        kind = shape["kind"]
+        if kind not in SHAPES:
+            raise ValueError(f"shape kind must be one of {sorted(SHAPES)}, got {kind!r}")
+        if kind == "line":
+            points = np.asarray(shape["points"], float).reshape(-1, 3)
+            entity["lines"].append({
+                "type": 0, "pose": _pose((0, 0, 0), (0, 0, 0, 1)), "thickness": float(shape["thickness"]),
+                "scale_invariant": False, "points": [dict(zip("xyz", _floats(pt, 3, "point"))) for pt in points],
+                "color": _color(shape["rgba"]), "colors": [], "indices": []})
+            continue
+        primitive = {"pose": _pose(shape["pos"], shape["quat_xyzw"]),
+                     "size": dict(zip("xyz", _floats(shape["size"], 3, "size"))), "color": _color(shape["rgba"])}
+        if kind == "cylinder":
+            primitive.update(bottom_scale=1.0, top_scale=1.0)
+        entity[SHAPES[kind]].append(primitive)
+    return entity
 
 
 @dataclass

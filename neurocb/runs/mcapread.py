@@ -1,9 +1,24 @@
-"""Read neurocb MCAP logs back: summaries, topics, spike rasters.
+"""Read neurocb MCAP logs back: summaries, topics, spike rasters, and a run as plain arrays.
 
 Reading uses the official ``mcap`` reader and its indexes when the file has a summary section
 (every file :class:`~neurocb.runs.mcaplog.McapLogger` closes has one). A file without a summary,
 or one cut short (e.g. the process was killed), is scanned record by record instead, keeping
 everything up to the last complete chunk.
+
+A run as arrays, from its log alone (the channels describe themselves, see
+:data:`neurocb.runs.mcaplog.POPULATION_KEYS`)::
+
+    from neurocb.runs import mcapread
+    log = "runs/radial/<stamp>-radial/log.mcap"
+    pops = mcapread.read_populations(log)        # {"DCN": Population(n, assemblies, times_s, neurons, ...)}
+    dcn = pops["DCN"]
+    dcn.spike_counts()                           # spikes per neuron
+    dcn.neurons_of("x+")                         # the neurons of assembly x+ (population indices)
+    reaches = mcapread.read_segments(log, "reach")  # [{"start", "stop", "condition", "direction", ...}]
+    rates = mcapread.read_rates(log, "DCN")      # {"t_s", "length_s", "mean_hz", "assemblies": {...}}
+    block = mcapread.to_neo(log)                 # neo.Block, one neo.Segment per recorded reach
+
+Times are simulated time in s; neuron indices run 0..n-1 within their population.
 """
 
 from __future__ import annotations
@@ -11,6 +26,7 @@ from __future__ import annotations
 import json
 import struct
 from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
@@ -336,3 +352,182 @@ def repair(path: str | Path) -> dict[str, Any]:
     path.replace(kept)
     fixed.replace(path)
     return {"repaired": True, "messages": count, "kept_as": str(kept)}
+
+
+def channel_metadata(path: str | Path) -> dict[str, dict[str, str]]:
+    """Each topic's MCAP channel metadata, ``{topic: {key: value}}`` (strings, as stored)."""
+    with open(path, "rb") as fh:
+        reader = _indexed_reader(fh)
+        if reader is not None:
+            channels = reader.get_summary().channels.values()
+        else:
+            channels = [r for r in _scan(fh, {}) if isinstance(r, Channel)]
+        return {c.topic: dict(c.metadata) for c in channels}
+
+
+@dataclass
+class Population:
+    """One population's spikes as its log describes them.
+
+    Attributes
+    ----------
+    name : str
+    n : int
+        Neurons, indexed 0..n-1.
+    dt_s, window_s : float
+        Simulation step and rate window (s).
+    assemblies : dict
+        ``{name: (start, stop)}``, half-open ranges of neuron indices, in config order.
+    first_neuron : int or None
+        Index of neuron 0 in the whole network.
+    times_s : numpy.ndarray
+        Every spike's time (s), sorted.
+    neurons : numpy.ndarray
+        The neuron of each spike.
+    batches : numpy.ndarray
+        (k, 2) start and end (s) of each logged batch: the spans that were recorded (a span
+        without spikes in it was silent, a span outside every batch was not recorded).
+    """
+
+    name: str
+    n: int
+    dt_s: float
+    window_s: float
+    assemblies: dict[str, tuple[int, int]]
+    first_neuron: int | None
+    times_s: np.ndarray
+    neurons: np.ndarray
+    batches: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+
+    def spike_counts(self) -> np.ndarray:
+        """Spikes per neuron (length n)."""
+        return np.bincount(self.neurons, minlength=self.n)
+
+    def neurons_of(self, assembly: str) -> np.ndarray:
+        """Indices of the neurons of `assembly`."""
+        start, stop = self.assemblies[assembly]
+        return np.arange(start, stop)
+
+    def assembly_labels(self) -> np.ndarray:
+        """Each neuron's assembly name ('' where it belongs to none)."""
+        labels = np.full(self.n, "", dtype=object)
+        for name, (start, stop) in self.assemblies.items():
+            labels[start:stop] = name
+        return labels
+
+
+def _described(meta: dict[str, str], topic: str) -> dict[str, Any]:
+    try:
+        return {"n": int(meta["n"]), "dt_s": float(meta["dt_s"]), "window_s": float(meta["window_s"]),
+                "assemblies": {k: (int(a), int(b)) for k, (a, b) in json.loads(meta["assemblies"]).items()},
+                "first_neuron": int(meta["first_neuron"]) if "first_neuron" in meta else None}
+    except (KeyError, ValueError, TypeError) as exc:
+        raise ValueError(f"{topic}: the channel does not describe its population ({exc!r}); a log written "
+                         f"before self-describing channels needs the run's config.yaml") from None
+
+
+def read_population(path: str | Path, pop: str, metadata: dict[str, dict[str, str]] | None = None) -> Population:
+    """Population `pop`'s spikes and what its channel says of it.
+
+    Raises
+    ------
+    KeyError
+        If the log has no ``/snn/<pop>/spikes``.
+    ValueError
+        If the channel carries no description (a log of an older version).
+    """
+    topic = f"/snn/{pop}/spikes"
+    meta = (metadata if metadata is not None else channel_metadata(path))
+    if topic not in meta:
+        raise KeyError(f"no {topic} in {path}")
+    described = _described(meta[topic], topic)
+    times, neurons = spike_raster(path, pop)
+    batches = [(msg["step0"] * msg["dt"] if "step0" in msg else msg["t0"], t) for t, msg in read_topic(path, topic)]
+    rate_ends = [msg["t_end"] for _, msg in read_topic(path, f"/snn/{pop}/rate") if "t_end" in msg]
+    paired = len(rate_ends) == len(batches)
+    spans = np.array([(b[0], end) for b, end in zip(batches, rate_ends)] if paired else [], float).reshape(-1, 2)
+    return Population(name=pop, times_s=times, neurons=neurons, batches=spans, **described)
+
+
+def read_populations(path: str | Path) -> dict[str, Population]:
+    """Every described population of the log (:func:`read_population`), in channel order."""
+    meta = channel_metadata(path)
+    names = [t.split("/")[2] for t in meta if t.startswith("/snn/") and t.endswith("/spikes") and "n" in meta[t]]
+    return {name: read_population(path, name, meta) for name in names}
+
+
+def read_segments(path: str | Path, kind: str | None = None) -> list[dict[str, Any]]:
+    """The protocol's segments (``/protocol/segment``: reaches, babbling moves), by start time,
+    each ``{"kind", "start", "stop", ...}`` (s); only those of `kind` if given."""
+    from .mcaplog import SEGMENT_TOPIC
+
+    found = [msg for _, msg in read_topic(path, SEGMENT_TOPIC) if kind is None or msg.get("kind") == kind]
+    return sorted(found, key=lambda m: m["start"])
+
+
+def read_rates(path: str | Path, pop: str) -> dict[str, Any]:
+    """Population `pop`'s windowed rates (``neurocb.PopulationRateSeries``) as arrays:
+    ``t_s`` (window starts), ``length_s``, ``mean_hz`` and ``assemblies`` ``{name: mean_hz}``;
+    NaN where a window had no value."""
+    t, length, mean, assemblies = [], [], [], {}
+    for _, msg in read_topic(path, f"/snn/{pop}/rate"):
+        if "t" not in msg:
+            continue
+        t += msg["t"]
+        length += msg.get("length") or list(np.diff(np.append(msg["t"], msg["t_end"])))
+        mean += msg["mean_hz"]
+        for a in msg["assemblies"]:
+            assemblies.setdefault(a["name"], []).extend(a["mean_hz"])
+    as_float = lambda v: np.array([np.nan if x is None else x for x in v], float)  # noqa: E731
+    return {"t_s": np.asarray(t, float), "length_s": np.asarray(length, float), "mean_hz": as_float(mean),
+            "assemblies": {k: as_float(v) for k, v in assemblies.items()}}
+
+
+def to_neo(path: str | Path):
+    """The log's spikes as a ``neo.Block`` (needs the optional ``neo`` package).
+
+    One ``neo.Segment`` per logged segment (a reach) during which spikes were recorded, or one
+    over everything recorded if the log has no segments; in it one ``SpikeTrain`` per neuron of
+    each population (annotated ``population``, ``neuron``, ``assembly``), ``t_start``/``t_stop``
+    the segment's. The block has one ``neo.Group`` per population gathering its trains, and the
+    segments carry the segment's fields as annotations.
+
+    Raises
+    ------
+    ImportError
+        If neo is not installed (``pip install neo``).
+    """
+    try:
+        import neo
+        import quantities as pq
+    except ImportError as exc:
+        raise ImportError("to_neo needs the optional package neo (pip install neo)") from exc
+    pops = read_populations(path)
+    block = neo.Block(name=str(path), file_origin=str(path))
+    groups = {name: neo.Group(name=name, annotations={"n": p.n}) for name, p in pops.items()}
+    spans = read_segments(path)
+    recorded = [b for p in pops.values() for b in p.batches]
+    if not spans and recorded:
+        spans = [{"kind": "recording", "start": min(b[0] for b in recorded), "stop": max(b[1] for b in recorded)}]
+    for span in spans:
+        start, stop = float(span["start"]), float(span["stop"])
+        if not any(b[0] < stop and b[1] > start for b in recorded):
+            continue
+        fields = {k: v for k, v in span.items() if k not in ("start", "stop") and isinstance(v, (str, int, float, bool))}
+        seg = neo.Segment(name=f"{span.get('kind', 'segment')} {len(block.segments)}", **fields)
+        for name, p in pops.items():
+            inside = (p.times_s >= start) & (p.times_s < stop)
+            t_in, n_in = p.times_s[inside], p.neurons[inside]
+            order = np.argsort(n_in, kind="stable")
+            bounds = np.searchsorted(n_in[order], np.arange(p.n + 1))
+            labels = p.assembly_labels()
+            for i in range(p.n):
+                train = neo.SpikeTrain(t_in[order[bounds[i]:bounds[i + 1]]], units=pq.s, t_start=start * pq.s,
+                                       t_stop=stop * pq.s, name=f"{name}[{i}]", population=name, neuron=i,
+                                       assembly=labels[i])
+                seg.spiketrains.append(train)
+                groups[name].add(train)
+        block.segments.append(seg)
+    block.groups.extend(groups.values())
+    block.check_relationships()
+    return block

@@ -46,8 +46,8 @@ def _tiny_run(tmp_path: Path, config: dict, poses: bool = True) -> Path:
             if step % 10 == 0:
                 batcher.add("PC", step, np.array([0, 3]))
             if step % 10 == 0:
-                run.log.rates("MF", step * 1e-3, np.full(8, 12.5))
-                run.log.rates("PC", step * 1e-3, np.array([100.0, 0, 0, 100.0]))
+                run.log.rates("MF", step * 1e-3, np.full(8, 12.5), 0.01)
+                run.log.rates("PC", step * 1e-3, np.array([100.0, 0, 0, 100.0]), 0.01)
             if poses and step % 20 == 0:
                 run.log.pose("/arm/ee", step * 1e-3, (0.30 + step * 1e-4, -0.1, 0.2))
         if poses:

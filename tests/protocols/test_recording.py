@@ -84,3 +84,24 @@ def test_align_ends_a_batch_and_shifts_log_time(tmp_path):
 def test_batch_must_be_whole_windows():
     with pytest.raises(ValueError, match="whole number"):
         McapRecorder(_Net(), None, window_ms=10, batch_ms=995)
+
+
+def test_the_recorder_describes_each_population_before_its_first_batch(tmp_path):
+    from neurocb.runs import read_populations
+
+    rng = np.random.default_rng(3)
+    net = _Net()
+    path = tmp_path / "log.mcap"
+    with McapLogger(path) as log:
+        rec = McapRecorder(net, log)
+        steps, neurons = _feed(rec, net, rng, 1200)
+        rec.close()
+    pops = read_populations(path)
+    assert list(pops) == ["A", "B"]
+    a, b = pops["A"], pops["B"]
+    assert (a.n, a.first_neuron, a.assemblies) == (6, 0, {"x+": (0, 2), "x-": (2, 6)})
+    assert (b.n, b.first_neuron, b.assemblies) == (3, 6, {})
+    assert a.dt_s == 1e-3 and a.window_s == 0.01
+    np.testing.assert_array_equal(b.spike_counts(), np.bincount(neurons[neurons >= 6] - 6, minlength=3))
+    np.testing.assert_allclose(a.batches, [[0.0, 1.0], [1.0, 1.2]])
+    assert list(a.assembly_labels()) == ["x+", "x+", "x-", "x-", "x-", "x-"]

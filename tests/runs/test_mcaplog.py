@@ -181,9 +181,11 @@ def test_rates_joints_events_validate_against_their_schemas(tmp_path, schema_err
     with McapLogger(path) as log:
         for k in range(5):
             t = 0.01 * (k + 1)
-            log.rates("pc", t, np.array([10.0, 20.0, 30.0 + k]))
+            log.rates("pc", t, np.array([10.0, 20.0, 30.0 + k]), 0.01)
             log.joints(t, ["shoulder_lift", "elbow"], np.array([0.1, -0.2]), [0.0, np.float32(1.5)])
-        log.rates("dcn", 0.06, [np.nan, 4.0])
+        log.rates("dcn", 0.06, [np.nan, 4.0], 0.02)
+        with pytest.raises(ValueError, match="window_s"):
+            log.rates("dcn", 0.07, [1.0, 2.0], 0.0)
         log.event("/protocol/phase", 0.0, {"phase": "babble", "trial": np.int64(3)})
     records = _messages(path)
     counts = Counter(c.topic for _, c, _ in records)
@@ -192,7 +194,7 @@ def test_rates_joints_events_validate_against_their_schemas(tmp_path, schema_err
     assert names == {
         "/snn/pc/rate": "neurocb.PopulationRate",
         "/snn/dcn/rate": "neurocb.PopulationRate",
-        "/arm/joints": "neurocb.JointState",
+        "/arm/joints": "foxglove.JointStates",
         "/protocol/phase": "neurocb.Event",
     }
     for schema, _, msg in records:
@@ -201,12 +203,17 @@ def test_rates_joints_events_validate_against_their_schemas(tmp_path, schema_err
     for _, c, m in records:
         by_topic.setdefault(c.topic, []).append(json.loads(m.data))
     assert by_topic["/snn/pc/rate"][4] == {
+        "t0": 0.05,
+        "window": 0.01,
         "rate_hz": [10.0, 20.0, 34.0],
         "mean_hz": pytest.approx(64 / 3),
     }
     assert by_topic["/snn/dcn/rate"][0]["rate_hz"] == [None, 4.0]
-    assert by_topic["/arm/joints"][0]["name"] == ["shoulder_lift", "elbow"]
-    assert by_topic["/arm/joints"][0]["velocity"] == [0.0, 1.5]
+    assert by_topic["/snn/dcn/rate"][0]["window"] == 0.02
+    assert by_topic["/arm/joints"][0]["joints"] == [
+        {"name": "shoulder_lift", "position": 0.1, "velocity": 0.0},
+        {"name": "elbow", "position": -0.2, "velocity": 1.5},
+    ]
     assert by_topic["/protocol/phase"][0] == {"phase": "babble", "trial": 3}
 
 
@@ -244,7 +251,7 @@ def test_a_topic_keeps_its_schema(tmp_path):
         with pytest.raises(ValueError):
             log.event("/arm/ee", 0.1, {"x": 1})
         with pytest.raises(ValueError):
-            log.rates("a/b", 0.1, [1.0])
+            log.rates("a/b", 0.1, [1.0], 0.01)
 
 
 def test_rate_series_validates_and_keeps_window_times(tmp_path, schema_errors):
@@ -262,7 +269,43 @@ def test_rate_series_validates_and_keeps_window_times(tmp_path, schema_errors):
     (dcn,), (gc,) = ([m for _, c, m in records if c.topic == f"/snn/{p}/rate"] for p in ("dcn", "gc"))
     assert dcn.log_time == sim_time_ns(2.0)
     assert json.loads(dcn.data) == {"t0": 2.0, "window": 0.01, "t_end": 2.025, "t": [2.0, 2.01, 2.02],
-                                    "mean_hz": [5.0, None, 7.0],
+                                    "length": [0.01, 0.01, 0.005], "mean_hz": [5.0, None, 7.0],
                                     "assemblies": [{"name": "x+", "mean_hz": [1.0, 2.0, 3.0]}],
                                     "rate_hz": [4.0, 8.0]}
     assert json.loads(gc.data)["t_end"] == pytest.approx(0.51)
+
+
+def test_population_channels_carry_their_description(tmp_path):
+    path = tmp_path / "log.mcap"
+    with McapLogger(path) as log:
+        log.population("PC", 6, dt_s=1e-3, window_s=0.01, assemblies={"x+": (0, 3), "x-": (3, 6)}, first_neuron=40)
+        log.spikes("PC", 0.0, 1e-3, np.array([1, 4]), np.array([0, 2]), step0=0)
+        with pytest.raises(ValueError, match="already registered"):
+            log.population("PC", 6, dt_s=1e-3, window_s=0.01)
+        with pytest.raises(ValueError, match="outside 0..4"):
+            log.population("DCN", 4, dt_s=1e-3, window_s=0.01, assemblies={"x+": (2, 5)})
+    with open(path, "rb") as fh:
+        channels = {c.topic: c for c in make_reader(fh).get_summary().channels.values()}
+    assert set(channels) == {"/snn/PC/spikes", "/snn/PC/rate"}
+    meta = dict(channels["/snn/PC/spikes"].metadata)
+    assert meta["n"] == "6" and meta["first_neuron"] == "40" and meta["population"] == "PC"
+    assert float(meta["dt_s"]) == 1e-3 and float(meta["window_s"]) == 0.01
+    assert json.loads(meta["assemblies"]) == {"x+": [0, 3], "x-": [3, 6]}
+    assert json.loads(meta["units"])["step"] == "steps of dt after t0"
+    assert json.loads(dict(channels["/snn/PC/rate"].metadata)["units"])["mean_hz"] == "Hz"
+
+
+def test_segments_are_logged_at_their_stop_with_their_span(tmp_path, schema_errors):
+    path = tmp_path / "log.mcap"
+    with McapLogger(path) as log:
+        log.segment(1.0, 2.5, "reach", {"direction": np.int64(3), "reached": True})
+        with pytest.raises(ValueError, match="before its start"):
+            log.segment(2.0, 1.0, "reach")
+        with pytest.raises(ValueError, match="set by segment"):
+            log.segment(0.0, 1.0, "reach", {"start": 5})
+    ((schema, channel, msg),) = _messages(path)
+    assert channel.topic == "/protocol/segment" and schema.name == "neurocb.Segment"
+    assert msg.log_time == sim_time_ns(2.5)
+    body = json.loads(msg.data)
+    assert body == {"kind": "reach", "start": 1.0, "stop": 2.5, "direction": 3, "reached": True}
+    assert schema_errors(body, json.loads(schema.data)) == []

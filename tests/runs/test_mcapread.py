@@ -30,8 +30,7 @@ def _write_session(path, rng, chunk_size=1 << 20):
         for step in range(300):
             batcher.add("gc", step, np.flatnonzero(rng.random(50) < 0.1))
             if step % 10 == 9:
-                t = (step + 1) * 1e-3
-                log.rates("gc", t, rng.random(50) * 20)
+                log.rates("gc", (step - 9) * 1e-3, rng.random(50) * 20, 0.01)
             if step % 33 == 32:
                 t = (step + 1) * 1e-3
                 log.joints(t, ["a", "b"], rng.random(2), rng.random(2))
@@ -96,9 +95,9 @@ def test_summary_from_index(tmp_path, rng):
     assert topics["/snn/gc/spikes"]["first_s"] == 0.0
     assert topics["/snn/gc/spikes"]["last_s"] == pytest.approx(0.29)
     assert topics["/protocol/phase"]["last_s"] == pytest.approx(0.25)
-    assert topics["/snn/gc/rate"]["first_s"] == pytest.approx(0.01)
+    assert topics["/snn/gc/rate"]["first_s"] == pytest.approx(0.0)
     assert summary["message_count"] == 80
-    assert summary["start_s"] == 0.0 and summary["end_s"] == pytest.approx(0.3)
+    assert summary["start_s"] == 0.0 and summary["end_s"] == pytest.approx(0.297)
     assert summary["attachments"] == [
         {"name": "config.yaml", "media_type": "application/yaml", "size": 8}
     ]
@@ -165,3 +164,64 @@ def test_empty_log(tmp_path):
     assert summary["message_count"] == 0 and summary["topics"] == {}
     assert summary["start_s"] is None and summary["end_s"] is None
     assert json.loads(json.dumps(summary)) == summary
+
+
+def _described_session(path, rng):
+    """Two reaches of population P (5 neurons, assemblies a, b), each logged as one batch, with a
+    gap between them that was not recorded; returns the spikes fed in, (time, neuron) per reach."""
+    from neurocb.runs import McapLogger
+
+    fed = []
+    with McapLogger(path) as log:
+        log.population("P", 5, dt_s=1e-3, window_s=0.01, assemblies={"a": (0, 2), "b": (2, 5)})
+        for start_ms, stop_ms in ((0, 25), (40, 63)):
+            steps = np.sort(rng.integers(0, stop_ms - start_ms, 30))
+            neurons = rng.integers(0, 5, 30)
+            log.spikes("P", start_ms * 1e-3, 1e-3, neurons, steps, step0=start_ms)
+            t = np.arange(start_ms, stop_ms, 10) * 1e-3
+            log.rate_series("P", start_ms * 1e-3, 0.01, t, np.full(t.size, 7.0), t_end_s=stop_ms * 1e-3,
+                            assemblies={"a": np.ones(t.size), "b": np.zeros(t.size)})
+            log.segment(start_ms * 1e-3, stop_ms * 1e-3, "reach", {"direction": len(fed)})
+            fed.append(((start_ms + steps) * 1e-3, neurons))
+    return fed
+
+
+def test_rates_come_back_with_each_window_length(tmp_path, rng):
+    from neurocb.runs import read_rates
+
+    path = tmp_path / "log.mcap"
+    _described_session(path, rng)
+    rates = read_rates(path, "P")
+    np.testing.assert_allclose(rates["t_s"], [0.0, 0.01, 0.02, 0.04, 0.05, 0.06])
+    np.testing.assert_allclose(rates["length_s"], [0.01, 0.01, 0.005, 0.01, 0.01, 0.003])
+    assert set(rates["assemblies"]) == {"a", "b"} and rates["mean_hz"].tolist() == [7.0] * 6
+
+
+def test_neo_block_has_a_segment_per_reach_and_a_train_per_neuron(tmp_path, rng):
+    neo = pytest.importorskip("neo")
+    from neurocb.runs import read_segments, to_neo
+
+    path = tmp_path / "log.mcap"
+    fed = _described_session(path, rng)
+    block = to_neo(path)
+    assert isinstance(block, neo.Block)
+    assert [g.name for g in block.groups] == ["P"] and len(block.groups[0].spiketrains) == 10
+    assert len(block.segments) == 2 == len(read_segments(path, "reach"))
+    for seg, (times, neurons), (t0, t1) in zip(block.segments, fed, ((0.0, 0.025), (0.04, 0.063))):
+        assert seg.annotations["direction"] == block.segments.index(seg)
+        assert len(seg.spiketrains) == 5
+        for i, train in enumerate(seg.spiketrains):
+            assert train.annotations["neuron"] == i and train.annotations["assembly"] == ("a" if i < 2 else "b")
+            assert float(train.t_start) == pytest.approx(t0) and float(train.t_stop) == pytest.approx(t1)
+            np.testing.assert_allclose(np.sort(train.rescale("s").magnitude), np.sort(times[neurons == i]))
+
+
+def test_a_log_without_descriptions_says_what_is_missing(tmp_path, rng):
+    from neurocb.runs import read_population
+
+    path = tmp_path / "log.mcap"
+    _write_session(path, rng)
+    with pytest.raises(ValueError, match="does not describe its population"):
+        read_population(path, "gc")
+    with pytest.raises(KeyError):
+        read_population(path, "dcn")

@@ -1,0 +1,148 @@
+"""A real run's log, read as Foxglove and a neuroscientist would: every foxglove.* message valid
+under Foxglove's official JSON schemas, the arm's frames where MuJoCo puts its bodies, the spike
+channels describing themselves as the network config does, the spike counts the simulator
+tallied, and one segment per reach with the reach's own times."""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from mcap.reader import make_reader
+
+from neurocb.runs import channel_metadata, read_populations, read_segments, read_topic, schemas
+
+jsonschema = pytest.importorskip("jsonschema")
+
+OFFICIAL = Path(__file__).parent / "data" / "foxglove_schemas"
+
+
+def _official() -> dict[str, dict]:
+    return {p.stem: json.loads(p.read_text()) for p in sorted(OFFICIAL.glob("foxglove.*.json"))}
+
+
+def _messages(path: Path):
+    with open(path, "rb") as fh:
+        for schema, channel, message in make_reader(fh).iter_messages():
+            yield schema, channel, message
+
+
+def test_every_foxglove_message_of_a_run_passes_the_official_schema(rendered_radial_run):
+    official = _official()
+    declared = {name for name in schemas.SCHEMAS if name.startswith("foxglove.")}
+    assert declared <= set(official), "vendor the official schema of every foxglove type neurocb writes"
+    validators = {name: jsonschema.validators.validator_for(s)(s) for name, s in official.items()}
+    for s in official.values():
+        jsonschema.validators.validator_for(s).check_schema(s)
+    seen, problems = Counter(), []
+    for schema, channel, message in _messages(rendered_radial_run / "log.mcap"):
+        if not schema.name.startswith("foxglove."):
+            continue
+        seen[schema.name] += 1
+        assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+        embedded = json.loads(schema.data)
+        assert embedded["title"] == schema.name
+        assert set(embedded["required"]) == set(official[schema.name]["required"])
+        assert set(embedded["properties"]) <= set(official[schema.name]["properties"])
+        problems += [f"{channel.topic}: {e.message}" for e in validators[schema.name].iter_errors(json.loads(message.data))]
+    assert problems == []
+    assert set(seen) == declared, "every foxglove type neurocb declares is exercised by a real run"
+
+
+def test_neurocb_messages_pass_their_own_embedded_schemas(rendered_radial_run):
+    problems = []
+    for schema, channel, message in _messages(rendered_radial_run / "log.mcap"):
+        if schema.name.startswith("neurocb."):
+            embedded = json.loads(schema.data)
+            problems += [f"{channel.topic}: {e.message}"
+                         for e in jsonschema.Draft202012Validator(embedded).iter_errors(json.loads(message.data))]
+    assert problems == []
+
+
+def test_the_arm_frames_are_mujocos_bodies_at_the_logged_joint_angles(rendered_radial_run):
+    """Independent forward kinematics: a fresh MuJoCo model posed at each logged /arm/joints state
+    (the joints it does not log held at the config's pose) puts every body where /tf says it was,
+    within the held joints' servo error."""
+    import mujoco
+
+    from neurocb.config import load_config
+    from neurocb.robot.scene import load_model
+
+    exp = load_config(rendered_radial_run / "config.yaml")
+    model = load_model(exp.robot.scene, exp.robot.physics.timestep_ms / 1000)
+    log = rendered_radial_run / "log.mcap"
+    joints = {t: m for t, m in read_topic(log, "/arm/joints")}
+    tf = list(read_topic(log, "/tf"))
+    assert len(tf) == len(joints) > 20
+    data = mujoco.MjData(model)
+    compared = 0
+    for t, message in tf[:: max(1, len(tf) // 25)]:
+        mujoco.mj_resetData(model, data)
+        angles = {name: np.deg2rad(deg) for name, deg in exp.robot.joints.pose_deg.items()}
+        angles.update({j["name"]: j["position"] for j in joints[t]["joints"]})
+        for name, angle in angles.items():
+            data.qpos[model.jnt_qposadr[model.joint(name).id]] = angle
+        mujoco.mj_kinematics(model, data)
+        for frame in message["transforms"]:
+            body = model.body(frame["child_frame_id"]).id
+            p, q = frame["translation"], frame["rotation"]
+            np.testing.assert_allclose([p["x"], p["y"], p["z"]], data.xpos[body], atol=2e-3)
+            assert abs(np.dot([q["w"], q["x"], q["y"], q["z"]], data.xquat[body])) == pytest.approx(1, abs=1e-3)
+            compared += 1
+    assert compared >= 25 * 9
+    scene = list(read_topic(log, "/scene"))
+    frames = {f["child_frame_id"] for f in tf[0][1]["transforms"]} | {"world"}
+    assert {e["frame_id"] for _, m in scene for e in m["entities"]} <= frames
+
+
+def test_spike_channels_describe_the_network_of_the_config(rendered_radial_run):
+    """The config gives each population's size and its assemblies' sizes, laid out in order."""
+    config = yaml.safe_load((rendered_radial_run / "config.yaml").read_text())
+    assert config["cerebellum"]["scale"] == 1.0
+    sizes = config["cerebellum"]["populations"]
+    meta = channel_metadata(rendered_radial_run / "log.mcap")
+    pops = read_populations(rendered_radial_run / "log.mcap")
+    assert set(pops) == set(sizes)
+    start = 0
+    for name, spec in sizes.items():
+        p = pops[name]
+        assert p.n == spec["N"] and p.first_neuron == start
+        assert p.dt_s == 1e-3 and p.window_s == 0.01
+        assert meta[f"/snn/{name}/rate"]["n"] == str(spec["N"])
+        assert json.loads(meta[f"/snn/{name}/spikes"]["units"])["t0"] == "s"
+        widths = dict(spec.get("assemblies") or {})
+        ends = np.cumsum(list(widths.values()), dtype=int).tolist()
+        assert p.assemblies == {a: (e - w, e) for (a, w), e in zip(widths.items(), ends)}
+        start += spec["N"]
+
+
+def test_logged_spikes_are_the_spikes_the_simulator_counted(rendered_radial_run):
+    metrics = json.loads((rendered_radial_run / "metrics.json").read_text())
+    counted = metrics["rates"]["cerebellum_test"]
+    pops = read_populations(rendered_radial_run / "log.mcap")
+    for name, p in pops.items():
+        assert len(p.times_s) == counted[name]["spikes"]
+        assert np.all(np.diff(p.times_s) >= 0)
+    recorded = sum(b - a for a, b in next(iter(pops.values())).batches)
+    assert recorded == pytest.approx(counted["MF"]["duration_s"], abs=1e-6)
+
+
+def test_one_segment_per_reach_with_the_reach_times(rendered_radial_run):
+    log = rendered_radial_run / "log.mcap"
+    reaches = read_segments(log, "reach")
+    phases = [(t, m) for t, m in read_topic(log, "/protocol/phase")]
+    assert len(reaches) == len(phases)
+    with np.load(rendered_radial_run / "radial.npz") as npz:
+        for seg, (t, phase) in zip(reaches, phases):
+            assert seg["start"] == pytest.approx(t)
+            assert (seg["condition"], seg["direction"], seg["repetition"]) == (
+                phase["phase"], phase["direction"], phase["repetition"])
+            t_s = npz[f"{seg['condition']}/{seg['direction']}/{seg['repetition']}/t_s"]
+            assert seg["stop"] - seg["start"] == pytest.approx(t_s[-1], abs=1e-9)
+    assert all(a["stop"] <= b["start"] for a, b in zip(reaches, reaches[1:]))
+    frames = [t for t, _ in read_topic(log, "/camera/image")]
+    assert frames and all(any(s["start"] - 1e-9 <= t <= s["stop"] + 1e-9 for s in reaches) for t in frames)
