@@ -5,7 +5,9 @@ tallied, and one segment per reach with the reach's own times."""
 
 from __future__ import annotations
 
+import itertools
 import json
+import re
 from collections import Counter
 from pathlib import Path
 
@@ -146,3 +148,55 @@ def test_one_segment_per_reach_with_the_reach_times(rendered_radial_run):
     assert all(a["stop"] <= b["start"] for a, b in zip(reaches, reaches[1:]))
     frames = [t for t, _ in read_topic(log, "/camera/image")]
     assert frames and all(any(s["start"] - 1e-9 <= t <= s["stop"] + 1e-9 for s in reaches) for t in frames)
+
+
+LAYOUT = Path(__file__).resolve().parents[1] / "docs" / "foxglove" / "neurocb.json"
+_STEP = re.compile(r'\.(?P<field>\w+)|(?P<all>\[:\])|\{(?P<key>\w+)=="(?P<value>[^"]*)"\}')
+
+
+def _paths(node) -> list[str]:
+    """Every topic or message path the layout reads: series values, x-axis paths, image topics,
+    3-D topics."""
+    found = []
+    if isinstance(node, dict):
+        for key, value in node.items():
+            if key in ("value", "imageTopic") and isinstance(value, str) and value.startswith("/"):
+                found.append(value)
+            elif key == "topics" and isinstance(value, dict):
+                found += list(value)
+            else:
+                found += _paths(value)
+    elif isinstance(node, list):
+        for item in node:
+            found += _paths(item)
+    return found
+
+
+def _resolve(message: dict, path: str) -> list:
+    """The values a Foxglove message path (fields, ``[:]``, ``{key=="value"}`` filters) selects."""
+    values, at = [message], 0
+    for step in _STEP.finditer(path):
+        assert step.start() == at, f"cannot read {path!r} from {path[at:]!r}"
+        at = step.end()
+        if step["field"]:
+            values = [v[step["field"]] for v in values if isinstance(v, dict) and step["field"] in v]
+        elif step["all"]:
+            values = [x for v in values if isinstance(v, list) for x in v]
+        else:
+            values = [v for v in values if isinstance(v, dict) and v.get(step["key"]) == step["value"]]
+    assert at == len(path), f"cannot read {path[at:]!r}"
+    return values
+
+
+def test_every_panel_of_the_shipped_layout_is_fed_by_a_run(rendered_radial_run):
+    layout = json.loads(LAYOUT.read_text())
+    paths = _paths(layout)
+    assert len(paths) > 20
+    log = rendered_radial_run / "log.mcap"
+    topics = set(channel_metadata(log))
+    for path in paths:
+        topic, _, rest = path.partition(".")
+        assert topic in topics, f"the layout reads {topic}, which the run does not log"
+        if rest:
+            selected = [v for _, m in itertools.islice(read_topic(log, topic), 50) for v in _resolve(m, "." + rest)]
+            assert selected and all(isinstance(v, (int, float, str)) for v in selected), path
