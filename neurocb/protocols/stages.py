@@ -104,7 +104,7 @@ class Pipeline:
         exp = self.experiment
         with start_run(exp.name, name, config_yaml=dump_yaml(exp), config_hash=key,
                        seeds={"experiment": exp.seed}, root=self.root, mcap=mcap, stage=name,
-                       metadata={"stage": name}) as run:
+                       metadata={"stage": name}, artefact_format=FORMAT) as run:
             self.log(f"{name}: running in {run.path}")
             run.write_metrics(compute(run))
         self.ran.append(name)

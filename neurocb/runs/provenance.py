@@ -1,8 +1,10 @@
-"""Where a run came from: package versions, git state of the code, host.
+"""Where a run came from: package versions, git state of the code (and its diff when the
+checkout is dirty), host and CPU.
 
 Recorded in ``run.json`` and the MCAP metadata so a result can be traced to the code and
-libraries that produced it. Nothing here may make a run fail: missing packages are skipped and
-a missing ``git`` (or a non-checkout install) gives ``None`` fields.
+libraries that produced it; the CPU model and core count because the timing metrics depend on
+them. Nothing here may make a run fail: missing packages are skipped and a missing ``git`` (or a
+non-checkout install) gives ``None`` fields.
 """
 
 from __future__ import annotations
@@ -16,14 +18,24 @@ from pathlib import Path
 
 PACKAGES = (
     "numpy",
+    "numba",
     "scipy",
     "pydantic",
+    "pyyaml",
     "mujoco",
     "opencv-python-headless",
     "hyperopt",
+    "lightgbm",
+    "scikit-learn",
     "mcap",
+    "zstandard",
+    "matplotlib",
+    "typer",
+    "rich",
     "neurocb",
 )
+"""Distributions whose version ``run.json`` records: every runtime dependency (numba is the
+backend that ran the networks, lightgbm the optimiser's ATPE, zstandard the log's compression)."""
 
 _PACKAGE_DIR = Path(__file__).resolve().parents[1]
 
@@ -82,10 +94,49 @@ def git_state(package_dir: Path | None = None) -> dict[str, object]:
     return {"commit": commit.strip(), "dirty": None if status is None else bool(status.strip())}
 
 
-def host_info() -> dict[str, str]:
-    """Host name, Python version and platform string of this process."""
+def git_diff(package_dir: Path | None = None) -> dict[str, object] | None:
+    """What a dirty checkout changed: ``{"diff": text, "untracked": [paths]}``.
+
+    ``diff`` is ``git diff HEAD`` (staged and unstaged changes of tracked files, binary files
+    included as git's binary patches) of the whole checkout that holds the package; ``untracked``
+    lists the untracked, not ignored files (their content is not recorded). ``None`` where
+    :func:`git_state` knows no checkout.
+    """
+    where = Path(package_dir) if package_dir is not None else _PACKAGE_DIR
+    if git_state(where)["commit"] is None:
+        return None
+    diff = _git(where, "diff", "HEAD", "--binary")
+    untracked = _git(where, "ls-files", "--others", "--exclude-standard", "--full-name", ":/")
+    if diff is None or untracked is None:
+        return None
+    return {"diff": diff, "untracked": untracked.splitlines()}
+
+
+def cpu_info() -> dict[str, object]:
+    """The CPU the run's timings come from: ``model`` (``/proc/cpuinfo``'s model name, else
+    ``platform.processor()``; None if neither says), ``logical_cores`` (``os.cpu_count()``) and
+    ``usable_cores`` (those this process may run on)."""
+    model = None
+    try:
+        for line in Path("/proc/cpuinfo").read_text(errors="replace").splitlines():
+            if line.lower().startswith(("model name", "hardware", "cpu model")) and ":" in line:
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    model = model or platform.processor() or None
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        usable = os.cpu_count()
+    return {"model": model, "logical_cores": os.cpu_count(), "usable_cores": usable}
+
+
+def host_info() -> dict[str, object]:
+    """Host name, Python version, platform string and CPU (:func:`cpu_info`) of this process."""
     return {
         "host": socket.gethostname(),
         "python": platform.python_version(),
         "platform": platform.platform(),
+        "cpu": cpu_info(),
     }

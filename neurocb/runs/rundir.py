@@ -3,7 +3,8 @@
 A run lives in ``<root>/<experiment>/<YYYYmmdd-HHMMSS>-<name>/`` (UTC time stamp) and holds::
 
     config.yaml    the resolved config, as given
-    run.json       status, provenance, times, stage, caller fields (rewritten atomically)
+    run.json       run id, status, provenance, times, stage, caller fields (rewritten atomically)
+    git.diff       what a dirty checkout changed (``git diff HEAD``), only if it is dirty
     log.mcap       time series (see mcaplog), always finished even on error or Ctrl-C
     metrics.json   written by Run.write_metrics
     ...            artefacts (Run.artefact)
@@ -29,6 +30,7 @@ import socket
 import sys
 import time
 import traceback
+import uuid
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -36,19 +38,20 @@ from typing import Any
 
 from .jsonio import atomic_write_json, atomic_write_text, to_jsonable
 from .mcaplog import McapLogger
-from .provenance import git_state, host_info, package_versions
+from .provenance import git_diff, git_state, host_info, package_versions
 
 ENV_RUNS_DIR = "NEUROCB_RUNS_DIR"
 RUN_JSON = "run.json"
 METRICS_JSON = "metrics.json"
 CONFIG_YAML = "config.yaml"
 LOG_MCAP = "log.mcap"
+GIT_DIFF = "git.diff"
 
 RESERVED_FIELDS = frozenset(
     {
         "status", "experiment", "name", "config_hash", "seeds", "argv", "start_time",
         "end_time", "duration_s", "host", "python", "platform", "versions", "git", "error",
-        "metadata", "path", "log_error", "pid", "artefacts",
+        "metadata", "path", "log_error", "pid", "artefacts", "run_id", "artefact_format", "cpu",
     }
 )
 RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
@@ -210,6 +213,7 @@ def _open(
     mcap: bool,
     metadata: Mapping[str, Any] | None,
     stage: str | None,
+    artefact_format: int | None,
 ) -> Run:
     """Create the directory, config, ``run.json`` and log of a new run (see :func:`start_run`)."""
     started = _utc_now()
@@ -220,14 +224,20 @@ def _open(
     )
     atomic_write_text(path / CONFIG_YAML, config_yaml)
     git = git_state()
+    changes = git_diff() if git["dirty"] else None
+    if changes is not None:
+        atomic_write_text(path / GIT_DIFF, changes["diff"])
+        git = {**git, "diff": GIT_DIFF, "diff_sha256": _sha256(path / GIT_DIFF), "untracked": changes["untracked"]}
     versions = package_versions()
     host = host_info()
     info: dict[str, Any] = {
+        "run_id": uuid.uuid4().hex,
         "status": "running",
         "experiment": experiment,
         "name": name,
         "stage": stage,
         "config_hash": config_hash,
+        "artefact_format": artefact_format,
         "seeds": to_jsonable(dict(seeds)),
         "argv": list(sys.argv),
         "pid": os.getpid(),
@@ -245,13 +255,15 @@ def _open(
             run.log.attach_text(CONFIG_YAML, config_yaml, "application/yaml")
             run.log.metadata(
                 "run",
-                {"experiment": experiment, "name": name, "stage": stage or "",
-                 "config_hash": config_hash, "start_time": info["start_time"]},
+                {"run_id": info["run_id"], "experiment": experiment, "name": name, "stage": stage or "",
+                 "config_hash": config_hash, "artefact_format": artefact_format, "start_time": info["start_time"]},
             )
             run.log.metadata("seeds", dict(seeds))
             run.log.metadata("versions", versions)
             run.log.metadata("git", git)
             run.log.metadata("host", host)
+            if changes is not None:
+                run.log.attach_text(GIT_DIFF, changes["diff"], "text/x-diff")
             if metadata:
                 run.log.metadata("metadata", dict(metadata))
         except BaseException as exc:
@@ -272,6 +284,7 @@ def start_run(
     mcap: bool = True,
     metadata: Mapping[str, Any] | None = None,
     stage: str | None = None,
+    artefact_format: int | None = None,
 ) -> Iterator[Run]:
     """Create a run directory, record its provenance, and yield a :class:`Run`.
 
@@ -294,6 +307,9 @@ def start_run(
         Free-form JSON-able fields, stored under ``run.json["metadata"]`` and in the log.
     stage
         Name of the stage this run computes, for :func:`find_completed`.
+    artefact_format
+        Version of the layout of the artefacts the run writes (the stage cache's ``FORMAT``),
+        recorded as ``artefact_format``.
 
     Notes
     -----
@@ -302,7 +318,7 @@ def start_run(
     exception, which is re-raised. End time and ``duration_s`` (wall clock) are recorded and the
     log is finished in every case, so ``log.mcap`` stays readable.
     """
-    run = _open(experiment, name, config_yaml, config_hash, seeds, root, mcap, metadata, stage)
+    run = _open(experiment, name, config_yaml, config_hash, seeds, root, mcap, metadata, stage, artefact_format)
     try:
         yield run
     except KeyboardInterrupt:
@@ -353,10 +369,11 @@ def verify_artefacts(path: str | Path) -> list[str]:
 
 def artefact_digest(path: str | Path) -> str:
     """One hash of what a completed run produced (its recorded artefacts and metrics; not its
-    config, which the stage key covers, nor its log, which holds wall-clock times): what a
+    config, which the stage key covers, nor its log, which holds wall-clock times, nor the diff
+    of the checkout that ran it): what a
     downstream stage's key includes, so that it is redone when its input changes."""
     recorded = json.loads((Path(path) / RUN_JSON).read_text(encoding="utf-8")).get("artefacts") or {}
-    produced = {k: v for k, v in recorded.items() if k not in (CONFIG_YAML, LOG_MCAP)}
+    produced = {k: v for k, v in recorded.items() if k not in (CONFIG_YAML, LOG_MCAP, GIT_DIFF)}
     return hashlib.sha256(json.dumps(produced, sort_keys=True).encode()).hexdigest()[:16]
 
 

@@ -14,7 +14,8 @@ import pytest
 from neurocb.runs import default_runs_root, find_completed, load_run, start_run, summarize
 from neurocb.runs import jsonio, rundir
 from neurocb.runs.mcapread import read_attachment, read_metadata, read_topic
-from neurocb.runs.provenance import git_state
+from neurocb.runs import provenance
+from neurocb.runs.provenance import cpu_info, git_diff, git_state
 
 CONFIG = "experiment: radial\nseed: 7\n"
 
@@ -57,8 +58,8 @@ def test_completed_run_records_provenance(tmp_path):
     end = dt.datetime.fromisoformat(info["end_time"])
     assert start.utcoffset() == dt.timedelta(0) and end >= start
     assert info["duration_s"] >= 0
-    assert {"numpy", "mcap", "neurocb"} <= set(info["versions"])
-    assert set(info["git"]) == {"commit", "dirty"}
+    assert {"numpy", "numba", "mcap", "zstandard", "lightgbm", "matplotlib", "typer", "neurocb"} <= set(info["versions"])
+    assert {"commit", "dirty"} <= set(info["git"])
     if info["git"]["commit"] is not None:
         assert re.fullmatch(r"[0-9a-f]{40}", info["git"]["commit"])
         assert isinstance(info["git"]["dirty"], bool)
@@ -69,7 +70,8 @@ def test_completed_run_records_provenance(tmp_path):
     meta = read_metadata(log)
     assert meta["seeds"] == {"root": "7", "babble": "11"}
     assert meta["run"]["config_hash"] == "h-radial"
-    assert set(meta["git"]) == {"commit", "dirty"} and "numpy" in meta["versions"]
+    assert {"commit", "dirty"} <= set(meta["git"]) and "numpy" in meta["versions"]
+    assert meta["run"]["run_id"] == info["run_id"]
     assert summarize(log)["topics"]["/arm/ee"]["count"] == 1
 
 
@@ -178,7 +180,7 @@ def test_metrics_are_written_atomically_with_numpy_values(tmp_path, monkeypatch)
             run.write_metrics({"error_m": 1.0})
         monkeypatch.undo()
         assert (run.path / "metrics.json").read_text() == before
-        left = sorted(p.name for p in run.path.iterdir())
+        left = sorted(p.name for p in run.path.iterdir() if p.name != "git.diff")
         assert left == ["config.yaml", "metrics.json", "run.json"]
     metrics = load_run(run.path)["metrics"]
     assert metrics == {
@@ -250,3 +252,76 @@ def test_git_state_of_a_checkout(tmp_path):
     assert re.fullmatch(r"[0-9a-f]{40}", state["commit"]) and state["dirty"] is False
     (package / "__init__.py").write_text("x = 1\n")
     assert git_state(package)["dirty"] is True
+
+
+def test_a_run_has_an_id_its_artefact_format_and_the_cpu_it_ran_on(tmp_path):
+    import os
+
+    with _start(tmp_path, mcap=False, artefact_format=8) as first:
+        pass
+    with _start(tmp_path, mcap=False) as second:
+        pass
+    a, b = load_run(first.path), load_run(second.path)
+    assert re.fullmatch(r"[0-9a-f]{32}", a["run_id"]) and a["run_id"] != b["run_id"]
+    assert a["artefact_format"] == 8 and b["artefact_format"] is None
+    assert a["cpu"]["logical_cores"] == os.cpu_count()
+    assert 1 <= a["cpu"]["usable_cores"] <= os.cpu_count()
+    assert a["cpu"]["model"] is None or isinstance(a["cpu"]["model"], str)
+    with pytest.raises(ValueError, match="managed by the run"):
+        with _start(tmp_path, mcap=False) as run:
+            run.update(run_id="mine")
+
+
+def test_cpu_model_comes_from_proc_cpuinfo(monkeypatch, tmp_path):
+    fake = tmp_path / "cpuinfo"
+    fake.write_text("processor\t: 0\nvendor_id\t: X\nmodel name\t: Test CPU @ 1.00GHz\n")
+    real = provenance.Path
+
+    monkeypatch.setattr(provenance, "Path", lambda p: fake if p == "/proc/cpuinfo" else real(p))
+    assert cpu_info()["model"] == "Test CPU @ 1.00GHz"
+
+
+def test_a_dirty_checkout_leaves_its_diff_in_the_run(tmp_path, monkeypatch):
+    monkeypatch.setattr(rundir, "git_state", lambda: {"commit": "a" * 40, "dirty": True})
+    monkeypatch.setattr(rundir, "git_diff", lambda: {"diff": "--- a/x\n+++ b/x\n+changed\n", "untracked": ["new.py"]})
+    with _start(tmp_path) as run:
+        pass
+    info = load_run(run.path)
+    assert info["git"]["diff"] == "git.diff" and info["git"]["untracked"] == ["new.py"]
+    assert (run.path / "git.diff").read_text() == "--- a/x\n+++ b/x\n+changed\n"
+    assert info["git"]["diff_sha256"] == info["artefacts"]["git.diff"]
+    assert read_attachment(run.path / "log.mcap", "git.diff").decode().endswith("+changed\n")
+    before = rundir.artefact_digest(run.path)
+    (run.path / "git.diff").write_text("other")
+    recorded = json.loads((run.path / "run.json").read_text())
+    recorded["artefacts"]["git.diff"] = "0" * 64
+    (run.path / "run.json").write_text(json.dumps(recorded))
+    assert rundir.artefact_digest(run.path) == before
+
+
+def test_a_clean_checkout_writes_no_diff(tmp_path, monkeypatch):
+    monkeypatch.setattr(rundir, "git_state", lambda: {"commit": "a" * 40, "dirty": False})
+    with _start(tmp_path, mcap=False) as run:
+        pass
+    assert not (run.path / "git.diff").exists() and "diff" not in load_run(run.path)["git"]
+
+
+@pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
+def test_git_diff_of_a_checkout(tmp_path):
+    def git(*args):
+        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", "-C", str(tmp_path), *args],
+                       check=True, capture_output=True)
+
+    package = tmp_path / "pkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("x = 0\n")
+    git("init", "-q")
+    git("add", ".")
+    git("commit", "-q", "-m", "init")
+    assert git_diff(package) == {"diff": "", "untracked": []}
+    (package / "__init__.py").write_text("x = 1\n")
+    (tmp_path / "notes.txt").write_text("new")
+    changes = git_diff(package)
+    assert "-x = 0\n+x = 1\n" in changes["diff"] and "pkg/__init__.py" in changes["diff"]
+    assert changes["untracked"] == ["notes.txt"]
+    assert git_diff(tmp_path / "elsewhere") is None
