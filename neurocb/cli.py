@@ -253,10 +253,12 @@ def render(config: Path = typer.Argument(..., help="A robot config (kind: robot)
 
 
 from .cli_experiment import register as _register_experiment  # noqa: E402
+from .cli_export import register as _register_export  # noqa: E402
 from .cli_optimise import register as _register_optimise  # noqa: E402
 from .cli_plot import register as _register_plot  # noqa: E402
 
 _register_experiment(app)
+_register_export(app)
 _register_optimise(app)
 _register_plot(app)
 

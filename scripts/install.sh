@@ -21,4 +21,4 @@ else
   echo "not a Debian system: install EGL + Mesa (libEGL, libGL DRI drivers, libOpenGL) yourself" >&2
 fi
 
-python -m pip install -q --disable-pip-version-check -e '.[test]'
+python -m pip install -q --disable-pip-version-check -e '.[test,nwb,neo]'
