@@ -1,11 +1,12 @@
 """Figures of a run directory: read ``log.mcap`` and ``config.yaml``, write PNGs to ``figures/``.
 
-The reading goes through :mod:`neurocb.runs` (``summarize``, ``spike_raster``, ``read_topic``);
+The reading goes through :mod:`neurocb.runs` (``summarize``, ``spike_raster``, ``read_topic``, ``channel_metadata``);
 the drawing through the pure functions of :mod:`neurocb.analysis.plots`. Population sizes and
 assemblies come from the run's resolved ``config.yaml``: a ``kind: network`` config, a
 ``kind: dm`` one (network under ``network:``) or a ``kind: experiment`` one (cerebellum under
-``cerebellum:``, DM under ``dm:``); populations the config does not name get their size from the
-spikes (largest neuron id + 1).
+``cerebellum:``, DM under ``dm:``); populations the config does not name get their size from
+their spike channel's description (``n``, ``assemblies``), or, in a log too old to have one, from the spikes
+(largest neuron id + 1).
 
 Files written (``RUN_DIR/figures/``):
 
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..runs import read_topic, spike_raster, summarize
+from ..runs import channel_metadata, read_topic, spike_raster, summarize
 
 FIGURES_DIR = "figures"
 RATE_BIN_S = 0.01
@@ -187,6 +188,12 @@ def load_run_data(
     summary = summarize(log)
     topics = summary["topics"]
     logged = [t.split("/")[2] for t in topics if t.startswith("/snn/") and t.endswith("/spikes")]
+    described = channel_metadata(log)
+    for pop in logged:
+        meta = described.get(f"/snn/{pop}/spikes", {})
+        if pop not in sizes and "n" in meta:
+            sizes[pop] = int(meta["n"])
+            assemblies.setdefault(pop, {k: tuple(v) for k, v in json.loads(meta.get("assemblies", "{}")).items()})
     logged_rates = [t.split("/")[2] for t in topics if t.startswith("/snn/") and t.endswith("/rate")]
     available = list(dict.fromkeys(
         [p for p in sizes if p in logged or p in logged_rates]

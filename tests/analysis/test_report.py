@@ -149,3 +149,12 @@ def test_cli_plot_on_a_simulated_run(tmp_path):
 
     missing = runner.invoke(app, ["plot", str(tmp_path)])
     assert missing.exit_code == 2 and "log.mcap" in missing.output
+
+
+def test_a_self_describing_log_needs_no_config_for_sizes_and_assemblies(tmp_path):
+    with start_run("t", "described", config_yaml="kind: other\n", config_hash="h", seeds={}, root=tmp_path) as run:
+        run.log.population("X", 7, dt_s=1e-3, window_s=0.01, assemblies={"a": (0, 3), "b": (3, 7)})
+        run.log.spikes("X", 0.0, 1e-3, np.array([0, 2]), np.array([1, 5]), step0=0)
+    data = report.load_run_data(run.path)
+    assert data.sizes["X"] == 7
+    assert data.assemblies["X"] == {"a": (0, 3), "b": (3, 7)}
