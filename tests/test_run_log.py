@@ -99,6 +99,11 @@ def test_the_arm_frames_are_mujocos_bodies_at_the_logged_joint_angles(rendered_r
     scene = list(read_topic(log, "/scene"))
     frames = {f["child_frame_id"] for f in tf[0][1]["transforms"]} | {"world"}
     assert {e["frame_id"] for _, m in scene for e in m["entities"]} <= frames
+    drawn = {e["frame_id"] for e in scene[0][1]["entities"] if e["id"].startswith("arm/")}
+    with_geoms = {model.body(int(model.geom_bodyid[g])).name for g in range(model.ngeom)
+                  if model.geom_group[g] != 0 and model.geom_bodyid[g] != 0}
+    assert drawn == with_geoms and len(drawn) >= 7
+    assert {e["id"] for e in scene[0][1]["entities"]} >= {"target"}
 
 
 def test_spike_channels_describe_the_network_of_the_config(rendered_radial_run):

@@ -53,7 +53,7 @@ def geom_shapes(model: mujoco.MjModel, body: int) -> list[dict]:
     for g in range(model.ngeom):
         if model.geom_bodyid[g] != body or model.geom_group[g] == SCENERY_GROUP:
             continue
-        kind, size = model.geom_type[g], model.geom_size[g]
+        kind, size = mujoco.mjtGeom(int(model.geom_type[g])), model.geom_size[g]
         pos, quat = model.geom_pos[g], model.geom_quat[g]
         rgba = _rgba(model, int(model.geom_matid[g]), model.geom_rgba[g])
         base = {"pos": pos.tolist(), "quat_xyzw": _xyzw(quat), "rgba": rgba}
