@@ -205,3 +205,26 @@ def test_every_panel_of_the_shipped_layout_is_fed_by_a_run(rendered_radial_run):
         if rest:
             selected = [v for _, m in itertools.islice(read_topic(log, topic), 50) for v in _resolve(m, "." + rest)]
             assert selected and all(isinstance(v, (int, float, str)) for v in selected), path
+
+
+def test_the_seen_point_and_the_target_lie_in_the_markers_plane(rendered_radial_run):
+    """Foxglove draws /arm/ee, /target and the target sphere where the marker really moves: at the
+    height of the marker (the tool body's pose from /tf, composed with the marker's shape)."""
+    from scipy.spatial.transform import Rotation
+
+    log = rendered_radial_run / "log.mcap"
+    (_, scene), = itertools.islice(read_topic(log, "/scene"), 1)
+    tool = next(e for e in scene["entities"] if e["id"] == "arm/tool")
+    marker = tool["spheres"][-1]["pose"]["position"]
+    target = next(e for e in scene["entities"] if e["id"] == "target")["spheres"][0]["pose"]["position"]
+    heights = []
+    for (_, tf), (_, ee) in zip(itertools.islice(read_topic(log, "/tf"), 0, 200, 20),
+                                itertools.islice(read_topic(log, "/arm/ee"), 0, 200, 20)):
+        frame = next(f for f in tf["transforms"] if f["child_frame_id"] == "tool")
+        rot = Rotation.from_quat([frame["rotation"][k] for k in "xyzw"])
+        world = np.array([frame["translation"][k] for k in "xyz"]) + rot.apply([marker[k] for k in "xyz"])
+        heights.append(world[2])
+        assert ee["pose"]["position"]["z"] == pytest.approx(world[2], abs=1e-3)
+        assert np.hypot(ee["pose"]["position"]["x"] - world[0], ee["pose"]["position"]["y"] - world[1]) < 0.03
+    (_, first_target), = itertools.islice(read_topic(log, "/target"), 1)
+    assert first_target["pose"]["position"]["z"] == pytest.approx(np.mean(heights), abs=1e-3) == target["z"]

@@ -46,7 +46,7 @@ def layout() -> Layout:
     three_d = ThreeDeePanel(title="arm, marker and target", config=ThreeDeeConfig(
         follow_tf="world", follow_mode="follow-none",
         camera_state=ThreeDeeCameraState(distance=0.9, perspective=True, phi=35.0, theta_offset=-60.0,
-                                         target=(0.25, 0.0, 0.1)),
+                                         target=(0.3, 0.0, 0.45)),
         topics={"/scene": BaseRendererSceneUpdateTopicSettings(visible=True),
                 "/arm/ee": BaseRendererPoseTopicSettings(visible=True, type="axis", axis_scale=0.3),
                 "/target": BaseRendererPoseTopicSettings(visible=True, type="arrow", color="#1a4dff")}))

@@ -75,7 +75,7 @@ def star_reach(world, controller, start_q: np.ndarray, target: np.ndarray, k: in
     if logger is not None:
         logger.event("/protocol/phase", 0.0, {"phase": controller.label, "direction": k, "repetition": r,
                                               "target_m": np.asarray(target).tolist()})
-        logger.pose("/target", 0.0, (*target, 0.0))
+        logger.pose("/target", 0.0, (*target, world.plane_z_m))
         log_scene(logger, world, 0.0, target, world.fk(start_q))
     done = reach(world, controller, start_q, target, tolerance_m=tolerance_m, timeout_s=timeout_s, logger=logger)
     if logger is not None:

@@ -45,11 +45,12 @@ CAMERA_TOPIC = "/camera/image"
 
 
 def log_state(logger, world, obs, cycle: int) -> None:
-    """Log one control cycle: joint states, the seen point (``/arm/ee``), the arm's bodies
+    """Log one control cycle: joint states, the seen point (``/arm/ee``, at the height of the
+    tracked point's plane), the arm's bodies
     (``/tf``) and, every ``camera.log_every_cycles`` cycles from the segment's first (`cycle` 0),
     the camera's frame."""
     logger.joints(obs.t_s, list(world.joints), obs.q, obs.qdot)
-    logger.pose("/arm/ee", obs.t_s, (*obs.x, 0.0))
+    logger.pose("/arm/ee", obs.t_s, (*obs.x, world.plane_z_m))
     logger.transforms(obs.t_s, *world.link_poses())
     cam = world.cfg.camera
     if cam.mode == "render" and cam.log_every_cycles and cycle % cam.log_every_cycles == 0:
@@ -59,15 +60,16 @@ def log_state(logger, world, obs, cycle: int) -> None:
 def log_scene(logger, world, t_s: float, target=None, start=None) -> None:
     """Log what Foxglove's 3-D panel draws the arm with (``/scene``): each body's shapes in its
     frame (following ``/tf``), and, if given, the target (a blue sphere) and the straight path
-    from `start` to it (the plane z = 0 of the tracked point)."""
+    from `start` to it, in the tracked point's plane."""
     from ..runs.mcaplog import scene_entity
 
     entities = [scene_entity(f"arm/{body}", body, shapes) for body, shapes in world.link_shapes().items() if shapes]
     if target is not None:
-        shapes = [{"kind": "sphere", "pos": [*target, 0.0], "quat_xyzw": [0, 0, 0, 1], "size": [0.012] * 3,
+        z = world.plane_z_m
+        shapes = [{"kind": "sphere", "pos": [*target, z], "quat_xyzw": [0, 0, 0, 1], "size": [0.012] * 3,
                    "rgba": [0.1, 0.3, 1.0, 0.9]}]
         if start is not None:
-            shapes.append({"kind": "line", "points": [[*start, 0.0], [*target, 0.0]], "thickness": 0.002,
+            shapes.append({"kind": "line", "points": [[*start, z], [*target, z]], "thickness": 0.002,
                            "rgba": [0.1, 0.3, 1.0, 0.6]})
         entities.append(scene_entity("target", "world", shapes, frame_locked=False))
     logger.scene(t_s, entities)

@@ -99,6 +99,9 @@ class World:
         The controlled joints.
     ranges_rad : ndarray (2, 2)
         Their task ranges.
+    plane_z_m : float
+        World height of the horizontal plane the tracked point moves in (at the config's pose),
+        where a viewer draws the seen point and the targets.
     """
 
     def __init__(self, cfg: RobotConfig, rng: np.random.Generator | None = None) -> None:
@@ -122,6 +125,7 @@ class World:
             self._site_id = self.model.site(cfg.tracking.name).id
         self._place(self.pose_rad)
         self._arm_bodies = arm_bodies(self.model)
+        self.plane_z_m = float(self._true_point3()[2])
         self.planar = self._measure_planar()
         self._camera: Camera | None = None
         self._depth_m = self._plane_depth()
