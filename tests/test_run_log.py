@@ -228,3 +228,29 @@ def test_the_seen_point_and_the_target_lie_in_the_markers_plane(rendered_radial_
         assert np.hypot(ee["pose"]["position"]["x"] - world[0], ee["pose"]["position"]["y"] - world[1]) < 0.03
     (_, first_target), = itertools.islice(read_topic(log, "/target"), 1)
     assert first_target["pose"]["position"]["z"] == pytest.approx(np.mean(heights), abs=1e-3) == target["z"]
+
+
+def test_training_reaches_are_segments_too(rendered_radial_run):
+    """The cerebellum's training stage logs its reaches like the test: phase, target, scene and a
+    segment each, with the reach's own duration (cb_training.npz)."""
+    runs = [d for d in rendered_radial_run.parent.iterdir() if (d / "run.json").is_file()]
+    (cb,) = [d for d in runs if json.loads((d / "run.json").read_text())["stage"] == "cb"]
+    config = yaml.safe_load((cb / "config.yaml").read_text())["radial"]
+    segments = read_segments(cb / "log.mcap", "reach")
+    assert len(segments) == config["directions"] * config["train_repetitions"]
+    assert len(list(read_topic(cb / "log.mcap", "/scene"))) == len(segments)
+    with np.load(cb / "cb_training.npz") as npz:
+        for s in segments:
+            t_s = npz[f"{s['direction']}/{s['repetition']}/t_s"]
+            assert s["stop"] - s["start"] == pytest.approx(t_s[-1], abs=1e-9)
+
+
+def test_babbling_moves_are_segments_that_tile_the_babble(rendered_radial_run):
+    runs = [d for d in rendered_radial_run.parent.iterdir() if (d / "run.json").is_file()]
+    (babble,) = [d for d in runs if json.loads((d / "run.json").read_text())["stage"] == "babble"]
+    n_targets = yaml.safe_load((babble / "config.yaml").read_text())["babble"]["n_targets"]
+    moves = read_segments(babble / "log.mcap", "babble")
+    assert [m["target"] for m in moves] == list(range(n_targets))
+    assert moves[0]["start"] == 0.0 and all(a["stop"] == b["start"] for a, b in zip(moves, moves[1:]))
+    with np.load(babble / "babble.npz") as npz:
+        assert moves[-1]["stop"] == pytest.approx(float(npz["t_s"][-1]))

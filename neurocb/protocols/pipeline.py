@@ -253,8 +253,8 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
     from ..models.controller import Controller
     from ..models.ideal import fit_ideal, matured_pairs
     from ..models.smith import SIGNALS
-    from .radial import star
-    from .reach import Shifted, reach
+    from .radial import star, star_reach
+    from .reach import Shifted
 
     exp = p.experiment
     dm = trained_dm(p)
@@ -278,8 +278,8 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
                 log = Shifted(run.log, clock) if run.log is not None else None
                 if recorder is not None:
                     recorder.align(clock)
-                done = reach(world, controller, start_q, target, tolerance_m=exp.reach.tolerance_m,
-                             timeout_s=exp.reach.timeout_s, logger=log)
+                done = star_reach(world, controller, start_q, target, k, r, tolerance_m=exp.reach.tolerance_m,
+                                  timeout_s=exp.reach.timeout_s, logger=log)
                 clock += float(done.t_s[-1]) + 0.5
                 x, y = matured_pairs([cb.encode(s) for s in predictor.inputs], predictor.sensed, predictor.tau)
                 inputs.append(x)
