@@ -502,9 +502,11 @@ def to_neo(path: str | Path):
         import quantities as pq
     except ImportError as exc:
         raise ImportError("to_neo needs the optional package neo (pip install neo)") from exc
+    from neo.core.spiketrainlist import SpikeTrainList
+
     pops = read_populations(path)
     block = neo.Block(name=str(path), file_origin=str(path))
-    groups = {name: neo.Group(name=name, annotations={"n": p.n}) for name, p in pops.items()}
+    by_population: dict[str, list] = {name: [] for name in pops}
     spans = read_segments(path)
     recorded = [b for p in pops.values() for b in p.batches]
     if not spans and recorded:
@@ -515,6 +517,7 @@ def to_neo(path: str | Path):
             continue
         fields = {k: v for k, v in span.items() if k not in ("start", "stop") and isinstance(v, (str, int, float, bool))}
         seg = neo.Segment(name=f"{span.get('kind', 'segment')} {len(block.segments)}", **fields)
+        trains = []
         for name, p in pops.items():
             inside = (p.times_s >= start) & (p.times_s < stop)
             t_in, n_in = p.times_s[inside], p.neurons[inside]
@@ -522,12 +525,16 @@ def to_neo(path: str | Path):
             bounds = np.searchsorted(n_in[order], np.arange(p.n + 1))
             labels = p.assembly_labels()
             for i in range(p.n):
-                train = neo.SpikeTrain(t_in[order[bounds[i]:bounds[i + 1]]], units=pq.s, t_start=start * pq.s,
-                                       t_stop=stop * pq.s, name=f"{name}[{i}]", population=name, neuron=i,
-                                       assembly=labels[i])
-                seg.spiketrains.append(train)
-                groups[name].add(train)
+                trains.append(neo.SpikeTrain(t_in[order[bounds[i]:bounds[i + 1]]], units=pq.s, t_start=start * pq.s,
+                                             t_stop=stop * pq.s, name=f"{name}[{i}]", population=name, neuron=i,
+                                             assembly=labels[i]))
+                by_population[name].append(trains[-1])
+        seg.spiketrains = SpikeTrainList(items=trains)
         block.segments.append(seg)
-    block.groups.extend(groups.values())
+    for name, trains in by_population.items():
+        group = neo.Group(name=name, allowed_types=[neo.SpikeTrain], n=pops[name].n)
+        group.spiketrains = SpikeTrainList(items=trains)
+        block.groups.append(group)
+    block.create_relationship()
     block.check_relationships()
     return block
