@@ -61,9 +61,8 @@ def log_scene(logger, world, t_s: float, target=None, start=None) -> None:
     """Log what Foxglove's 3-D panel draws the arm with (``/scene``): each body's shapes in its
     frame (following ``/tf``), and, if given, the target (a blue sphere) and the straight path
     from `start` to it, in the tracked point's plane."""
-    from ..runs.mcaplog import scene_entity
-
-    entities = [scene_entity(f"arm/{body}", body, shapes) for body, shapes in world.link_shapes().items() if shapes]
+    entities = [{"id": f"arm/{body}", "frame_id": body, "shapes": shapes}
+                for body, shapes in world.link_shapes().items() if shapes]
     if target is not None:
         z = world.plane_z_m
         shapes = [{"kind": "sphere", "pos": [*target, z], "quat_xyzw": [0, 0, 0, 1], "size": [0.012] * 3,
@@ -71,7 +70,7 @@ def log_scene(logger, world, t_s: float, target=None, start=None) -> None:
         if start is not None:
             shapes.append({"kind": "line", "points": [[*start, z], [*target, z]], "thickness": 0.002,
                            "rgba": [0.1, 0.3, 1.0, 0.6]})
-        entities.append(scene_entity("target", "world", shapes, frame_locked=False))
+        entities.append({"id": "target", "frame_id": "world", "shapes": shapes, "frame_locked": False})
     logger.scene(t_s, entities)
 
 

@@ -4,7 +4,7 @@ MuJoCo knows every body's world pose after each step (``data.xpos``, ``data.xqua
 geom's shape, size and pose in its body's frame (model constants). A log that carries the poses
 every cycle and the shapes once draws the arm as it moved (Foxglove's 3-D panel, through
 ``neurocb.runs.McapLogger.transforms`` and ``scene``). Shapes are plain mappings in the form
-``neurocb.runs.mcaplog.scene_entity`` takes: ``kind`` (sphere, cylinder, cube), ``pos`` and
+``McapLogger.scene`` takes: ``kind`` (sphere, cylinder, cube), ``pos`` and
 ``quat_xyzw`` in the body's frame, ``size`` (m: diameters and length, or a box's edges), ``rgba``.
 """
 

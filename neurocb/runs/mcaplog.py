@@ -372,12 +372,16 @@ class McapLogger:
         self._emit(topic, schemas.FRAME_TRANSFORMS, ns, payload)
 
     def scene(self, t_s: float, entities: Sequence[Mapping[str, Any]], topic: str = "/scene") -> None:
-        """Log a ``foxglove.SceneUpdate`` that adds or replaces ``entities`` (made with
-        :func:`scene_entity`), stamped ``t_s``."""
+        """Log a ``foxglove.SceneUpdate`` that adds or replaces `entities`, stamped ``t_s``.
+
+        Each entity is a mapping ``{"id", "frame_id", "shapes", "frame_locked"}`` (the last
+        optional, default True), drawn as :func:`scene_entity` says.
+        """
         ns = sim_time_ns(t_s)
         stamp = _stamp(ns)
-        self._emit(topic, schemas.SCENE_UPDATE, ns,
-                   {"deletions": [], "entities": [{**e, "timestamp": stamp} for e in entities]})
+        built = [scene_entity(e["id"], e["frame_id"], e["shapes"], frame_locked=e.get("frame_locked", True))
+                 for e in entities]
+        self._emit(topic, schemas.SCENE_UPDATE, ns, {"deletions": [], "entities": [{**e, "timestamp": stamp} for e in built]})
 
     def pose(
         self,
@@ -502,6 +506,9 @@ SHAPES = {"sphere": "spheres", "cylinder": "cylinders", "cube": "cubes", "line":
 def scene_entity(entity_id: str, frame_id: str, shapes: Sequence[Mapping[str, Any]], *,
                  frame_locked: bool = True) -> dict:
     """A ``foxglove.SceneEntity`` (without its time stamp, which :meth:`McapLogger.scene` adds).
+
+    The shapes are plain mappings, so that whoever describes a scene (``neurocb.robot.bodies``,
+    the protocols) needs to know nothing of Foxglove's messages.
 
     Parameters
     ----------

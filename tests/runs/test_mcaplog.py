@@ -309,3 +309,33 @@ def test_segments_are_logged_at_their_stop_with_their_span(tmp_path, schema_erro
     body = json.loads(msg.data)
     assert body == {"kind": "reach", "start": 1.0, "stop": 2.5, "direction": 3, "reached": True}
     assert schema_errors(body, json.loads(schema.data)) == []
+
+
+def test_scene_shapes_of_every_kind_pass_the_official_schema(tmp_path):
+    jsonschema = pytest.importorskip("jsonschema")
+    from pathlib import Path
+
+    official = json.loads((Path(__file__).parents[1] / "data" / "foxglove_schemas"
+                           / "foxglove.SceneUpdate.json").read_text())
+    shapes = [
+        {"kind": "sphere", "pos": [0, 0, 0.1], "quat_xyzw": [0, 0, 0, 1], "size": [0.02] * 3, "rgba": [1, 0, 0, 1]},
+        {"kind": "cylinder", "pos": [0, 0, 0], "quat_xyzw": [0, 0, 0.7071, 0.7071], "size": [0.04, 0.04, 0.2],
+         "rgba": [0.5, 0.5, 0.5, 1]},
+        {"kind": "cube", "pos": [0.1, 0, 0], "quat_xyzw": [0, 0, 0, 1], "size": [0.1, 0.2, 0.3], "rgba": [0, 1, 0, 2]},
+        {"kind": "line", "points": [[0, 0, 0], [0.1, 0.1, 0]], "thickness": 0.002, "rgba": [0, 0, 1, 0.5]},
+    ]
+    path = tmp_path / "log.mcap"
+    with McapLogger(path) as log:
+        log.scene(1.25, [{"id": "arm/link", "frame_id": "link", "shapes": shapes},
+                         {"id": "target", "frame_id": "world", "shapes": shapes[:1], "frame_locked": False}])
+        with pytest.raises(ValueError, match="shape kind"):
+            log.scene(1.5, [{"id": "x", "frame_id": "world", "shapes": [{"kind": "cone"}]}])
+    ((schema, _, msg),) = _messages(path)
+    body = json.loads(msg.data)
+    jsonschema.validators.validator_for(official)(official).validate(body)
+    arm, target = body["entities"]
+    assert [len(arm[k]) for k in ("spheres", "cylinders", "cubes", "lines")] == [1, 1, 1, 1]
+    assert arm["timestamp"] == {"sec": 1, "nsec": 250_000_000} and arm["frame_locked"] and not target["frame_locked"]
+    assert arm["cubes"][0]["color"]["a"] == 1.0
+    assert arm["cylinders"][0]["pose"]["orientation"] == {"x": 0.0, "y": 0.0, "z": 0.7071, "w": 0.7071}
+    assert arm["lines"][0]["points"][1] == {"x": 0.1, "y": 0.1, "z": 0.0}
