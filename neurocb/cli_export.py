@@ -14,7 +14,7 @@ import typer
 
 def export(
     run_dir: Path = typer.Argument(..., help="A run directory (holding run.json and log.mcap)."),
-    to: str = typer.Option(..., "--to", help="Format to write: nwb (Neurodata Without Borders; extra [nwb])."),
+    to: str = typer.Option(..., "--to", help="Format to write: nwb (Neurodata Without Borders; needs the optional extra 'nwb')."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="File to write (default: RUN_DIR/<run>.nwb)."),
 ) -> None:
     """Write a run as one file another tool reads; print its path."""
