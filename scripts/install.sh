@@ -8,7 +8,7 @@
 # Ubuntu mark externally managed, PEP 668). Afterwards .venv/bin/neurocb and .venv/bin/python
 # work from any shell, activated or not.
 #
-#   NEUROCB_EXTRAS   the extras to install (default: test; CI adds spark where Java exists)
+#   NEUROCB_EXTRAS   the extras to install (default: test; CI adds nwb, neo, and spark where Java exists)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -15,7 +15,7 @@ import sys
 
 import typer
 
-from . import experiment, inspect, optimise, plot, render, simulate, validate
+from . import experiment, export, inspect, optimise, plot, render, simulate, validate
 from .common import describe_os_error, interrupted_status, parse_duration_ms, terminate
 
 __all__ = ["app", "main", "describe_os_error", "interrupted_status", "parse_duration_ms"]
@@ -32,7 +32,7 @@ def _main() -> None:
     signal.signal(signal.SIGTERM, terminate)
 
 
-for _command in (validate, simulate, inspect, render, experiment, optimise, plot):
+for _command in (validate, simulate, inspect, render, experiment, optimise, plot, export):
     _command.register(app)
 
 

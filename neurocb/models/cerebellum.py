@@ -60,9 +60,11 @@ class Activity:
         return self.steps / 1000.0
 
     def mean_rates(self, pops) -> dict[str, dict[str, float]]:
-        """Per population (`Network.pops`), `snn.rate_statistics` over the tallied steps (Hz)."""
+        """Per population (`Network.pops`), `snn.rate_statistics` over the tallied steps (Hz), with
+        the spike count and the network time (s) they come from."""
         r = self.counts * (1000.0 / max(self.steps, 1))
-        return {p: rate_statistics(r[v.slice]) for p, v in pops.items()}
+        return {p: {**rate_statistics(r[v.slice]), "spikes": int(self.counts[v.slice].sum()),
+                    "duration_s": self.steps / 1000.0} for p, v in pops.items()}
 
     def pc_dcn_correlation(self) -> dict:
         """Per-cycle spike-count correlation of each Purkinje assembly with the nucleus it inhibits

@@ -15,7 +15,7 @@ from typing import Callable
 
 import numpy as np
 
-from .reach import Reach, Shifted, reach
+from .reach import Reach, Shifted, task_reach
 
 SECTORS = 8
 """Directions around a candidate target in which babbling samples must lie (`reachable_points`)."""
@@ -109,12 +109,8 @@ def run_sequence(world, controller, start_q: np.ndarray, targets: np.ndarray, *,
         if noise is not None:
             world.rng = noise(k)
         log = None if logger is None else Shifted(logger, clock_s)
-        if log is not None:
-            log.event("/protocol/phase", 0.0, {"phase": controller.label, "target": k,
-                                               "target_m": np.asarray(target).tolist()})
-            log.pose("/target", 0.0, (*target, 0.0))
-        done = reach(world, controller, start_q if k == 0 else None, target, tolerance_m=tolerance_m,
-                     timeout_s=timeout_s, logger=log, after=out[-1] if out else None)
+        done = task_reach(world, controller, start_q if k == 0 else None, target, {"target": k},
+                          tolerance_m=tolerance_m, timeout_s=timeout_s, logger=log, after=out[-1] if out else None)
         clock_s += float(done.t_s[-1])
         out.append(done)
         if progress is not None:

@@ -309,7 +309,7 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
     from ..models.controller import Controller
     from ..models.ideal import fit_ideal, matured_pairs
     from ..models.smith import SIGNALS
-    from .reach import Shifted, reach
+    from .reach import Shifted, task_reach
 
     exp = p.experiment
     dm = trained_dm(p)
@@ -332,8 +332,9 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
             log = Shifted(run.log, clock) if run.log is not None else None
             if recorder is not None:
                 recorder.align(clock)
-            done = reach(world, controller, start_q if from_rest else None, target, tolerance_m=exp.reach.tolerance_m,
-                         timeout_s=exp.reach.timeout_s, logger=log, after=done)
+            done = task_reach(world, controller, start_q if from_rest else None, target,
+                              {"direction": k, "repetition": r}, tolerance_m=exp.reach.tolerance_m,
+                              timeout_s=exp.reach.timeout_s, logger=log, after=done)
             clock += float(done.t_s[-1]) + (0.5 if i + 1 == len(plan) or plan[i + 1][3] else 0.0)
             x, y = matured_pairs([cb.encode(s) for s in predictor.inputs], predictor.sensed, predictor.tau)
             inputs.append(x)

@@ -28,6 +28,52 @@ class Shifted:
     def event(self, topic, t_s, payload):
         self.logger.event(topic, t_s + self.offset_s, payload)
 
+    def transforms(self, t_s, *args, **kw):
+        self.logger.transforms(t_s + self.offset_s, *args, **kw)
+
+    def scene(self, t_s, *args, **kw):
+        self.logger.scene(t_s + self.offset_s, *args, **kw)
+
+    def image(self, topic, t_s, *args, **kw):
+        self.logger.image(topic, t_s + self.offset_s, *args, **kw)
+
+    def segment(self, start_s, stop_s, *args, **kw):
+        self.logger.segment(start_s + self.offset_s, stop_s + self.offset_s, *args, **kw)
+
+
+CAMERA_TOPIC = "/camera/image"
+
+
+def log_state(logger, world, obs, cycle: int, t_s: float | None = None) -> None:
+    """Log one control cycle at time `t_s` (default the observation's own): joint states, the
+    seen point (``/arm/ee``, at the height of the tracked point's plane), the arm's bodies
+    (``/tf``) and, every ``camera.log_every_cycles`` cycles from the segment's first (`cycle` 0),
+    the camera's frame."""
+    t = obs.t_s if t_s is None else t_s
+    logger.joints(t, list(world.joints), obs.q, obs.qdot)
+    logger.pose("/arm/ee", t, (*obs.x, world.plane_z_m))
+    logger.transforms(t, *world.link_poses())
+    cam = world.cfg.camera
+    if cam.mode == "render" and cam.log_every_cycles and cycle % cam.log_every_cycles == 0:
+        logger.image(CAMERA_TOPIC, t, world.encoded_frame(), cam.log_format, frame_id=cam.name)
+
+
+def log_scene(logger, world, t_s: float, target=None, start=None) -> None:
+    """Log what Foxglove's 3-D panel draws the arm with (``/scene``): each body's shapes in its
+    frame (following ``/tf``), and, if given, the target (a blue sphere) and the straight path
+    from `start` to it, in the tracked point's plane."""
+    entities = [{"id": f"arm/{body}", "frame_id": body, "shapes": shapes}
+                for body, shapes in world.link_shapes().items() if shapes]
+    if target is not None:
+        z = world.plane_z_m
+        shapes = [{"kind": "sphere", "pos": [*target, z], "quat_xyzw": [0, 0, 0, 1], "size": [0.012] * 3,
+                   "rgba": [0.1, 0.3, 1.0, 0.9]}]
+        if start is not None:
+            shapes.append({"kind": "line", "points": [[*start, z], [*target, z]], "thickness": 0.002,
+                           "rgba": [0.1, 0.3, 1.0, 0.6]})
+        entities.append({"id": "target", "frame_id": "world", "shapes": shapes, "frame_locked": False})
+    logger.scene(t_s, entities)
+
 
 @dataclass
 class Reach:
@@ -67,6 +113,28 @@ class Reach:
         return float(np.clip((self.x_true[k] - self.start) @ d / (d @ d), 0.0, 1.0))
 
 
+def task_reach(world, controller, start_q: np.ndarray | None, target: np.ndarray, phase: dict, *, tolerance_m: float,
+               timeout_s: float, logger=None, after: Reach | None = None) -> Reach:
+    """One reach of a task as its log shows it: the phase event (the condition, with `phase`'s
+    fields, e.g. direction and repetition), the target pose and the 3-D scene at the reach's time
+    0, then the reach (`reach`: from rest at `start_q`, or on from `after`), logged in its own time
+    (a caller shifts `logger` to place it in the run's log), and its segment at its end."""
+    if logger is not None:
+        start = world.fk(start_q) if start_q is not None else after.x_true[-1]
+        logger.event("/protocol/phase", 0.0, {"phase": controller.label, **phase,
+                                              "target_m": np.asarray(target).tolist()})
+        logger.pose("/target", 0.0, (*target, world.plane_z_m))
+        log_scene(logger, world, 0.0, target, start)
+    done = reach(world, controller, start_q, target, tolerance_m=tolerance_m, timeout_s=timeout_s, logger=logger,
+                 after=after)
+    if logger is not None:
+        logger.segment(0.0, float(done.t_s[-1]), "reach", {
+            "condition": controller.label, **phase, "target_m": done.target.tolist(),
+            "start_m": done.start.tolist(), "reached": done.reached, "duration_s": done.duration_s,
+            "max_deviation_m": done.max_deviation_m()})
+    return done
+
+
 def reach(world, controller, start_q: np.ndarray | None, target: np.ndarray, *, tolerance_m: float,
           timeout_s: float, logger=None, after: Reach | None = None) -> Reach:
     """Run one reach of `controller` in `world` from rest at joint pose `start_q` to point
@@ -84,6 +152,8 @@ def reach(world, controller, start_q: np.ndarray | None, target: np.ndarray, *, 
     controller.reset()
     start = world.true_point()
     rows = {"t_s": [obs.t_s - t0], "x_seen": [obs.x], "x_true": [start], "q": [obs.q], "u": [np.zeros(2)]}
+    if logger is not None:
+        log_state(logger, world, obs, 0, obs.t_s - t0)
     reached = False
     while obs.t_s - t0 < timeout_s:
         if np.linalg.norm(obs.x - target) < tolerance_m:
@@ -95,8 +165,7 @@ def reach(world, controller, start_q: np.ndarray | None, target: np.ndarray, *, 
         for key, value in (("t_s", t), ("x_seen", obs.x), ("x_true", world.true_point()), ("q", obs.q), ("u", u)):
             rows[key].append(value)
         if logger is not None:
-            logger.joints(t, list(world.joints), obs.q, obs.qdot)
-            logger.pose("/arm/ee", t, (*obs.x, 0.0))
+            log_state(logger, world, obs, len(rows["t_s"]) - 1, t)
     if not reached and np.linalg.norm(obs.x - target) < tolerance_m:
         reached = True
     return Reach(start=start, target=target, reached=reached, trace=controller.trace(), end=obs,

@@ -25,7 +25,7 @@ from ..config import ExperimentConfig, dump_yaml
 from ..runs import Run, artefact_digest, default_runs_root, find_completed, start_run, verify_artefacts
 from ..runs.locks import stage_lock
 
-FORMAT = 7
+FORMAT = 8
 """Version of the stages' artefacts and metrics: bump it when their layout changes, so runs
 cached by an older layout are not reused."""
 
@@ -104,7 +104,7 @@ class Pipeline:
         exp = self.experiment
         with start_run(exp.name, name, config_yaml=dump_yaml(exp), config_hash=key,
                        seeds={"experiment": exp.seed}, root=self.root, mcap=mcap, stage=name,
-                       metadata={"stage": name}) as run:
+                       metadata={"stage": name}, artefact_format=FORMAT) as run:
             self.log(f"{name}: running in {run.path}")
             run.write_metrics(compute(run))
         self.ran.append(name)
