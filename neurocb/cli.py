@@ -189,6 +189,27 @@ def _rates_table(populations: dict, title: str) -> Table:
     return table
 
 
+@app.command("export")
+def export(config: Path = typer.Argument(..., help="A network config (kind: network)."),
+           to: str = typer.Option(..., "--to", help="pynn: a PyNN script for NEST."),
+           out_path: Path = typer.Option(..., "--out", "-o", help="The script to write."),
+           duration: str = typer.Option("10s", "--duration", "-d", help="Simulated time, e.g. 10s or 500ms."),
+           overrides: Optional[list[str]] = SetOption,
+           seed: Optional[int] = typer.Option(None, help="Override the config's seed.")) -> None:
+    """Write a network, built as `simulate` builds it, as a runnable script for another simulator."""
+    if to != "pynn":
+        _fail(f"--to: expected pynn, got {to!r}")
+    cfg: NetworkConfig = _load(config, (overrides or []) + ([f"seed={seed}"] if seed is not None else []),
+                               expect=NetworkConfig)
+    from .export.pynn import write_pynn_script
+
+    done = write_pynn_script(cfg, out_path, duration_ms=parse_duration_ms(duration), source=str(config))
+    out.print(f"wrote {out_path}: {len(done.synapses)} projections, {sum(done.synapses.values())} synapses; "
+              f"run it with: python {out_path}", markup=False, highlight=False)
+    for note in done.notes[1:]:
+        out.print(f"  note: {note}", markup=False, highlight=False)
+
+
 @app.command()
 def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
             repair: bool = typer.Option(False, "--repair", help="Rewrite a log cut short (its process killed) "
