@@ -250,9 +250,16 @@ def _provenance() -> str:
     return f"neurocb {__version__} (git {git['commit'][:12]}{', with uncommitted changes' if git.get('dirty') else ''})"
 
 
-def _literal(name: str, value, comment: str) -> str:
-    body = pprint.pformat(value, width=110, compact=True, sort_dicts=False)
-    return f"# {comment}\n{name} = {body}\n"
+def _literal(name: str, value, comment: str, width: int = 110) -> str:
+    """`NAME = {...}` with one top-level entry per line, each value as `pprint` lays it out."""
+    if not isinstance(value, dict) or not value:
+        return f"# {comment}\n{name} = {pprint.pformat(value, width=width, compact=True, sort_dicts=False)}\n"
+    lines = []
+    for key, item in value.items():
+        prefix = f"    {key!r}: "
+        body = pprint.pformat(item, width=width - len(prefix), compact=True, sort_dicts=False)
+        lines.append(prefix + body.replace("\n", "\n" + " " * len(prefix)) + ",")
+    return f"# {comment}\n{name} = {{\n" + "\n".join(lines) + "\n}\n"
 
 
 def _render(cfg, net, duration_ms, source, notes, populations, start, changes, values, noise, projections) -> str:

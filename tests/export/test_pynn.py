@@ -221,3 +221,20 @@ def test_nest_runs_the_plastic_network(tmp_path):
     assert weight.size == net.weights("GC_GgC").size
     assert np.all((weight >= 0) & (weight <= 2.0)) and np.ptp(weight) > 0  # learnt, within [0, w_max]
     assert net.weights("GC_GgC").mean() > 0.3 and weight.mean() > 0.3  # both potentiate here
+
+
+def test_cli_export_writes_the_script_and_refuses_other_targets(tmp_path):
+    from typer.testing import CliRunner
+
+    from neurocb.cli import app
+
+    runner = CliRunner()
+    out = tmp_path / "net_pynn.py"
+    done = runner.invoke(app, ["export", str(CHECK), "--to", "pynn", "--out", str(out), "--duration", "300ms",
+                               "--set", "projections.GC_GgC.plasticity=granule_golgi"])
+    assert done.exit_code == 0, done.output
+    lits = _literals(out.read_text(encoding="utf-8"))
+    assert lits["DURATION_MS"] == 300.0 and lits["PROJECTIONS"]["GC_GgC"]["plasticity"] is not None
+    assert "GC_GgC: NEST counts the whole delay" in " ".join(done.output.split())
+    bad = runner.invoke(app, ["export", str(CHECK), "--to", "brian2", "--out", str(out)])
+    assert bad.exit_code == 2 and "--to: expected pynn" in bad.output
