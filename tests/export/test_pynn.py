@@ -238,3 +238,12 @@ def test_cli_export_writes_the_script_and_refuses_other_targets(tmp_path):
     assert "GC_GgC: NEST counts the whole delay" in " ".join(done.output.split())
     bad = runner.invoke(app, ["export", str(CHECK), "--to", "brian2", "--out", str(out)])
     assert bad.exit_code == 2 and "--to: expected pynn" in bad.output
+
+
+@needs_nest
+def test_the_side_by_side_script_runs():
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "nest_rates.py"), str(CHECK), "--duration-ms", "300"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    rows = [line for line in done.stdout.splitlines() if line.startswith("| ") and "population" not in line]
+    assert [r.split("|")[1].strip() for r in rows] == ["MF", "GC", "GgC", "BC", "IO", "DCN"]
