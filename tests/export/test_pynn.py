@@ -247,3 +247,19 @@ def test_the_side_by_side_script_runs():
     assert done.returncode == 0, done.stderr[-3000:]
     rows = [line for line in done.stdout.splitlines() if line.startswith("| ") and "population" not in line]
     assert [r.split("|")[1].strip() for r in rows] == ["MF", "GC", "GgC", "BC", "IO", "DCN"]
+
+
+@needs_nest
+def test_nest_draws_its_own_noise_of_the_same_size(tmp_path):
+    cfg, duration = _check(["populations.GC.noise_sigma=3.0"]), 2000
+    nest = _run_script(tmp_path, cfg, duration)
+    net, mon = _neurocb_spikes(cfg, duration)
+    _, quiet = _neurocb_spikes(_check(), duration)
+    _, neurons = mon.spikes("GC")
+    _, without = quiet.spikes("GC")
+    assert len(neurons) > 3 * len(without)  # the noise matters: GC fires several times more
+    assert len(nest["GC/neuron"]) == pytest.approx(len(neurons), rel=0.03)
+    steps = np.rint(nest["GC/time_ms"]).astype(int) - 1
+    theirs = set(zip(steps.tolist(), nest["GC/neuron"].astype(int).tolist()))
+    ours = set(zip(mon.spikes("GC")[0].tolist(), neurons.tolist()))
+    assert len(ours & theirs) < 0.2 * len(ours)  # other draws: other spikes
