@@ -187,6 +187,8 @@ def _noise(net: Network) -> dict:
 
 def _projections(net: Network) -> tuple[dict, dict[str, int], list[str]]:
     out, counts, notes = {}, {}, []
+    decaying: dict[float, list[str]] = {}
+    plastic: dict[int, list[str]] = {}
     for name, view in net.projections.items():
         spec = net.spec.projections[name]
         w = net.w[view.block]
@@ -194,17 +196,35 @@ def _projections(net: Network) -> tuple[dict, dict[str, int], list[str]]:
         entry = {"pre": view.pre, "post": view.post, "receptor": "inhibitory" if spec.sign < 0 else "excitatory",
                  "delay_ms": int(view.delay)}
         if view.tau_syn > 0:
-            charge = 1.0 / (1.0 - math.exp(-1.0 / view.tau_syn))
-            w = w * charge
-            notes.append(f"{name}: its current decays with τ = {view.tau_syn:g} ms in neurocb; PyNN's Izhikevich has "
-                         f"delta synapses only, so each spike here is one kick of the same total charge "
-                         f"(w × {charge:.4g}).")
+            w = w * _charge(view.tau_syn)
+            decaying.setdefault(view.tau_syn, []).append(name)
         entry["weight"] = float(w[0]) if w.size and np.all(w == w[0]) else w.tolist()
         entry["plasticity"] = _plasticity(net, name, spec, notes)
+        if entry["plasticity"] is not None:
+            plastic.setdefault(int(view.delay), []).append(name)
         entry["pre_index"] = view.pre_local.tolist()
         entry["post_index"] = view.post_local.tolist()
         out[name] = entry
+    for tau, names in decaying.items():
+        notes.append(f"{', '.join(names)}: currents decaying with τ = {tau:g} ms in neurocb; PyNN's Izhikevich has "
+                     f"delta synapses only, so each spike here is one kick of the same total charge "
+                     f"(w × {_charge(tau):.4g}).")
+    if plastic:
+        which = "; ".join(f"{', '.join(names)} (d = {d} ms)" for d, names in plastic.items())
+        every = sorted({net.spec.plasticity[net.spec.projections[n].plasticity].apply_every_ms
+                        for names in plastic.values() for n in names})
+        notes.append(f"STDP of {which}: NEST counts a synapse's whole delay d as dendritic and pairs t_post + d with "
+                     "the presynaptic emission, where neurocb pairs t_post with the arrival t_pre + d, so NEST's Δt "
+                     "is neurocb's + 2d. A_plus and A_minus are scaled by exp(±2d/τ): every pair with "
+                     "|t_post − t_pre| ≥ d weighs what it weighs in neurocb; nearer pairs (neurocb depresses, NEST "
+                     "potentiates) cannot match. NEST applies each change at once, neurocb accumulates and applies "
+                     f"them every {', '.join(map(str, every))} ms.")
     return out, counts, notes
+
+
+def _charge(tau_ms: float) -> float:
+    """A decaying current's total charge per unit peak, sampled at whole steps: 1/(1 − e^(−1/τ))."""
+    return 1.0 / (1.0 - math.exp(-1.0 / tau_ms))
 
 
 def _plasticity(net: Network, name: str, spec, notes: list[str]) -> dict | None:
@@ -229,11 +249,6 @@ def _plasticity(net: Network, name: str, spec, notes: list[str]) -> dict | None:
     if rule.pairing != "all":
         notes.append(f"{name}: pairing '{rule.pairing}' has no PyNN standard rule; exported with all-pairs pairing.")
     d = spec.delay_ms
-    notes.append(f"{name}: NEST counts the whole delay ({d} ms) as dendritic and pairs t_post + d with the presynaptic "
-                 f"emission, where neurocb pairs t_post with the arrival t_pre + d: NEST's Δt is neurocb's + {2 * d} ms. "
-                 f"A_plus and A_minus are scaled by exp(±{2 * d}/τ) so that every pair with |t_post − t_pre| ≥ {d} ms "
-                 f"weighs what it weighs in neurocb; nearer pairs (neurocb depresses, NEST potentiates) cannot match. "
-                 f"Changes apply at each pairing in NEST, not every {rule.apply_every_ms} ms.")
     return {"tau_plus_ms": rule.tau_b_ms, "tau_minus_ms": rule.tau_a_ms,
             "A_plus": rule.S_b / abs(w_max) * math.exp(2 * d / rule.tau_b_ms),
             "A_minus": rule.S_a / abs(w_max) * math.exp(-2 * d / rule.tau_a_ms), "w_max": w_max}
@@ -265,8 +280,11 @@ def _literal(name: str, value, comment: str, width: int = 110) -> str:
 def _render(cfg, net, duration_ms, source, notes, populations, start, changes, values, noise, projections) -> str:
     izh2003 = net.numerics == "izhikevich2003"
     header = [
-        f'"""PyNN script of the neurocb network {cfg.name!r} (seed {net.seed}), written by {_provenance()}'
-        + (f"\nfrom {source}." if source else "."),
+        f'"""The neurocb network {cfg.name!r} (seed {net.seed}) as a PyNN script for NEST.',
+        "",
+        f"Written by {_provenance()}" + (f" from {source}" if source else "")
+        + f": {len(populations)} populations, {sum(len(p['pre_index']) for p in projections.values())} synapses, "
+        f"inputs for {duration_ms} ms.",
         "",
         "Run it on NEST (pip install pyNN nest-simulator, or neurocb's [nest] extra):",
         "",

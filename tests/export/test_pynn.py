@@ -119,7 +119,7 @@ def test_what_nest_cannot_express_is_said():
     compile(text, "net.py", "exec")
     said = "\n".join(notes)
     assert "hat: rule 'mexican' (symmetric" in said and "static synapses" in said
-    assert "slow: its current decays with τ = 10 ms" in said
+    assert "slow: currents decaying with τ = 10 ms" in said and "STDP of inh (d = 2 ms)" in said
     assert "noise_generator" in said and "nemo" in said and "climbing-fibre" in said
     lits = _literals(text)
     charge = 1.0 / (1.0 - np.exp(-0.1))
@@ -235,7 +235,7 @@ def test_cli_export_writes_the_script_and_refuses_other_targets(tmp_path):
     assert done.exit_code == 0, done.output
     lits = _literals(out.read_text(encoding="utf-8"))
     assert lits["DURATION_MS"] == 300.0 and lits["PROJECTIONS"]["GC_GgC"]["plasticity"] is not None
-    assert "GC_GgC: NEST counts the whole delay" in " ".join(done.output.split())
+    assert "STDP of GC_GgC (d = 2 ms): NEST counts a synapse's whole delay" in " ".join(done.output.split())
     bad = runner.invoke(app, ["export", str(CHECK), "--to", "brian2", "--out", str(out)])
     assert bad.exit_code == 2 and "--to: expected pynn" in bad.output
 
