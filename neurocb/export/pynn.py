@@ -23,8 +23,10 @@ same wiring and the same stimulus. What maps how (docs/simulator.md, "The networ
 - Plasticity: the antisymmetric rule (pair-based, exponential windows, hard bounds) is PyNN's
   `STDPMechanism(SpikePairRule, AdditiveWeightDependence)` for excitatory synapses and NEST's
   native `stdp_synapse` with a negative Wmax for inhibitory ones (PyNN 0.13 cannot give a
-  current-based inhibitory STDP synapse one). Changes apply at once in NEST, not accumulated and
-  applied every `apply_every_ms`; a rule with no schedule never applies in `neurocb simulate`,
+  current-based inhibitory STDP synapse one). NEST counts a synapse's whole delay d as dendritic
+  (its Δt is neurocb's + 2d), so A± are scaled by exp(±2d/τ): pairs outside −d ≤ t_post − t_pre < d
+  change the weight exactly as here, those inside cannot. Changes apply at once in NEST, not
+  accumulated and applied every `apply_every_ms`; a rule with no schedule never applies in `neurocb simulate`,
   so its synapses are static here. The symmetric rule has no PyNN or NEST standard model.
 - Not expressible, and said so in the script's header: decaying synaptic currents (PyNN's
   Izhikevich has delta synapses only; such a projection is given the same total charge in one
@@ -216,8 +218,8 @@ def _projections(net: Network) -> tuple[dict, dict[str, int], list[str]]:
         notes.append(f"STDP of {which}: NEST counts a synapse's whole delay d as dendritic and pairs t_post + d with "
                      "the presynaptic emission, where neurocb pairs t_post with the arrival t_pre + d, so NEST's Δt "
                      "is neurocb's + 2d. A_plus and A_minus are scaled by exp(±2d/τ): every pair with "
-                     "|t_post − t_pre| ≥ d weighs what it weighs in neurocb; nearer pairs (neurocb depresses, NEST "
-                     "potentiates) cannot match. NEST applies each change at once, neurocb accumulates and applies "
+                     "t_post − t_pre ≥ d or < −d changes the weight as in neurocb; in −d ≤ t_post − t_pre < d "
+                     "neurocb depresses and NEST potentiates (nothing at −d). NEST applies each change at once, neurocb accumulates and applies "
                      f"them every {', '.join(map(str, every))} ms.")
     return out, counts, notes
 

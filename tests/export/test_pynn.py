@@ -263,3 +263,61 @@ def test_nest_draws_its_own_noise_of_the_same_size(tmp_path):
     theirs = set(zip(steps.tolist(), nest["GC/neuron"].astype(int).tolist()))
     ours = set(zip(mon.spikes("GC")[0].tolist(), neurons.tolist()))
     assert len(ours & theirs) < 0.2 * len(ours)  # other draws: other spikes
+
+
+_NEST_PAIRS = r'''
+import json, sys
+import nest
+nest.set_verbosity("M_ERROR")
+rule, d, w0, offsets = json.loads(sys.argv[1])
+out = {}
+for x in offsets:
+    nest.ResetKernel()
+    nest.resolution = 1.0
+    pre_times = nest.Create("spike_generator", params={"spike_times": [20.0, 1020.0]})
+    post_times = nest.Create("spike_generator", params={"spike_times": [20.0 + x]})
+    pre, post = nest.Create("parrot_neuron"), nest.Create("parrot_neuron")
+    nest.Connect(pre_times, pre)
+    nest.Connect(post_times, post)
+    post.set(tau_minus=rule["tau_minus_ms"])
+    nest.Connect(pre, post, syn_spec={  # receptor 1: the parrot records the spike for STDP, does not repeat it
+        "synapse_model": "stdp_synapse", "receptor_type": 1, "weight": w0, "delay": float(d), "Wmax": rule["w_max"],
+        "lambda": rule["A_plus"], "alpha": rule["A_minus"] / rule["A_plus"], "mu_plus": 0.0, "mu_minus": 0.0,
+        "tau_plus": rule["tau_plus_ms"]})
+    nest.Simulate(1100.0)
+    out[x] = nest.GetConnections(pre, post).get("weight") - w0
+print(json.dumps(out))
+'''
+
+
+@needs_nest
+@pytest.mark.parametrize("sign, d", [(1.0, 1), (-1.0, 3)])
+def test_exported_stdp_pairs_as_neurocb_outside_the_delay_band(sign, d):
+    """One pre and one post spike t_post − t_pre = x apart: NEST, with the exported rule, changes
+    the weight as neurocb's STDP does for x ≥ d and x < −d, and not in between (docs/simulator.md)."""
+    import json
+
+    w0 = sign * 1.0
+    cfg = NetworkConfig.model_validate({
+        "populations": {"A": {"a": 0.02, "b": 0.2, "c": -65, "d": 8, "N": 1},
+                        "B": {"a": 0.02, "b": 0.2, "c": -65, "d": 8, "N": 1}},
+        "projections": {"AB": {"pre": "A", "post": "B", "kind": "o2o", "w_init": w0, "w_max": sign * 2.0,
+                               "delay_ms": d, "plasticity": "anti"}},
+        "plasticity": {"anti": {"rule": "antisymmetric", "S_a": 0.03, "S_b": 0.02, "tau_a_ms": 25, "tau_b_ms": 15,
+                                "apply_every_ms": 1000}},
+    })
+    rule = _literals(pynn_script(cfg, duration_ms=10)[0])["PROJECTIONS"]["AB"]["plasticity"]
+    offsets = list(range(-8, 9))
+    done = subprocess.run([sys.executable, "-c", _NEST_PAIRS, json.dumps([rule, d, w0, offsets])],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-3000:]
+    theirs = {int(k): v for k, v in json.loads(done.stdout.strip().splitlines()[-1]).items()}
+    for x in offsets:
+        net = Network(cfg, backend="numpy")
+        for t in range(60):
+            net.step(force=[k for k, when in ((0, 20), (1, 20 + x)) if when == t])
+        ours = sign * net.plasticity_accumulator("AB")[0]  # what apply(1) would add to w
+        if x >= d or x < -d:
+            assert theirs[x] == pytest.approx(ours, rel=1e-9, abs=1e-15), x
+        else:
+            assert np.sign(theirs[x]) != np.sign(ours), x  # neurocb depresses, NEST potentiates (0 at x = −d)
