@@ -357,8 +357,9 @@ def synapse_type(p):
     # weight dependences refuse: NEST's own stdp_synapse (the same additive pair rule; its default
     # weight must share Wmax's sign, the connections' own weights replace it).
     native = sim.native_synapse_type("stdp_synapse")
-    return native(**{"weight": rule["w_max"], "Wmax": rule["w_max"], "lambda": rule["A_plus"], "alpha": rule["A_minus"] / rule["A_plus"],
-                     "mu_plus": 0.0, "mu_minus": 0.0, "tau_plus": rule["tau_plus_ms"]})
+    return native(**{"weight": rule["w_max"], "Wmax": rule["w_max"], "lambda": rule["A_plus"],
+                     "alpha": rule["A_minus"] / rule["A_plus"], "mu_plus": 0.0, "mu_minus": 0.0,
+                     "tau_plus": rule["tau_plus_ms"]})
 
 
 def set_nest_synapses(proj, p, populations):
@@ -382,6 +383,7 @@ def set_nest_synapses(proj, p, populations):
 
 
 def build():
+    """The populations, their inputs and the projections, in NEST through PyNN."""
     sim.setup(timestep=RESOLUTION_MS, min_delay=1.0)
     populations = {}
     for name, p in POPULATIONS.items():
@@ -398,7 +400,7 @@ def build():
             source.inject_into(populations[name][s["neurons"]])
     for name, groups in NOISE.items():
         for sigma, neurons in groups:
-            source = sim.NoisyCurrentSource(mean=0.0, stdev=sigma / 1000.0, dt=1.0, start=0.0, stop=DURATION_MS + 1)
+            source = sim.NoisyCurrentSource(mean=0.0, stdev=sigma / 1000.0, dt=1.0)
             source.inject_into(populations[name][neurons])
     projections = {}
     for name, p in PROJECTIONS.items():
