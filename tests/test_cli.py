@@ -174,7 +174,8 @@ def test_a_killed_run_shows_as_crashed(tmp_path):
     with open(run_dir / "log.mcap", "rb") as fh:
         reader = make_reader(fh)
         assert reader.get_summary().statistics.message_count == cut["message_count"]
-        assert [a.name for a in reader.iter_attachments()] == ["config.yaml"]
+        dirty = (json.loads((run_dir / "run.json").read_text()).get("git") or {}).get("dirty")
+        assert [a.name for a in reader.iter_attachments()] == ["config.yaml", *(["git.diff"] if dirty else [])]
     assert (run_dir / "log.mcap.truncated").is_file()
     again = runner.invoke(app, ["inspect", str(run_dir), "--repair"])
     assert "complete, nothing to repair" in again.output
@@ -246,7 +247,7 @@ def test_cli_modules_form_a_tree_under_common():
     package = ROOT / "neurocb" / "cli"
     shared = {"common", "tables"}
     commands = {p.stem for p in package.glob("*.py")} - {"__init__", "__main__"} - shared
-    assert commands == {"validate", "simulate", "inspect", "render", "experiment", "optimise", "plot"}
+    assert commands == {"validate", "simulate", "inspect", "render", "experiment", "optimise", "plot", "export"}
     for path in package.glob("*.py"):
         if path.stem in ("__init__", "__main__"):
             continue
