@@ -275,10 +275,10 @@ def load_run_data(
     all_spans = recorded_spans(log, recorded) if recorded else np.empty((0, 2))
     ee = _poses(log, "/arm/ee", lo, hi) if "/arm/ee" in topics else None
     reaches: list[Reach] = []
-    if "/protocol/phase" in topics and ee is not None:
-        reaches = radial_test_reaches(log, ee[0])
-    elif isinstance(metrics.get("trials"), list) and len(all_spans) and config is not None:
+    if isinstance(metrics.get("trials"), list) and len(all_spans) and config is not None:
         reaches = training_reaches(run_dir, all_spans)
+    elif "/protocol/phase" in topics and ee is not None:
+        reaches = radial_test_reaches(log, ee[0])
     return RunData(
         run_dir=run_dir,
         populations=list(available),
@@ -422,8 +422,8 @@ def _phase_figures(data: RunData, out_dir: Path) -> list[Path]:
             continue
         first = ran[0]
         one = _window(data, first.start_s, max(first.end_s, first.start_s + 1e-3))
-        what = (f"{phase}, reach to {360 * first.direction / directions:g}° (repetition {first.repetition + 1}), "
-                f"{one.t1:.2f} s")
+        to = f"target {first.direction}" if first.numbered else f"{360 * first.direction / directions:g}°"
+        what = f"{phase}, reach to {to} (repetition {first.repetition + 1}), {one.t1:.2f} s"
         pops = [p for p in data.populations if p in one.spikes]
         for name, fig in (
             (f"raster_{_slug(phase)}.png",
@@ -438,7 +438,8 @@ def _phase_figures(data: RunData, out_dir: Path) -> list[Path]:
             written.append(path)
     if any(panels.values()):
         path = out_dir / "distance_to_target.png"
-        plots.distance_to_target(panels, directions, title=f"Distance to target: {label}").savefig(path, dpi=DPI)
+        plots.distance_to_target(panels, directions, title=f"Distance to target: {label}",
+                                 numbered=any(r.numbered for r in data.reaches)).savefig(path, dpi=DPI)
         written.append(path)
     return written
 

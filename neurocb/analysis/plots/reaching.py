@@ -207,6 +207,7 @@ def distance_to_target(
     directions: int,
     *,
     title: str | None = "Distance to target, per phase",
+    numbered: bool = False,
 ) -> Figure:
     """Distance to target over each reach, one panel per phase (e.g. a test condition, or the start,
     middle and end of training), every reach of the phase a line coloured by its direction.
@@ -216,7 +217,8 @@ def distance_to_target(
     panels
         ``{phase: [(time in the reach (s), distance (m), direction index), ...]}``.
     directions
-        Directions in the star (sets the colours and the legend).
+        Directions in the star (sets the colours and the legend); with `numbered`, targets visited
+        one after another, labelled by their number.
 
     Returns
     -------
@@ -243,10 +245,10 @@ def distance_to_target(
         ax.set_xlabel("time in the reach (s)")
     for ax in axes[::cols]:
         ax.set_ylabel("distance to target (cm)")
-    handles = [Line2D([], [], color=direction_colour(k, directions), lw=1.4, label=f"{360 * k / directions:g}°")
-               for k in range(directions)]
-    fig.legend(handles=handles, loc="outside lower center", ncol=min(directions, 8), fontsize=8, frameon=False,
-               title="direction of the target", title_fontsize=8)
+    handles = [Line2D([], [], color=direction_colour(k, directions), lw=1.4,
+                      label=str(k) if numbered else f"{360 * k / directions:g}°") for k in range(directions)]
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(directions, 10 if numbered else 8), fontsize=8,
+               frameon=False, title="target" if numbered else "direction of the target", title_fontsize=8)
     if title:
         fig.suptitle(title)
     return fig
