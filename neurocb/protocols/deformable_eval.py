@@ -21,6 +21,7 @@ from . import pipeline as pl
 from .conditions import run_in_process
 from .deformable import reachable_points, run_sequence, summarise, widest_spacing
 from .evaluate import prediction_lead
+from .reach import reach_arrays
 from .stages import Pipeline, rng_for, stage_key
 
 DEFORMABLE_FILE = "deformable.npz"
@@ -47,10 +48,7 @@ def _save(path, results: dict, picture: dict) -> None:
     arrays = dict(picture)
     for label, reaches in results.items():
         for k, rec in enumerate(reaches):
-            for field in ("t_s", "x_seen", "x_true", "q", "u"):
-                arrays[f"{label}/{k}/{field}"] = getattr(rec, field)
-            for field, values in rec.trace.items():
-                arrays[f"{label}/{k}/{field}"] = values
+            arrays.update(reach_arrays(f"{label}/{k}", rec))
     np.savez_compressed(path, **arrays)
 
 

@@ -21,6 +21,7 @@ from . import pipeline as pl
 from . import radial_parallel
 from .conditions import IDEAL, LESIONED, history_free_dm, reach_noise, run_in_process
 from .radial import run_star, star, summarise
+from .reach import reach_arrays
 from .stages import Pipeline, stage_key
 
 RADIAL_FILE = "radial.npz"
@@ -63,10 +64,7 @@ def _save(path, results: dict) -> None:
     for label, per_dir in results.items():
         for k, reaches in enumerate(per_dir):
             for r, rec in enumerate(reaches):
-                for field in ("t_s", "x_seen", "x_true", "q", "u"):
-                    arrays[f"{label}/{k}/{r}/{field}"] = getattr(rec, field)
-                for field, values in rec.trace.items():
-                    arrays[f"{label}/{k}/{r}/{field}"] = values
+                arrays.update(reach_arrays(f"{label}/{k}/{r}", rec))
     np.savez_compressed(path, **arrays)
 
 

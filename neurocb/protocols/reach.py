@@ -113,6 +113,14 @@ class Reach:
         return float(np.clip((self.x_true[k] - self.start) @ d / (d @ d), 0.0, 1.0))
 
 
+def reach_arrays(prefix: str, rec: Reach) -> dict[str, np.ndarray]:
+    """A reach's recorded series (time, seen and true point, joints, commands) and its
+    controller's trace, keyed ``<prefix>/<field>``: how the tests' artefacts store reaches."""
+    arrays = {f"{prefix}/{field}": getattr(rec, field) for field in ("t_s", "x_seen", "x_true", "q", "u")}
+    arrays.update({f"{prefix}/{field}": values for field, values in rec.trace.items()})
+    return arrays
+
+
 def task_reach(world, controller, start_q: np.ndarray | None, target: np.ndarray, phase: dict, *, tolerance_m: float,
                timeout_s: float, logger=None, after: Reach | None = None) -> Reach:
     """One reach of a task as its log shows it: the phase event (the condition, with `phase`'s
