@@ -13,7 +13,9 @@ set through the ordinary ``--set`` overrides):
    driven by a learning Smith predictor around the DM (`Controller(dm, smith(p, cb, True))`);
 3. for each of the stage's `n_test` tests, one direction of the radial star (drawn once per
    study, see `layers.draw_tests`) is reached `repeats` times from rest at the centre, learning
-   on; the tests follow one another on the same cerebellum, as in CB training (`cb_stage`);
+   on (the deformable task: one of its own targets, drawn from the babbling as its training's
+   are, from rest at its start pose); the tests follow one another on the same cerebellum, as in
+   CB training (`cb_stage`);
 4. after every control command the cycle's DCN and PC rates are read (`Cerebellum.rates_hz`)
    by a small `Controller` subclass; consecutive cycles of a reach are grouped into windows of
    about `window_ms` (cycles before `settle_ms` into a reach are not scored), and the per-window
@@ -48,7 +50,7 @@ import numpy as np
 from ..config.experiment import ExperimentConfig
 from ..config.optimise import PCStage
 from ..models.controller import Controller
-from ..protocols.pipeline import make_world, new_cerebellum, smith, trained_dm
+from ..protocols.pipeline import deformable_targets, make_world, new_cerebellum, smith, start_pose, trained_dm
 from ..protocols.radial import star
 from ..protocols.reach import reach
 from ..protocols.stages import Pipeline
@@ -182,16 +184,19 @@ def evaluate_dcn(experiment: ExperimentConfig, directions: np.ndarray, runs_dir:
     cycle_ms = float(experiment.robot.cycle_ms)
     per_window = max(1, int(round(stage.window_ms / cycle_ms)))
     skip = int(round(stage.settle_ms / cycle_ms))
-    centre = np.asarray(experiment.robot.workspace.centre_m, float)
-    targets = star(centre, experiment.radial.radius_m, experiment.radial.directions)
+    if experiment.task == "radial":
+        targets = star(np.asarray(experiment.robot.workspace.centre_m, float), experiment.radial.radius_m,
+                       experiment.radial.directions)
+    else:
+        targets = deformable_targets(p, "optimise")
     tests: list[list[ReachRecord]] = []
     try:
-        start_q = world.ik(centre)
+        start_q = start_pose(p, world)
         for k in directions:
             records = []
             for _ in range(stage.repeats):
-                done = reach(world, controller, start_q, targets[int(k)], tolerance_m=experiment.reach.tolerance_m,
-                             timeout_s=experiment.reach.timeout_s)
+                done = reach(world, controller, start_q, targets[int(k) % len(targets)],
+                             tolerance_m=experiment.reach.tolerance_m, timeout_s=experiment.reach.timeout_s)
                 if not controller.dcn:
                     raise RuntimeError("a reach ended before its first control cycle")
                 records.append(ReachRecord(controller.e_pred_rad(), float(done.t_s[-1]),

@@ -136,3 +136,31 @@ def test_an_interrupted_dcn_study_resumes_to_the_same_trials(tiny, tmp_path):
     assert resumed.resumed == 2 and not resumed.reused               # trial 0 and one suggestion
     strip = lambda rs: [(r["params"], r["loss"], r["terms"]) for r in rs]  # noqa: E731
     assert strip(read_log(resumed.run_dir / TRIALS_LOG)) == strip(read_log(whole.run_dir / TRIALS_LOG))
+
+
+def test_a_deformable_experiments_dcn_trial_reaches_its_own_targets(tmp_path, monkeypatch):
+    """On the deformable task the DCN stage's reaches go, from its start pose, to targets of the
+    task's own (drawn from the babbling, `pipeline.deformable_targets`), not to the radial star."""
+    from pathlib import Path
+
+    from neurocb.optimise import reach_layer
+    from neurocb.protocols.pipeline import deformable_targets
+
+    root = Path(__file__).resolve().parents[2]
+    exp = load_experiment(root / "experiments" / "deformable.yaml", overrides=[
+        "babble.n_targets=12", "deformable.targets=3", "deformable.min_spacing_m=0.01", "deformable.margin_m=0.02",
+        "reach.timeout_s=0.3", "robot.camera.mode=ideal", "cb.soa_iterations=200", "optimise.dcn.repeats=2",
+        "optimise.dcn.n_test=2"])
+    runs = tmp_path / "runs"
+    prepare(exp, runs)
+    seen = []
+
+    def recording(world, controller, start_q, target, **kw):
+        seen.append(np.asarray(target, float))
+        return reach(world, controller, start_q, target, **kw)
+
+    monkeypatch.setattr(reach_layer, "reach", recording)
+    obj = evaluate_dcn(exp, layers.draw_tests(exp, "dcn").directions, runs_dir=runs)
+    assert math.isfinite(obj.loss) and len(seen) == 4
+    own = deformable_targets(Pipeline(exp, root=runs), "optimise")
+    assert all(np.min(np.linalg.norm(own - t, axis=1)) < 1e-12 for t in seen)
