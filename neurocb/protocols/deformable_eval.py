@@ -39,7 +39,7 @@ def deformable_key(p: Pipeline) -> str:
     """The test's key: its config, the trained networks it runs (config and content), and the
     babbling its targets are drawn from."""
     exp = p.experiment
-    trained = [p.digest(pl.cb_stage(p, lesion)) for lesion in (None, *exp.deformable.cell_lesions)]
+    trained = [p.digest(run) for run in pl.tested_cerebella(p)]
     return stage_key("deformable", pl.cb_key(p), *trained, p.digest(pl.babble_stage(p)), exp.seed, exp.deformable,
                      exp.reach, exp.cb.learn_in_test)
 
@@ -81,11 +81,7 @@ def deformable_stage(p: Pipeline):
     from .babble import BabbleData
 
     exp = p.experiment
-    pl.check_task(p)
-    pl.dm_stage(p)
-    cb_dir = pl.cb_stage(p)
-    for name in exp.deformable.cell_lesions:
-        pl.cb_stage(p, name)
+    cb_dir = pl.prepare_test(p)
     targets = pl.deformable_targets(p, "test")
 
     def compute(run) -> dict:

@@ -31,7 +31,7 @@ PAPER = {"max_deviation_improvement_pct": 310.0, "execution_time_improvement_pct
 def radial_key(p: Pipeline) -> str:
     """The test's key: its config, and the trained networks it runs (config and content)."""
     exp = p.experiment
-    trained = [p.digest(pl.cb_stage(p, lesion)) for lesion in (None, *exp.radial.cell_lesions)]
+    trained = [p.digest(run) for run in pl.tested_cerebella(p)]
     return stage_key("radial", pl.cb_key(p), *trained, exp.seed, exp.radial, exp.reach, exp.cb.learn_in_test)
 
 
@@ -114,11 +114,7 @@ def radial_stage(p: Pipeline):
     from ..models.lesions import LABELS
 
     exp = p.experiment
-    pl.check_task(p)
-    pl.dm_stage(p)
-    cb_dir = pl.cb_stage(p)
-    for name in exp.radial.cell_lesions:
-        pl.cb_stage(p, name)
+    cb_dir = pl.prepare_test(p)
 
     def compute(run) -> dict:
         centre = np.asarray(exp.robot.workspace.centre_m, float)

@@ -369,6 +369,20 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
     return p.stage(name, cb_key(p, lesion), compute)
 
 
+def tested_cerebella(p: Pipeline) -> list[Path]:
+    """The CB stages (run or reused) of every cerebellum the task's test runs: the intact one,
+    then one per cell lesion the test lists (`exp.test.cell_lesions`)."""
+    return [cb_stage(p, lesion) for lesion in (None, *p.experiment.test.cell_lesions)]
+
+
+def prepare_test(p: Pipeline) -> Path:
+    """Everything a task's test needs before it runs: the task checked (`check_task`), DM trained
+    and every cerebellum it runs trained (`tested_cerebella`); returns the intact one's CB stage."""
+    check_task(p)
+    dm_stage(p)
+    return tested_cerebella(p)[0]
+
+
 def trained_cerebellum(p: Pipeline, lesion: str | None = None):
     cb = new_cerebellum(p, lesion)
     cb.load(cb_stage(p, lesion) / CB_FILE)
