@@ -7,6 +7,7 @@ import json
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -233,21 +234,24 @@ def test_a_log_that_cannot_be_finished_fails_the_run(tmp_path, monkeypatch):
     assert info["status"] == "failed" and info["error"]["type"] == "OSError"
 
 
-@pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
-def test_git_state_of_a_checkout(tmp_path):
+def _committed_package(root: Path, source: str) -> Path:
+    """A git repository at `root` whose one commit holds a package `pkg` of one file, `source`."""
     def git(*args):
-        subprocess.run(
-            ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-C", str(tmp_path), *args],
-            check=True,
-            capture_output=True,
-        )
+        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", "-C", str(root), *args],
+                       check=True, capture_output=True)
 
-    package = tmp_path / "pkg"
+    package = root / "pkg"
     package.mkdir()
-    (package / "__init__.py").write_text("")
+    (package / "__init__.py").write_text(source)
     git("init", "-q")
     git("add", ".")
     git("commit", "-q", "-m", "init")
+    return package
+
+
+@pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
+def test_git_state_of_a_checkout(tmp_path):
+    package = _committed_package(tmp_path, "")
     state = git_state(package)
     assert re.fullmatch(r"[0-9a-f]{40}", state["commit"]) and state["dirty"] is False
     (package / "__init__.py").write_text("x = 1\n")
@@ -308,16 +312,7 @@ def test_a_clean_checkout_writes_no_diff(tmp_path, monkeypatch):
 
 @pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
 def test_git_diff_of_a_checkout(tmp_path):
-    def git(*args):
-        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", "-C", str(tmp_path), *args],
-                       check=True, capture_output=True)
-
-    package = tmp_path / "pkg"
-    package.mkdir()
-    (package / "__init__.py").write_text("x = 0\n")
-    git("init", "-q")
-    git("add", ".")
-    git("commit", "-q", "-m", "init")
+    package = _committed_package(tmp_path, "x = 0\n")
     assert git_diff(package) == {"diff": "", "untracked": []}
     (package / "__init__.py").write_text("x = 1\n")
     (tmp_path / "notes.txt").write_text("new")
