@@ -258,21 +258,30 @@ def spike_raster(path: str | Path, pop: str) -> tuple[np.ndarray, np.ndarray]:
     neuron_ids : numpy.ndarray of int64
         Index of the neuron of each spike.
     """
+    times, neurons, _ = _spike_batches(path, pop)
+    return times, neurons
+
+
+def _spike_batches(path: str | Path, pop: str) -> tuple[np.ndarray, np.ndarray, list[float]]:
+    """`spike_raster` of `pop` and each batch's start time (s), from one pass over its topic."""
     times: list[np.ndarray] = []
     neurons: list[np.ndarray] = []
+    starts: list[float] = []
     for _, msg in read_topic(path, f"/snn/{pop}/spikes"):
         step = np.asarray(msg["step"], dtype=np.int64)
         if "step0" in msg:
             times.append((msg["step0"] + step) * float(msg["dt"]))
+            starts.append(msg["step0"] * msg["dt"])
         else:
             times.append(float(msg["t0"]) + step * float(msg["dt"]))
+            starts.append(msg["t0"])
         neurons.append(np.asarray(msg["neuron"], dtype=np.int64))
     if not times:
-        return np.empty(0, np.float64), np.empty(0, np.int64)
+        return np.empty(0, np.float64), np.empty(0, np.int64), starts
     t = np.concatenate(times).astype(np.float64)
     n = np.concatenate(neurons)
     order = np.argsort(t, kind="stable")
-    return t[order], n[order]
+    return t[order], n[order], starts
 
 
 def read_attachment(path: str | Path, name: str) -> bytes:
@@ -441,11 +450,10 @@ def read_population(path: str | Path, pop: str, metadata: dict[str, dict[str, st
     if topic not in meta:
         raise KeyError(f"no {topic} in {path}")
     described = _described(meta[topic], topic)
-    times, neurons = spike_raster(path, pop)
-    batches = [(msg["step0"] * msg["dt"] if "step0" in msg else msg["t0"], t) for t, msg in read_topic(path, topic)]
+    times, neurons, starts = _spike_batches(path, pop)
     rate_ends = [msg["t_end"] for _, msg in read_topic(path, f"/snn/{pop}/rate") if "t_end" in msg]
-    paired = len(rate_ends) == len(batches)
-    spans = np.array([(b[0], end) for b, end in zip(batches, rate_ends)] if paired else [], float).reshape(-1, 2)
+    paired = len(rate_ends) == len(starts)
+    spans = np.array(list(zip(starts, rate_ends)) if paired else [], float).reshape(-1, 2)
     return Population(name=pop, times_s=times, neurons=neurons, batches=spans, **described)
 
 
