@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from . import plots
+from .rates import stated_window
 
 
 def write_deformable_figures(run_dir: str | Path, out: str | Path | None = None) -> list[Path]:
@@ -36,8 +37,6 @@ def write_deformable_figures(run_dir: str | Path, out: str | Path | None = None)
         paths = {label: [data[f"picture/{label}/{k}/px"] for k in range(n)] for label in shown}
         reachable = data["picture/reachable_px"] if "picture/reachable_px" in data.files else None
         plots.centroid_paths(data["picture/rgb"], data["picture/targets_px"], paths, reachable).savefig(written[1])
-    over = (metrics.get("rates_over") or {}).get("cerebellum_test")
-    window = (f"over {over['what']},\n{over['network_time_s']:.1f} s of network time" if over
-              else "during the DM + CB test")
+    window = stated_window((metrics.get("rates_over") or {}).get("cerebellum_test"), "the DM + CB test", newline=True)
     plots.rates_vs_paper(metrics["rates"]["cerebellum_test"], title=f"Cerebellar firing rates {window}").savefig(written[2])
     return written

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from . import plots
+from .rates import stated_window
 
 
 def _paths(data, prefix: str, directions: int, repetition: int) -> list[np.ndarray]:
@@ -70,9 +71,7 @@ def write_radial_figures(run_dir: str | Path, out: str | Path | None = None) -> 
     plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (one reach per direction)",
                  "mean prediction error e_pred (deg)", marker="o",
                  title="The cerebellum's prediction error over training").savefig(written[2])
-    over = (metrics.get("rates_over") or {}).get("cerebellum_test") or {}
-    window = (f"over {over['what']},\n{over['network_time_s']:.1f} s of network time" if over
-              else "during the DM + CB test")
+    window = stated_window((metrics.get("rates_over") or {}).get("cerebellum_test"), "the DM + CB test", newline=True)
     plots.rates_vs_paper(metrics["rates"]["cerebellum_test"],
                          title=f"Cerebellar firing rates {window}").savefig(written[3])
     return written

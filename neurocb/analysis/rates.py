@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -71,6 +72,16 @@ def rates_over(spikes: Mapping[str, tuple[np.ndarray, np.ndarray]], sizes: Mappi
         out[pop] = rate_statistics(counts / seconds if seconds > 0 else np.zeros(n))
     return out
 
+
+
+def stated_window(over: Mapping[str, Any] | None, during: str, *, newline: bool = False) -> str:
+    """How a rate table or figure says what its rates are over: metrics.json's ``rates_over``
+    entry (what, and how many seconds of network time), or `during` for a run from before it
+    stated one; `newline` breaks the words for a figure's title."""
+    if not over:
+        return f"during {during}"
+    seconds = f"{over['network_time_s']:.1f} s of network time"
+    return f"over {over['what']},\n{seconds}" if newline else f"over {over['what']} ({seconds})"
 
 @dataclass(frozen=True)
 class RunRates:

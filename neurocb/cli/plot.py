@@ -11,12 +11,9 @@ from pathlib import Path
 from typing import Optional
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
-from .common import RunsDirLookupOption, find_run_dir
-
-_out = Console()
+from . import tables
+from .common import RunsDirLookupOption, find_run_dir, out
 
 
 def plot(
@@ -36,7 +33,6 @@ def plot(
     every reach's distance to target; other runs as a raster, rates over time
     and the trajectory. The rates are over the network time recorded, the same
     windows as metrics.json's (stated above the table)."""
-    from ..analysis.plots import rate_table_vs_paper
     from ..analysis.report import FIGURES_DIR, figures_from_data, load_run_data, measured_rates
 
     run_dir = find_run_dir(run_dir, runs_dir)
@@ -53,12 +49,7 @@ def plot(
         typer.echo(str(path))  # plain, never wrapped: scripts read these
     measured = measured_rates(data)
     if table and measured.rates:
-        rich_table = Table(title=f"firing rates over {measured.stated()}, beside the paper's")
-        for col in ("population", "ours", "paper's model", "biology cited"):
-            rich_table.add_column(col)
-        for row in rate_table_vs_paper(measured.rates):
-            rich_table.add_row(*row)
-        _out.print(rich_table)
+        out.print(tables.rates_vs_paper(measured.rates, "", window=f"over {measured.stated()}"))
 
 
 def report(

@@ -61,14 +61,15 @@ def population_rates(populations: Mapping[str, Mapping[str, float]], title: str)
 
 
 def rates_vs_paper(measured: Mapping[str, Mapping[str, Any]], during: str,
-                   over: Mapping[str, Any] | None = None) -> Table:
+                   over: Mapping[str, Any] | None = None, *, window: str | None = None) -> Table:
     """Our rates beside the paper's model and the biology it cites (docs/model.md §10), titled with
-    the window they were measured over: `over` (``metrics.json``'s ``rates_over``, where the run
-    states it: what and how many seconds of network time), else `during` ("the test")."""
+    the window they were measured over: `window` in words if given, else `over` (``metrics.json``'s
+    ``rates_over``, where the run states it: what and how many seconds of network time), else
+    `during` ("the test")."""
     from ..analysis.plots import rate_table_vs_paper
+    from ..analysis.rates import stated_window
 
-    window = f"over {over['what']} ({over['network_time_s']:.1f} s of network time)" if over else f"during {during}"
-    table = Table(title=f"cerebellar firing rates {window}, beside the paper's")
+    table = Table(title=f"cerebellar firing rates {window or stated_window(over, during)}, beside the paper's")
     for col in ("population", "ours", "paper's model", "biology cited"):
         table.add_column(col)
     for row in rate_table_vs_paper(measured):
