@@ -25,15 +25,14 @@ class TargetSpacingError(ValueError):
     """The reachable set cannot hold the targets asked for at the spacing asked for."""
 
 
-def reachable_points(x: np.ndarray, seen: np.ndarray, margin_m: float, *, stride: int = 1) -> np.ndarray:
+def reachable_points(x: np.ndarray, seen: np.ndarray, margin_m: float) -> np.ndarray:
     """The babbling samples `x` (seen by the camera) around which other seen samples lie within
     `margin_m` in each of `SECTORS` directions: points inside the set the centroid was seen to
-    reach, at least about `margin_m` from its edge. `stride` thins the candidates (not the
-    samples they are checked against)."""
+    reach, at least about `margin_m` from its edge."""
     points = np.asarray(x, float)[np.asarray(seen, bool)]
     if len(points) == 0:
         return points.reshape(0, 2)
-    candidates = points[::stride]
+    candidates = points
     keep = np.zeros(len(candidates), bool)
     for start in range(0, len(candidates), 256):
         c = candidates[start:start + 256]

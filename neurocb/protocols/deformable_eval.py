@@ -19,7 +19,7 @@ import numpy as np
 
 from . import pipeline as pl
 from .conditions import run_in_process
-from .deformable import reachable_points, run_sequence, summarise, widest_spacing
+from .deformable import run_sequence, summarise, widest_spacing
 from .evaluate import prediction_lead
 from .reach import reach_arrays
 from .stages import Pipeline, rng_for, stage_key
@@ -78,8 +78,6 @@ def camera_picture(p: Pipeline, targets: np.ndarray, results: dict, reachable: n
 def deformable_stage(p: Pipeline):
     """Run (or reuse) the deformable test of every condition, in this process (each condition's
     targets follow one another, so its reaches are one sequence)."""
-    from .babble import BabbleData
-
     exp = p.experiment
     cb_dir = pl.prepare_test(p)
     targets = pl.deformable_targets(p, "test")
@@ -96,8 +94,7 @@ def deformable_stage(p: Pipeline):
         results, rates, correlation, seconds = run_in_process(p, run.log, "deformable", task, len(targets),
                                                               "deformable test")
         summaries = {label: summarise(reaches) for label, reaches in results.items()}
-        data = BabbleData.load(pl.babble_stage(p) / pl.BABBLE_FILE)
-        points = reachable_points(data.x, data.seen, exp.deformable.margin_m)
+        points = pl.reachable_set(pl.babble_stage(p) / pl.BABBLE_FILE, exp.deformable.margin_m)
         _save(run.artefact(DEFORMABLE_FILE), results, camera_picture(p, targets, results, points))
         training = json.loads((cb_dir / "metrics.json").read_text())
         metrics = {

@@ -6,6 +6,7 @@ Each `*_stage` function returns the run directory holding that stage's artefacts
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -152,13 +153,25 @@ def deformable_targets(p: Pipeline, use: str) -> np.ndarray:
     """A set of `deformable.targets` targets for one named use ("test", "training-0", …), drawn
     from the centroid's reachable set measured in this experiment's babbling
     (`protocols.deformable`): a new set per seed and use, the same for the same seed and use."""
-    from .deformable import draw_targets, reachable_points
+    from .deformable import draw_targets
 
     exp = p.experiment
     cfg = exp.deformable
-    data = BabbleData.load(babble_stage(p) / BABBLE_FILE)
-    points = reachable_points(data.x, data.seen, cfg.margin_m)
+    points = reachable_set(babble_stage(p) / BABBLE_FILE, cfg.margin_m)
     return draw_targets(points, cfg.targets, cfg.min_spacing_m, rng_for(exp.seed, "deformable", "targets", use))
+
+
+@functools.lru_cache(maxsize=4)
+def reachable_set(babble_file: Path, margin_m: float) -> np.ndarray:
+    """`deformable.reachable_points` of a babbling stage's samples (read-only), computed once per
+    process: a finished stage's file never changes, and every use of the task's targets (each
+    training pass, the test, its key, the optimiser's trials) draws from the same set."""
+    from .deformable import reachable_points
+
+    data = BabbleData.load(babble_file)
+    points = reachable_points(data.x, data.seen, margin_m)
+    points.flags.writeable = False
+    return points
 
 
 def training_plan(p: Pipeline) -> list[tuple[int, int, np.ndarray, bool]]:
@@ -384,7 +397,9 @@ def prepare_test(p: Pipeline) -> Path:
 
 
 def trained_cerebellum(p: Pipeline, lesion: str | None = None):
-    cb = new_cerebellum(p, lesion)
+    """The trained cerebellum of the CB stage (with lesion `lesion`): built, then its weights and
+    mossy codes loaded (so no SOA is fitted only to be overwritten)."""
+    cb = build_cerebellum(p.experiment, lesion)
     cb.load(cb_stage(p, lesion) / CB_FILE)
     return cb
 

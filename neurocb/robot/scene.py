@@ -135,10 +135,6 @@ class Cable:
             data.qpos[qadr:qadr + 3] = target - self.model.body_pos[body]
             data.qvel[dadr:dadr + 3] = 0.0
 
-    def points(self, data: mujoco.MjData) -> np.ndarray:
-        """The cable's points (n × 3, metres)."""
-        return data.flexvert_xpos[self.vert_adr:self.vert_adr + self.n_vert].copy()
-
     def centroid(self, data: mujoco.MjData) -> np.ndarray:
         """Mean of the cable's points (3-D, metres): the ground truth of the tracked centroid."""
         return data.flexvert_xpos[self.vert_adr:self.vert_adr + self.n_vert].mean(axis=0)
