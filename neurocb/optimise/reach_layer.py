@@ -75,8 +75,9 @@ def with_camera(experiment: ExperimentConfig, mode: str | None) -> ExperimentCon
 
 
 def draw_directions(experiment: ExperimentConfig, n_test: int, rng: np.random.Generator) -> np.ndarray:
-    """`n_test` star directions (indices): distinct while there are enough, then with repeats."""
-    n = experiment.radial.directions
+    """`n_test` of the task's targets (indices: the star's directions, or the deformable task's
+    targets): distinct while there are enough, then with repeats."""
+    n = experiment.radial.directions if experiment.task == "radial" else experiment.deformable.targets
     if n_test <= n:
         return np.sort(rng.choice(n, size=n_test, replace=False))
     return np.concatenate([np.arange(n), rng.choice(n, size=n_test - n, replace=True)])
@@ -195,7 +196,7 @@ def evaluate_dcn(experiment: ExperimentConfig, directions: np.ndarray, runs_dir:
         for k in directions:
             records = []
             for _ in range(stage.repeats):
-                done = reach(world, controller, start_q, targets[int(k) % len(targets)],
+                done = reach(world, controller, start_q, targets[int(k)],
                              tolerance_m=experiment.reach.tolerance_m, timeout_s=experiment.reach.timeout_s)
                 if not controller.dcn:
                     raise RuntimeError("a reach ended before its first control cycle")

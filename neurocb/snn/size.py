@@ -27,7 +27,9 @@ def synapse_count(spec: NetworkConfig) -> dict[str, int]:
     written (pass `spec.scaled()` for the network as built)."""
     counts = {}
     for name, proj in spec.projections.items():
-        n_pre, n_post = spec.populations[proj.pre].N, spec.populations[proj.post].N
+        pre = spec.populations[proj.pre]
+        n_pre = pre.restricted_to(proj.pre_assemblies).N if proj.pre_assemblies is not None else pre.N
+        n_post = spec.populations[proj.post].N
         if proj.kind == "rnd":
             counts[name] = int(proj.value) * n_post
         elif proj.kind == "prob":

@@ -149,7 +149,8 @@ def test_a_deformable_experiments_dcn_trial_reaches_its_own_targets(tmp_path, mo
     root = Path(__file__).resolve().parents[2]
     exp = load_experiment(root / "experiments" / "deformable.yaml", overrides=[
         "babble.n_targets=12", "deformable.targets=3", "deformable.min_spacing_m=0.01", "deformable.margin_m=0.02",
-        "reach.timeout_s=0.3", "robot.camera.mode=ideal", "cb.soa_iterations=200", "optimise.dcn.repeats=2",
+        "reach.timeout_s=0.3", "reach.tolerance_m=0.0005", "robot.camera.mode=ideal", "cb.soa_iterations=200",
+        "optimise.dcn.repeats=2",
         "optimise.dcn.n_test=2"])
     runs = tmp_path / "runs"
     prepare(exp, runs)

@@ -351,3 +351,10 @@ def test_scale_keeps_mean_fan_in(seed):
             np.testing.assert_allclose(sums[1], sums[0][0], rtol=1e-12)
         else:
             assert fan_in[10] == fan_in[1], name
+
+
+def test_the_size_estimate_counts_only_the_chosen_assemblies():
+    from neurocb.snn.size import synapse_count
+
+    net = _from_assemblies({"kind": "a2a", "pre_assemblies": ["c", "a"]})
+    assert synapse_count(net.spec)["AB"] == 7 * 5 == net.weights("AB").size
