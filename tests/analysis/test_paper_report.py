@@ -51,6 +51,13 @@ def test_the_index_tabulates_metrics_json_rates(reported):
     index = (out / "index.md").read_text()
     for row in rate_table_vs_paper(metrics["rates"]["cerebellum_test"]):
         assert f"| {row.population} | {row.ours} |" in index
+    mf_mean = metrics["rates"]["cerebellum_test"]["MF"]["mean_hz"]
+    assert f"| MF | mean {mf_mean:.3g} /" in index
+    # the paper's published figures beside ours (its table of rates and the biology it cites)
+    for population, paper, biology in (("MF", "max 62 Hz", "60 ± 35 Hz"), ("IO", "< 3 Hz", "≈ 1 Hz"),
+                                       ("DCN", "max 40 Hz", "30–50 Hz")):
+        row = next(line for line in index.splitlines() if line.startswith(f"| {population} |"))
+        assert paper in row and biology in row, row
     over = metrics["rates_over"]["cerebellum_test"]
     assert f"{over['what']}: {over['network_time_s']:.1f} s of network time" in index
 

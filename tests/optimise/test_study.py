@@ -230,7 +230,9 @@ def test_trial_0_is_the_starting_point_and_best_yaml_is_never_worse(tmp_path, mo
     assert records[0]["params"]["cerebellum.populations.MF.d"] == start_d
     assert records[0]["loss"] == result.baseline["loss"] == (start_d - 8.0) ** 2
     assert not any(r.get("start") for r in records[1:]) and len(records) == 6
-    assert result.best_loss == min(r["loss"] for r in records) <= records[0]["loss"]
+    assert result.best_loss == min(r["loss"] for r in records)
+    best_d = read_overlay(result.run_dir / "best.yaml")["cerebellum.populations.MF.d"]
+    assert (best_d - 8.0) ** 2 == result.best_loss <= (start_d - 8.0) ** 2   # the fake objective, recomputed
     if not result.start_is_best:
         assert result.best_searched == {"trial": result.best_trial, "loss": result.best_loss}
     metrics = json.loads((result.run_dir / "metrics.json").read_text())
