@@ -7,7 +7,4 @@ config, built as neurocb builds it, into a runnable PyNN script for NEST (docs/s
 
 from .nwb import export_nwb
 
-FORMATS = ("nwb", "pynn")
-"""What ``neurocb export --to`` writes."""
-
-__all__ = ["FORMATS", "export_nwb"]
+__all__ = ["export_nwb"]
