@@ -77,8 +77,8 @@ def test_a_malformed_sweep_is_one_clear_error(tmp_path):
 
 def test_a_sweep_point_the_control_law_cannot_design_fails_before_anything_runs(tmp_path):
     result = runner.invoke(app, ["eval", "radial", str(RADIAL), "--runs-dir", str(tmp_path), "--set", "cb.integral_gain=null",
-                                 "--sweep", "robot.sensors.dead_time_cycles=3,5"])
-    assert result.exit_code != 0 and "dead_time_cycles=5" in result.output + result.stderr
+                                 "--sweep", "robot.sensors.dead_time_cycles=3,7"])
+    assert result.exit_code != 0 and "dead_time_cycles=7" in result.output + result.stderr
     assert not (tmp_path / "radial").exists() or not any((tmp_path / "radial").iterdir())
 
 

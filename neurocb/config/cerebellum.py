@@ -33,6 +33,9 @@ class CBConfig(Strict):
     integral_gain: float | None = Field(
         None, gt=0, description="k of the 'smith' law's integral action; null: chosen from the linearised "
         "loop at the experiment's latency (models.smith.choose_classical_gains)")
+    proportional_gain: float | None = Field(
+        None, ge=0, description="K_p of the 'smith' law's proportional action on v* − v̌; null: chosen with k "
+        "where integral_gain is null, else 0; the 'paper' law has no gains")
     prediction_delay_cycles: int | None = Field(
         None, ge=1, description="cycles a prediction waits before it is compared with the sensed velocity; "
         "null: the whole loop latency for 'smith' (`protocols.pipeline.loop_latency_cycles`: the velocity "
@@ -41,4 +44,8 @@ class CBConfig(Strict):
         None, ge=1, description="time constant (control cycles) of the first-order filter on the error's "
         "way into v̌ (the filtered Smith predictor, models/smith.py); 1: none. The olive is taught with the "
         "raw error either way. null: chosen from the law's linearised loop at the experiment's latency")
+    predict_position: bool = Field(
+        False, description="'smith' law only: v* points from the present point the predictor infers, the "
+        "seen point plus the motion the camera has not shown yet (its predictions of the velocity over the "
+        "dead time and the command delay), not from the seen, delayed point (models.smith.ClassicalLaw)")
     learn_in_test: bool = Field(True, description="keep the cerebellum learning during test reaches, as NeMo's STDP runs on")

@@ -37,7 +37,8 @@ class Controller:
     def command(self, obs, x_target: np.ndarray) -> np.ndarray:
         """Joint-velocity command (rad/s) from an observation and the target point (m); the
         predictor is then told the command made (its efference copy)."""
-        v_star = desired_direction(obs.x, x_target)
+        x = obs.x if self.smith is None else self.smith.present_point(obs)
+        v_star = desired_direction(x, x_target)
         v_in = v_star if self.smith is None else self.smith.correct(obs, v_star)
         u = self.dm.command(obs.q, v_in)
         if self.smith is not None:

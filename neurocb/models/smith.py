@@ -82,28 +82,58 @@ def error_loop_pole_radius(gain: float, latency_cycles: int, error_filter_cycles
     return float(np.abs(np.roots(coeffs)).max())
 
 
+def _classical_polynomials(gain, model_gain, latency_cycles: int, integral_gain, proportional_gain, alpha):
+    """Coefficients (highest power first, monic) of `ClassicalLaw`'s characteristic polynomial,
+    broadcast over arrays of plant gains A, model gains Â and the two controller gains:
+        (z − (1 − α))·z^(L−2)·[z² − (1 − (K_p + k)·Â)·z − K_p·Â] + α·(A − Â)·((K_p + k)·z − K_p)."""
+    A, Ah, k, kp = np.broadcast_arrays(*(np.asarray(x, complex) for x in (gain, model_gain, integral_gain,
+                                                                       proportional_gain)))
+    L, b = int(latency_cycles), 1.0 - alpha
+    c1, c0 = (kp + k) * Ah - 1.0, -kp * Ah
+    coeffs = np.zeros(A.shape + (L + 2,), complex)
+    coeffs[..., 0] = 1.0
+    coeffs[..., 1] = c1 - b
+    coeffs[..., 2] = c0 - b * c1
+    coeffs[..., 3] = -b * c0
+    coeffs[..., L] += alpha * (A - Ah) * (kp + k)
+    coeffs[..., L + 1] -= alpha * (A - Ah) * kp
+    return coeffs
+
+
+def _largest_root_moduli(coeffs: np.ndarray) -> np.ndarray:
+    """The largest root modulus of each monic polynomial (last axis, highest power first), from the
+    eigenvalues of its companion matrix (batched, unlike `np.roots`)."""
+    n = coeffs.shape[-1] - 1
+    companion = np.zeros(coeffs.shape[:-1] + (n, n), complex)
+    companion[..., 0, :] = -coeffs[..., 1:]
+    companion[..., np.arange(1, n), np.arange(n - 1)] = 1.0
+    return np.abs(np.linalg.eigvals(companion)).max(axis=-1)
+
+
 def classical_loop_pole_radius(gain: complex, latency_cycles: int, integral_gain: float, *,
-                               model_gain: complex, error_filter_cycles: float = 1.0) -> float:
+                               model_gain: complex, error_filter_cycles: float = 1.0,
+                               proportional_gain: float = 0.0) -> float:
     """Largest pole modulus of `ClassicalLaw`'s loop, linearised around a plant v(t) = A·v̂(t − L)
     and a model ṽ(t) = Â·v̂(t) that matures after L cycles (Â = A: a perfect model, Â = 0: the lesion).
 
     A 2-D map that scales by a and rotates by φ has eigenvalues a·e^(±iφ), so a complex `gain`
-    covers DM's direction errors. With I the integral, α = 1/N the filter's step and k the gain:
+    covers DM's direction errors. With I the integral, α = 1/N the filter's step, k and K_p the
+    integral and proportional gains and g = v* − v̌:
         e(t) = (A − Â)·v̂(t−L),   f(t) = (1−α)·f(t−1) + α·e(t),   v̌(t) = Â·v̂(t−1) + f(t),
-        v̂(t) = v* + I(t),        I(t) = I(t−1) + k·(v* − v̌(t)),
-    whose characteristic polynomial is (z − (1 − kÂ))·(z − (1 − α))·z^(L−2) + kα(A − Â). A perfect
-    model leaves the delay-free roots 1 − kA and 1 − α; with the lesion the integral acts on the
-    L-cycle-old velocity, and its roots move out towards the unit circle as L grows.
+        I(t) = I(t−1) + k·g(t),  v̂(t) = v* + I(t) + K_p·g(t),
+    whose characteristic polynomial is (`_classical_polynomials`)
+        (z − (1 − α))·z^(L−2)·[z² − (1 − (K_p + k)·Â)·z − K_p·Â] + α·(A − Â)·((K_p + k)·z − K_p).
+    A perfect model leaves the delay-free roots of the bracket (1 − kA without K_p) and 1 − α;
+    with the lesion both gains act on the L-cycle-old velocity, and the roots move out towards the
+    unit circle as L grows.
     """
     L = int(latency_cycles)
     if L < 2:
         raise LoopDesignError(f"the classical law's loop analysis needs a latency of at least 2 cycles, got "
                               f"{latency_cycles}: set cb.integral_gain and cb.error_filter_cycles")
-    a = 1.0 / max(float(error_filter_cycles), 1.0)
-    head = np.polymul([1.0, -(1.0 - integral_gain * model_gain)], [1.0, -(1.0 - a)])
-    coeffs = np.concatenate((head, np.zeros(L - 2))).astype(complex)
-    coeffs[-1] += integral_gain * a * (gain - model_gain)
-    return float(np.abs(np.roots(coeffs)).max())
+    alpha = 1.0 / max(float(error_filter_cycles), 1.0)
+    coeffs = _classical_polynomials(gain, model_gain, L, integral_gain, proportional_gain, alpha)
+    return float(_largest_root_moduli(coeffs))
 
 
 DESIGN_GAINS = (0.5, 0.7, 0.85, 1.0, 1.2)
@@ -111,36 +141,76 @@ DESIGN_GAINS = (0.5, 0.7, 0.85, 1.0, 1.2)
 measures ≈ 0.9 (docs/dm.md); the range allows for poses and directions it does worse in."""
 
 
+def _design_plants(gains, rotation_deg: float) -> np.ndarray:
+    """DM's design gains, each unrotated and rotated by `rotation_deg`: a rotation by −φ has the
+    conjugate polynomial of +φ's, with the same root moduli, so it need not be counted twice."""
+    return np.array([g * np.exp(1j * np.deg2rad(r)) for g in gains for r in (0.0, abs(rotation_deg))])
+
+
+def _worst_over_plants(latency_cycles: int, integral_gain, proportional_gain, alpha: float, plants) -> dict:
+    """Worst pole modulus over `plants` (last axis) for arrays of gains, model perfect and cut.
+    With a perfect model the polynomial factors: the filter's root 1 − α, zeros and the bracket's
+    quadratic, solved in closed form; the lesioned one is solved numerically."""
+    k = np.asarray(integral_gain, float)[..., None]
+    kp = np.asarray(proportional_gain, float)[..., None]
+    b1, b0 = (kp + k) * plants - 1.0, -kp * plants
+    disc = np.sqrt(b1 * b1 - 4.0 * b0 + 0j)
+    quadratic = np.maximum(np.abs((-b1 + disc) / 2.0), np.abs((-b1 - disc) / 2.0))
+    perfect = np.maximum(quadratic, abs(1.0 - alpha)).max(axis=-1)
+    coeffs = _classical_polynomials(plants, 0.0, latency_cycles, k, kp, alpha)
+    return {"perfect": perfect, "lesioned": _largest_root_moduli(coeffs).max(axis=-1)}
+
+
 def classical_worst_poles(latency_cycles: int, integral_gain: float, error_filter_cycles: float = 1.0, *,
-                          gains=DESIGN_GAINS, rotation_deg: float = 20.0) -> dict:
+                          proportional_gain: float = 0.0, gains=DESIGN_GAINS, rotation_deg: float = 20.0) -> dict:
     """The worst pole modulus of `ClassicalLaw`'s loop over DM's gains, each also rotated by
     ±`rotation_deg`, with a perfect model (`perfect`) and with the model cut (`lesioned`)."""
-    plants = [g * np.exp(1j * np.deg2rad(r)) for g in gains for r in (-rotation_deg, 0.0, rotation_deg)]
-    k, n = integral_gain, error_filter_cycles
-    return {"perfect": max(classical_loop_pole_radius(a, latency_cycles, k, model_gain=a, error_filter_cycles=n)
-                           for a in plants),
-            "lesioned": max(classical_loop_pole_radius(a, latency_cycles, k, model_gain=0.0, error_filter_cycles=n)
-                            for a in plants)}
+    if int(latency_cycles) < 2:
+        classical_loop_pole_radius(1.0, latency_cycles, integral_gain, model_gain=1.0)
+    alpha = 1.0 / max(float(error_filter_cycles), 1.0)
+    worst = _worst_over_plants(latency_cycles, integral_gain, proportional_gain, alpha,
+                               _design_plants(gains, rotation_deg))
+    return {name: float(value) for name, value in worst.items()}
+
+
+INTEGRAL_GAINS = tuple(np.round(np.arange(0.01, 1.001, 0.01), 2))
+PROPORTIONAL_GAINS = tuple(np.round(np.arange(0.0, 1.001, 0.05), 2))
 
 
 @functools.lru_cache(maxsize=64)
 def choose_classical_gains(latency_cycles: int, *, lesion_radius: float = 0.95, gains=DESIGN_GAINS,
-                           rotation_deg: float = 20.0,
-                           integral_gains=tuple(np.round(np.arange(0.01, 1.001, 0.01), 2)),
-                           filter_cycles=(1.0, 2.0, 4.0, 8.0)) -> dict:
-    """The integral gain k and error filter N of `ClassicalLaw` from its linearised loop: the
-    fastest design with a perfect model (smallest worst pole modulus, `classical_worst_poles`)
-    among those whose loop *with the model cut* still settles, its worst pole modulus ≤
-    `lesion_radius` (0.95: a transient falls to 1/e within 20 cycles, a third of a reach). The
-    lesion bounds the gain; nothing here looks at the radial figures."""
+                           rotation_deg: float = 20.0, integral_gains=INTEGRAL_GAINS,
+                           proportional_gains=PROPORTIONAL_GAINS, filter_cycles=(1.0, 2.0, 4.0, 8.0)) -> dict:
+    """The integral gain k, proportional gain K_p and error filter N of `ClassicalLaw` from its
+    linearised loop: the fastest design with a perfect model (smallest worst pole modulus,
+    `classical_worst_poles`) among those whose loop *with the model cut* still settles, its worst
+    pole modulus ≤ `lesion_radius` (0.95: a transient falls to 1/e within 20 cycles, a third of a
+    reach). The lesion bounds the gains; nothing here looks at the radial figures. Ties go to the
+    smaller K_p, then the smaller k."""
+    if int(latency_cycles) < 2:
+        classical_loop_pole_radius(1.0, latency_cycles, 0.1, model_gain=1.0)
+    plants = _design_plants(gains, rotation_deg)
+    kp, k = np.meshgrid(np.asarray(proportional_gains, float), np.asarray(integral_gains, float), indexing="ij")
+    k, kp = k.ravel(), kp.ravel()
+    boldest = plants[np.argmax(np.abs(plants) + np.abs(np.angle(plants)))][None]
     best = None
     for n in filter_cycles:
-        for k in integral_gains:
-            poles = classical_worst_poles(latency_cycles, k, n, gains=gains, rotation_deg=rotation_deg)
-            if poles["lesioned"] > lesion_radius:
-                continue
-            if best is None or poles["perfect"] < best["perfect"] - 1e-9:
-                best = {"integral_gain": float(k), "error_filter_cycles": float(n), **poles}
+        alpha = 1.0 / max(float(n), 1.0)
+        # A design one plant already unsettles cannot pass over all of them: screen with the
+        # largest, most rotated gain first, then check the survivors over every plant.
+        screened = _worst_over_plants(latency_cycles, k, kp, alpha, boldest)["lesioned"] <= lesion_radius
+        if not screened.any():
+            continue
+        worst = _worst_over_plants(latency_cycles, k[screened], kp[screened], alpha, plants)
+        allowed = worst["lesioned"] <= lesion_radius
+        if not allowed.any():
+            continue
+        perfect = np.where(allowed, worst["perfect"], np.inf)
+        i = int(np.argmin(perfect))
+        if best is None or perfect[i] < best["perfect"] - 1e-9:
+            best = {"integral_gain": float(k[screened][i]), "proportional_gain": float(kp[screened][i]),
+                    "error_filter_cycles": float(n), "perfect": float(worst["perfect"][i]),
+                    "lesioned": float(worst["lesioned"][i])}
     if best is None:
         raise LoopDesignError(f"no integral gain keeps the lesioned loop's poles within {lesion_radius} at a "
                               f"latency of {latency_cycles} cycles: set cb.integral_gain and cb.error_filter_cycles")
@@ -203,6 +273,10 @@ class SmithPredictor:
         self.predictions.append(predicted)
         return predicted
 
+    def present_point(self, obs) -> np.ndarray:
+        """Where the controller takes the tracked point to be now: the seen point (this base)."""
+        return np.asarray(obs.x, float)
+
     def correct(self, obs, v_star: np.ndarray) -> np.ndarray:
         """v̂ for this cycle from the observation (q, sensed v) and the desired direction v*."""
         raise NotImplementedError
@@ -233,11 +307,25 @@ class ClassicalLaw(SmithPredictor):
     to the command in flight (module docstring; gains from `choose_classical_gains`)."""
 
     def __init__(self, cerebellum: ForwardModel, tau: int, reference_speed_m_s: float, *,
-                 integral_gain: float, **kw):
+                 integral_gain: float, proportional_gain: float = 0.0, position_lead_cycles: int = 0, cycle_s: float = 0.0, **kw):
         if integral_gain <= 0:
             raise ValueError(f"the integral gain must be > 0, got {integral_gain}")
-        self.k = float(integral_gain)
+        if not 0 <= int(position_lead_cycles) <= int(tau):
+            raise ValueError(f"the position lead must lie within the prediction delay (0..{tau} cycles), "
+                             f"got {position_lead_cycles}")
+        self.k, self.kp = float(integral_gain), float(proportional_gain)
+        self.lead, self.cycle_s = int(position_lead_cycles), float(cycle_s)
         super().__init__(cerebellum, tau, reference_speed_m_s, **kw)
+
+    def present_point(self, obs) -> np.ndarray:
+        """The seen point plus the displacement the camera has not shown yet: the predictions of
+        the velocity over the last `lead` cycles in flight (the newest ones), in metres. With the
+        model cut this is the seen point itself."""
+        x = np.asarray(obs.x, float)
+        if not self.lead:
+            return x
+        unseen = np.sum(list(self._in_flight)[-self.lead:], axis=0)
+        return x + unseen * self.s_ref * self.cycle_s
 
     def reset(self) -> None:
         super().reset()
@@ -248,8 +336,9 @@ class ClassicalLaw(SmithPredictor):
         v_star = np.asarray(v_star, float)
         latest = self.predictions[-1] if self.predictions else np.zeros(2)
         v_check = latest + self._filtered
-        self._integral = self._integral + self.k * (v_star - v_check)
-        return v_star + self._integral
+        gap = v_star - v_check
+        self._integral = self._integral + self.k * gap
+        return v_star + self._integral + self.kp * gap
 
     def efference(self, q, v_star, v_hat, u) -> None:
         self._predict({"q": np.asarray(q, float), "v_star": np.asarray(v_star, float),

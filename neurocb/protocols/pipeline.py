@@ -277,13 +277,23 @@ def law_gains(exp) -> dict:
                 "worst_pole": max(error_loop_pole_radius(a, latency, n) for a in DESIGN_GAINS)}
     filters = (cb.error_filter_cycles,) if cb.error_filter_cycles is not None else (1.0, 2.0, 4.0, 8.0)
     if cb.integral_gain is None:
-        chosen = choose_classical_gains(latency, filter_cycles=filters)
-        k, n = chosen["integral_gain"], chosen["error_filter_cycles"]
+        extra = {} if cb.proportional_gain is None else {"proportional_gains": (cb.proportional_gain,)}
+        chosen = choose_classical_gains(latency, filter_cycles=filters, **extra)
+        k, kp, n = chosen["integral_gain"], chosen["proportional_gain"], chosen["error_filter_cycles"]
     else:
-        k = cb.integral_gain
-        n = min(filters, key=lambda m: max(classical_worst_poles(latency, k, m).values()))
-    return {"law": "smith", "latency_cycles": latency, "integral_gain": float(k), "error_filter_cycles": float(n),
-            **classical_worst_poles(latency, k, n)}
+        k, kp = cb.integral_gain, cb.proportional_gain or 0.0
+        n = min(filters, key=lambda m: max(classical_worst_poles(latency, k, m, proportional_gain=kp).values()))
+    return {"law": "smith", "latency_cycles": latency, "integral_gain": float(k), "proportional_gain": float(kp),
+            "error_filter_cycles": float(n), "position_lead_cycles": position_lead(exp),
+            **classical_worst_poles(latency, k, n, proportional_gain=kp)}
+
+
+def position_lead(exp) -> int:
+    """How many cycles of motion the camera has not shown when a command takes effect: its dead
+    time and the command's delay (`cb.predict_position`; 0 where the predictor does not predict
+    the present point)."""
+    s = exp.robot.sensors
+    return s.dead_time_cycles + s.command_delay_cycles if exp.cb.predict_position else 0
 
 
 def smith(p: Pipeline, model, learn: bool):
@@ -296,7 +306,9 @@ def smith(p: Pipeline, model, learn: bool):
     if gains["law"] == "paper":
         return PaperLaw(model, prediction_delay(exp), exp.dm.reference_speed_m_s, **common)
     return ClassicalLaw(model, prediction_delay(exp), exp.dm.reference_speed_m_s,
-                        integral_gain=gains["integral_gain"], **common)
+                        integral_gain=gains["integral_gain"], proportional_gain=gains["proportional_gain"],
+                        position_lead_cycles=gains["position_lead_cycles"], cycle_s=exp.robot.cycle_ms / 1000.0,
+                        **common)
 
 
 IDEAL_FILE = "ideal.npz"
