@@ -16,13 +16,17 @@ cb:
   learn_in_test: false
   smoothing_cycles: 2
   gated: [GC_PC, IO_DCN, MF_DCN]
-  # Classical Smith predictor (models/smith.py): v̂ = v* + I, I += k·(v* − v̌). k and the error
-  # filter are what the linearised loop chooses at this latency (6 cycles: the fastest design with
-  # a perfect model whose lesioned loop still settles, docs/cerebellum.md; null would recompute
-  # them for whatever latency is set). Written out so that a dead-time sweep keeps the design.
+  # Classical Smith predictor (models/smith.py): v̂ = v* + I + K_p·(v* − v̌), I += k·(v* − v̌). k, K_p
+  # and the error filter are what the linearised loop chooses at this latency (6 cycles: the
+  # fastest design with a perfect model whose lesioned loop still settles, docs/cerebellum.md;
+  # integral_gain and proportional_gain null would recompute them for whatever latency is set).
+  # Written out so that a dead-time sweep keeps the design. v* points from the present point the predictor infers (the seen point plus the
+  # predicted motion the camera has not shown yet); with the cerebellum lesioned, from the seen one.
   control_law: smith
-  integral_gain: 0.11
+  integral_gain: 0.16
+  proportional_gain: 0.3
   error_filter_cycles: 1
+  predict_position: true
 babble:
   n_targets: 100
   joint_speed_deg_s: 30

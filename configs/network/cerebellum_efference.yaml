@@ -2,7 +2,9 @@
 # (docs/cerebellum.md, "A cerebellum that models the command"):
 #  - mossy fibres encode the joint angles q and the command fed to DM, v̂, in place of the
 #    desired direction v* (the paper's own forward-model equation lets the cerebellum see the
-#    command; a Smith predictor needs it). v̂ = v* + I stays within about ±1.4.
+#    command; a Smith predictor needs it). The v̂ code spans ±2.5: the 1st–99th percentile of
+#    the commands the shipped law sends during CB training (±2.1–2.6; ±1.4 left 31 % of them at
+#    the code's saturated ends, docs/cerebellum.md).
 #  - the deep nuclei integrate their inputs: MF→DCN, PC→DCN and IO→DCN currents decay over
 #    10 ms (tau_syn_ms; the paper's table has instantaneous kicks), so a DCN's rate follows its
 #    summed drive instead of each mossy kick, and the Purkinje cells steer it. Weights are the
@@ -20,8 +22,8 @@ inputs:
     variables: !replace
       q1: {range: [-170, -135]}
       q2: {range: [-60, 0]}
-      v_hat_x: {range: [-1.4, 1.4]}
-      v_hat_y: {range: [-1.4, 1.4]}
+      v_hat_x: {range: [-2.5, 2.5]}
+      v_hat_y: {range: [-2.5, 2.5]}
 projections:
   MF_DCN: {w_init: 4.0, w_max: 10.0, tau_syn_ms: 10, plasticity: mossy_nuclear}
   PC_DCN: {w_init: -1.3, tau_syn_ms: 10}

@@ -11,14 +11,15 @@ model predicts and what DM is fed:
   before the command, v̌ = ṽ(t+τ) + F(e), v̂ = 2·v* − v̌. With ṽ a function of (q, v*) this has the
   lesion's fixed point, and what is left of the loop is a delayed feedback of the sensed velocity.
 - `ClassicalLaw` (`control_law: smith`): a classical Smith predictor around a primary controller
-  with feed-forward and integral action. The forward model sees the efference copy of the command
-  (v̂, and/or DM's output u): ṽ(t) = CB(q, v*, v̂(t), u(t)) predicts the velocity the camera will
-  sense τ cycles after the command. Then v̌(t) = ṽ(t−1) + F(e)(t) is the predicted present
-  response with the model's mismatch added back, and
-      I(t) = I(t−1) + k·(v* − v̌(t)),   v̂(t) = v* + I(t).
-  A perfect model takes the dead time out of the loop (the integral sees the undelayed response);
-  with the model cut the integral acts on the delayed sensed velocity and slows down or rings as
-  the dead time grows (`classical_loop_pole_radius`).
+  with feed-forward, integral and proportional action. The forward model sees the efference copy
+  of the command (v̂, and/or DM's output u): ṽ(t) = CB(q, v*, v̂(t), u(t)) predicts the velocity
+  the camera will sense τ cycles after the command. Then v̌(t) = ṽ(t−1) + F(e)(t) is the predicted
+  present response with the model's mismatch added back, g = v* − v̌(t), and
+      I(t) = I(t−1) + k·g,   v̂(t) = v* + I(t) + K_p·g.
+  A perfect model takes the dead time out of the loop (the controller sees the undelayed
+  response); with the model cut both gains act on the delayed sensed velocity, and the loop slows
+  down or rings as the dead time grows (`classical_loop_pole_radius`). The same predictions in
+  flight also give the present point (`ClassicalLaw.present_point`), from which v* is aimed.
 """
 
 from __future__ import annotations
@@ -303,8 +304,9 @@ class PaperLaw(SmithPredictor):
 
 
 class ClassicalLaw(SmithPredictor):
-    """v̂ = v* + I, I += k·(v* − v̌), v̌ = ṽ(t−1) + F(e): the forward model predicts the response
-    to the command in flight (module docstring; gains from `choose_classical_gains`)."""
+    """v̂ = v* + I + K_p·g, I += k·g, g = v* − v̌, v̌ = ṽ(t−1) + F(e): the forward model predicts the
+    response to the command in flight (module docstring; gains from `choose_classical_gains`);
+    with a position lead it also gives the present point v* is aimed from."""
 
     def __init__(self, cerebellum: ForwardModel, tau: int, reference_speed_m_s: float, *,
                  integral_gain: float, proportional_gain: float = 0.0, position_lead_cycles: int = 0, cycle_s: float = 0.0, **kw):
@@ -313,6 +315,8 @@ class ClassicalLaw(SmithPredictor):
         if not 0 <= int(position_lead_cycles) <= int(tau):
             raise ValueError(f"the position lead must lie within the prediction delay (0..{tau} cycles), "
                              f"got {position_lead_cycles}")
+        if position_lead_cycles and cycle_s <= 0:
+            raise ValueError(f"a position lead needs the control cycle's length in seconds, got cycle_s={cycle_s}")
         self.k, self.kp = float(integral_gain), float(proportional_gain)
         self.lead, self.cycle_s = int(position_lead_cycles), float(cycle_s)
         super().__init__(cerebellum, tau, reference_speed_m_s, **kw)

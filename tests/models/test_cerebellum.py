@@ -82,11 +82,14 @@ EFFERENCE = TUNED.parent / "cerebellum_efference.yaml"
 def test_mossy_fibres_carry_the_signals_their_config_names():
     """The efference-copy layout encodes q and v̂ (not v*), evenly over v̂'s range; a control law that
     does not provide v̂ is told which signal is missing."""
-    cb = Cerebellum(load_config(EFFERENCE), 33, dcn_max_hz=100.0, v_max=1.2)
+    cfg = load_config(EFFERENCE)
+    cb = Cerebellum(cfg, 33, dcn_max_hz=100.0, v_max=1.2)
     assert cb.signals == {"q", "v_hat"}
     cb.step({"q": np.array([-2.6, -0.6]), "v_star": np.array([1.0, 0.0]), "v_hat": np.array([0.3, -0.7])}, None)
     np.testing.assert_array_equal(cb.mossy.value, [-2.6, -0.6, 0.3, -0.7])
-    np.testing.assert_allclose(cb.mossy.centres[2], np.linspace(-1.4, 1.4, 10))
+    lo, hi = cfg.inputs["mossy"].variables["v_hat_x"].range
+    assert (lo, hi) == (-2.5, 2.5)
+    np.testing.assert_allclose(cb.mossy.centres[2], np.linspace(lo, hi, 10))
     with pytest.raises(ValueError, match="v_hat"):
         cb.step({"q": np.zeros(2), "v_star": np.zeros(2)}, None)
 

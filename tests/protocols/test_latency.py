@@ -47,3 +47,67 @@ def test_a_gated_projection_must_be_plastic_and_a_lesion_listed_once():
         load_config(RADIAL, ["cb.gated=[GC_PC, MF_GC]"])
     with pytest.raises(ConfigError, match="twice"):
         load_config(RADIAL, ["radial.cell_lesions=[golgi, golgi]"])
+
+
+def test_the_position_lead_is_the_worlds_unseen_motion():
+    """With a perfect model (the velocities the camera goes on to report) the present point the
+    predictor infers, over `pipeline.position_lead` cycles, is where the real world's arm is when
+    the cycle's command acts: exactly with a one-frame velocity estimate; a lead one cycle shorter
+    or longer misses by millimetres."""
+    from neurocb.models.smith import ClassicalLaw
+    from neurocb.protocols.pipeline import position_lead
+
+    exp = load_config(RADIAL, ["robot.camera.mode=ideal", "robot.sensors.noise_std_m=0",
+                               "robot.sensors.velocity_frames=1"])
+    s = exp.robot.sensors
+    tau, lead, s_ref, cycle_s = prediction_delay(exp), position_lead(exp), exp.dm.reference_speed_m_s, \
+        exp.robot.cycle_ms / 1000.0
+    world = World.from_config(exp.robot)
+    obs, true = [world.reset()], [world.true_point()]
+    n = 70
+    for c in range(n):
+        u = 0.4 * np.array([np.sin(0.15 * c), np.cos(0.11 * c)])
+        obs.append(world.step(u))
+        true.append(world.true_point())
+    world.close()
+
+    class Replay:
+        """ṽ(c) = the velocity sensed τ cycles after command c: a perfect forward model."""
+        signals = frozenset({"v_hat"})
+
+        def __init__(self):
+            self.c = 0
+
+        def step(self, signals, error, learn=True):
+            self.c += 1
+            return np.asarray(obs[self.c - 1 + tau].v) / s_ref
+
+        def reset_state(self):
+            pass
+
+    def misses(lead_cycles):
+        sp = ClassicalLaw(Replay(), tau, s_ref, integral_gain=0.1, position_lead_cycles=lead_cycles,
+                          cycle_s=cycle_s)
+        out = []
+        for c in range(n - tau):
+            present = sp.present_point(obs[c])
+            sp.correct(obs[c], np.zeros(2))
+            sp.efference(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2))
+            if c >= tau + lead_cycles and c + s.command_delay_cycles < len(true):
+                out.append(np.linalg.norm(present - true[c + s.command_delay_cycles]))
+        return np.sqrt(np.mean(np.square(out)))
+
+    assert lead == s.dead_time_cycles + s.command_delay_cycles
+    assert misses(lead) < 1e-9
+    assert misses(lead - 1) > 1e-3 and misses(lead + 1) > 1e-3
+
+
+def test_the_papers_law_refuses_a_present_point():
+    import pytest
+
+    from neurocb.models.smith import LoopDesignError
+    from neurocb.protocols.pipeline import law_gains
+
+    with pytest.raises(LoopDesignError, match="predict_position"):
+        law_gains(load_config(RADIAL, ["cb.control_law=paper"]))
+    assert law_gains(load_config(RADIAL, ["cb.control_law=paper", "cb.predict_position=false"]))["law"] == "paper"
