@@ -32,14 +32,20 @@ def _feed(recorder, net, rng, n_steps, chunk=33):
     return steps, neurons
 
 
-def test_batches_hold_exact_spikes_and_window_rates(tmp_path):
-    rng = np.random.default_rng(15)
+def _recorded(tmp_path, seed, n_steps):
+    """A log of `n_steps` random steps through a recorder of both populations: its path and the
+    spikes fed in."""
     net = _Net()
     path = tmp_path / "log.mcap"
     with McapLogger(path) as log:
         rec = McapRecorder(net, log)
-        steps, neurons = _feed(rec, net, rng, 2500)
+        steps, neurons = _feed(rec, net, np.random.default_rng(seed), n_steps)
         rec.close()
+    return path, steps, neurons
+
+
+def test_batches_hold_exact_spikes_and_window_rates(tmp_path):
+    path, steps, neurons = _recorded(tmp_path, 15, 2500)
     counts = {t: v["count"] for t, v in summarize(path)["topics"].items()}
     assert counts == {"/snn/A/spikes": 3, "/snn/B/spikes": 3, "/snn/A/rate": 3, "/snn/B/rate": 3}
     t, n = spike_raster(path, "B")
@@ -89,13 +95,7 @@ def test_batch_must_be_whole_windows():
 def test_the_recorder_describes_each_population_before_its_first_batch(tmp_path):
     from neurocb.runs import read_populations
 
-    rng = np.random.default_rng(3)
-    net = _Net()
-    path = tmp_path / "log.mcap"
-    with McapLogger(path) as log:
-        rec = McapRecorder(net, log)
-        steps, neurons = _feed(rec, net, rng, 1200)
-        rec.close()
+    path, _, neurons = _recorded(tmp_path, 3, 1200)
     pops = read_populations(path)
     assert list(pops) == ["A", "B"]
     a, b = pops["A"], pops["B"]
