@@ -87,9 +87,13 @@ def _classical_polynomials(gain, model_gain, latency_cycles: int, integral_gain,
     """Coefficients (highest power first, monic) of `ClassicalLaw`'s characteristic polynomial,
     broadcast over arrays of plant gains A, model gains Â and the two controller gains:
         (z − (1 − α))·z^(L−2)·[z² − (1 − (K_p + k)·Â)·z − K_p·Â] + α·(A − Â)·((K_p + k)·z − K_p)."""
+    L = int(latency_cycles)
+    if L < 2:
+        raise LoopDesignError(f"the classical law's loop analysis needs a latency of at least 2 cycles, got "
+                              f"{latency_cycles}: set cb.integral_gain and cb.error_filter_cycles")
     A, Ah, k, kp = np.broadcast_arrays(*(np.asarray(x, complex) for x in (gain, model_gain, integral_gain,
                                                                        proportional_gain)))
-    L, b = int(latency_cycles), 1.0 - alpha
+    b = 1.0 - alpha
     c1, c0 = (kp + k) * Ah - 1.0, -kp * Ah
     coeffs = np.zeros(A.shape + (L + 2,), complex)
     coeffs[..., 0] = 1.0
@@ -128,12 +132,8 @@ def classical_loop_pole_radius(gain: complex, latency_cycles: int, integral_gain
     with the lesion both gains act on the L-cycle-old velocity, and the roots move out towards the
     unit circle as L grows.
     """
-    L = int(latency_cycles)
-    if L < 2:
-        raise LoopDesignError(f"the classical law's loop analysis needs a latency of at least 2 cycles, got "
-                              f"{latency_cycles}: set cb.integral_gain and cb.error_filter_cycles")
     alpha = 1.0 / max(float(error_filter_cycles), 1.0)
-    coeffs = _classical_polynomials(gain, model_gain, L, integral_gain, proportional_gain, alpha)
+    coeffs = _classical_polynomials(gain, model_gain, latency_cycles, integral_gain, proportional_gain, alpha)
     return float(_largest_root_moduli(coeffs))
 
 
@@ -166,8 +166,6 @@ def classical_worst_poles(latency_cycles: int, integral_gain: float, error_filte
                           proportional_gain: float = 0.0, gains=DESIGN_GAINS, rotation_deg: float = 20.0) -> dict:
     """The worst pole modulus of `ClassicalLaw`'s loop over DM's gains, each also rotated by
     ±`rotation_deg`, with a perfect model (`perfect`) and with the model cut (`lesioned`)."""
-    if int(latency_cycles) < 2:
-        classical_loop_pole_radius(1.0, latency_cycles, integral_gain, model_gain=1.0)
     alpha = 1.0 / max(float(error_filter_cycles), 1.0)
     worst = _worst_over_plants(latency_cycles, integral_gain, proportional_gain, alpha,
                                _design_plants(gains, rotation_deg))
@@ -188,8 +186,6 @@ def choose_classical_gains(latency_cycles: int, *, lesion_radius: float = 0.95, 
     pole modulus ≤ `lesion_radius` (0.95: a transient falls to 1/e within 20 cycles, a third of a
     reach). The lesion bounds the gains; nothing here looks at the radial figures. Ties go to the
     smaller K_p, then the smaller k."""
-    if int(latency_cycles) < 2:
-        classical_loop_pole_radius(1.0, latency_cycles, 0.1, model_gain=1.0)
     plants = _design_plants(gains, rotation_deg)
     kp, k = np.meshgrid(np.asarray(proportional_gains, float), np.asarray(integral_gains, float), indexing="ij")
     k, kp = k.ravel(), kp.ravel()
