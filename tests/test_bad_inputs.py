@@ -99,6 +99,7 @@ CASES = {
     "malformed sweep": (["eval", "radial", RADIAL, "--sweep", "nonsense"], 2, r"expected FIELD=V1,V2"),
     "missing experiment": (["eval", "radial", "nope.yaml"], 2, r"nope\.yaml: file not found"),
     "network given as experiment": (["eval", "radial", NETWORK], 2, r"kind: expected 'experiment', got kind 'network'"),
+    "report a network": (["report", NETWORK], 2, r"kind: expected 'experiment', got kind 'network'"),
     "inspect a non-run": (["inspect", str(ROOT)], 2, r"not a run directory \(no run\.json\)"),
     "bad memory limit": (["simulate", NETWORK], 2, r"\$NEUROCB_MEMORY_LIMIT_GB = 'lots': expected a number of GiB"),
 }

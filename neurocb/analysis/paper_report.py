@@ -55,14 +55,15 @@ def newest_radial(folder: Path, stage: str = "radial") -> Path | None:
 
 def find_radial_run(target: str | Path, runs_dir: str | Path | None = None) -> Path:
     """The radial run `target` names: a radial run directory, an experiment's runs folder
-    (its newest completed radial run), or an experiment YAML (its runs folder under `runs_dir`)."""
+    (its newest completed radial run), or an experiment YAML (its runs folder under `runs_dir`;
+    a config that is not a valid experiment raises `config.ConfigError`)."""
     from ..runs import default_runs_root
 
     path = Path(target)
     if path.is_file() and path.suffix in (".yaml", ".yml"):
-        from ..config import load_config
+        from ..config import ExperimentConfig, load_config
 
-        name = load_config(path).name
+        name = load_config(path, expect=ExperimentConfig).name
         folder = (Path(runs_dir) if runs_dir is not None else default_runs_root()) / name
         found = newest_radial(folder)
         if found is None:

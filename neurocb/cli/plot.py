@@ -13,7 +13,7 @@ from typing import Optional
 import typer
 
 from . import tables
-from .common import RunsDirLookupOption, find_run_dir, out
+from .common import RunsDirLookupOption, fail, find_run_dir, out
 
 
 def plot(
@@ -39,12 +39,10 @@ def plot(
     try:
         data = load_run_data(run_dir, populations, t0, t1)
     except ValueError as exc:
-        typer.echo(str(exc), err=True)
-        raise typer.Exit(2)
+        fail(str(exc))
     paths = figures_from_data(data, Path(run_dir) / FIGURES_DIR)
     if not paths:
-        typer.echo(f"{run_dir}: nothing to plot (no spikes, rates or poses logged)", err=True)
-        raise typer.Exit(1)
+        fail(f"{run_dir}: nothing to plot (no spikes, rates or poses logged)", 1)
     for path in paths:
         typer.echo(str(path))  # plain, never wrapped: scripts read these
     measured = measured_rates(data)
@@ -68,12 +66,14 @@ def report(
     and the optimiser's progress where a study exists. The README's images:
     neurocb report runs/radial --out docs/img"""
     from ..analysis.paper_report import ReportError, find_radial_run, write_report
+    from ..config import ConfigError
 
     try:
         radial = find_radial_run(target, runs_dir)
+    except ConfigError as exc:
+        fail(str(exc))
     except (ReportError, ValueError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2)
+        fail(f"error: {exc}")
     index = write_report(radial, out if out is not None else radial / "report")
     typer.echo(str(index))
 
