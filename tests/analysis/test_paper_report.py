@@ -12,7 +12,6 @@ import pytest
 from typer.testing import CliRunner
 
 from neurocb.analysis.paper_report import find_radial_run, optimiser_studies
-from neurocb.analysis.plots import rate_table_vs_paper
 from neurocb.cli import app
 
 from conftest import RADIAL
@@ -49,10 +48,9 @@ def test_the_index_tabulates_metrics_json_rates(reported):
     root, out = reported
     metrics = json.loads((find_radial_run(root / "radial") / "metrics.json").read_text())
     index = (out / "index.md").read_text()
-    for row in rate_table_vs_paper(metrics["rates"]["cerebellum_test"]):
-        assert f"| {row.population} | {row.ours} |" in index
-    mf_mean = metrics["rates"]["cerebellum_test"]["MF"]["mean_hz"]
-    assert f"| MF | mean {mf_mean:.3g} /" in index
+    for population, rates in metrics["rates"]["cerebellum_test"].items():
+        row = next(line for line in index.splitlines() if line.startswith(f"| {population} |"))
+        assert f"| mean {rates['mean_hz']:.3g} / max {rates['max_hz']:.3g} Hz" in row, row
     # the paper's published figures beside ours (its table of rates and the biology it cites)
     for population, paper, biology in (("MF", "max 62 Hz", "60 ± 35 Hz"), ("IO", "< 3 Hz", "≈ 1 Hz"),
                                        ("DCN", "max 40 Hz", "30–50 Hz")):

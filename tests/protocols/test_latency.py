@@ -25,7 +25,7 @@ def test_loop_latency_matches_the_measured_step_response():
     full = next(k for k, s in enumerate(speeds) if s >= 0.95 * steady)
     delay = loop_latency_cycles(exp.robot) - 1     # speeds[k] is the observation after k + 1 commands
     assert first <= delay <= full, (first, half, full, delay)
-    assert abs(delay - half) <= 1, (first, half, full, delay)
+    assert delay == half, (first, half, full, delay)
     world.close()
 
 
@@ -33,7 +33,7 @@ def test_prediction_delay_defaults_to_what_each_law_predicts():
     """The classical law's model predicts the velocity its command causes: it matures after the
     whole loop latency; the paper's ṽ(t+τ) after the camera's dead time."""
     exp = load_config(RADIAL)
-    assert prediction_delay(exp) == loop_latency_cycles(exp.robot)
+    assert prediction_delay(exp) == loop_latency_cycles(exp.robot) == 6  # docs/cerebellum.md's 200 ms
     paper = load_config(RADIAL, ["cb.control_law=paper"])
     assert prediction_delay(paper) == paper.robot.sensors.dead_time_cycles
     assert prediction_delay(load_config(RADIAL, ["cb.prediction_delay_cycles=5"])) == 5

@@ -11,13 +11,16 @@ from budget import TINY
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_the_analysis_scripts_run(tmp_path):
+def test_the_probe_measures_a_correlation_and_live_nuclei(tmp_path):
+    import re
+
     sets = [arg for kv in TINY for arg in ("--set", kv)]
-    for script, expected in (("probe_cerebellum.py", "correlation"),):
-        done = subprocess.run([sys.executable, str(ROOT / "scripts" / script), "--runs-dir", str(tmp_path), *sets],
-                              capture_output=True, text=True, timeout=600)
-        assert done.returncode == 0, done.stderr[-2000:]
-        assert expected in done.stdout and "mean" in done.stdout, done.stdout
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "probe_cerebellum.py"), "--runs-dir", str(tmp_path),
+                           *sets], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    found = re.search(r"correlation .*?: ([+-]\d\.\d\d); .* DCN mean rate (\d+) Hz", done.stdout)
+    assert found, done.stdout
+    assert -1.0 <= float(found.group(1)) <= 1.0 and int(found.group(2)) > 0, done.stdout
 
 
 def _script(name: str):
@@ -60,4 +63,11 @@ def test_the_deformable_object_script_measures_the_cord():
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "deformable_object.py"), "--after", "1"],
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
-    assert "taut-string model" in done.stdout and "settles within 1 mm" in done.stdout, done.stdout
+    import re
+
+    # docs/robot.md's measurements of the slack cord: its settled centroid 12.4 mm from the
+    # taut-string model on average, a lag of at most 3.8 mm, 3.3 s to settle within 1 mm
+    gap = float(re.search(r"taut-string model over 5 x 5 poses: mean ([\d.]+) mm", done.stdout).group(1))
+    lag = float(re.search(r"during the move: max ([\d.]+) mm", done.stdout).group(1))
+    assert 8.0 <= gap <= 17.0 and 0.5 <= lag <= 6.0, done.stdout
+    assert "within 1 mm not within 1 s" in done.stdout, done.stdout

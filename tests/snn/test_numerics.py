@@ -271,4 +271,6 @@ def test_pc_rate_under_constant_current_is_off_or_fast():
         rates.append(0.0 if steps[steps >= 1000].size < 2 else _steady_rate_hz(steps, skip_ms=1000))
     assert rates[0] == 0.0
     assert 80.0 <= rates[1] <= 100.0
+    assert rates[1] <= rates[2] <= rates[3]
+    assert all(r == 0.0 or r >= 80.0 for r in rates)
     assert rates[3] >= 250.0
