@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from .schema import Strict
 
@@ -49,3 +49,11 @@ class CBConfig(Strict):
         "seen point plus the motion the camera has not shown yet (its predictions of the velocity over the "
         "dead time and the command delay), not from the seen, delayed point (models.smith.ClassicalLaw)")
     learn_in_test: bool = Field(True, description="keep the cerebellum learning during test reaches, as NeMo's STDP runs on")
+
+    @model_validator(mode="after")
+    def _check(self) -> CBConfig:
+        if self.control_law == "paper" and self.predict_position:
+            raise ValueError("predict_position needs control_law 'smith': the 'paper' law's prediction is made "
+                             "before the command, of the velocity a dead time on, not of the motion in flight; "
+                             "set cb.predict_position=false")
+        return self

@@ -266,16 +266,12 @@ def eligibility(exp) -> int:
 def law_gains(exp) -> dict:
     """The control law's gains: the config's where it sets them, else from the linearised loop at
     the experiment's latency (docs/cerebellum.md, "Control laws"), with the worst poles they give."""
-    from ..models.smith import (DESIGN_GAINS, LoopDesignError, choose_classical_gains, choose_paper_filter,
-                                classical_worst_poles, error_loop_pole_radius)
+    from ..models.smith import (DESIGN_GAINS, choose_classical_gains, choose_paper_filter, classical_worst_poles,
+                                error_loop_pole_radius)
 
     latency = loop_latency_cycles(exp.robot)
     cb = exp.cb
     if cb.control_law == "paper":
-        if cb.predict_position:
-            raise LoopDesignError("cb.predict_position needs control_law 'smith': the 'paper' law's prediction is "
-                                  "made before the command, of the velocity a dead time on, not of the motion in "
-                                  "flight; set cb.predict_position=false")
         n = cb.error_filter_cycles if cb.error_filter_cycles is not None else choose_paper_filter(latency)
         return {"law": "paper", "latency_cycles": latency, "error_filter_cycles": float(n),
                 "worst_pole": max(error_loop_pole_radius(a, latency, n) for a in DESIGN_GAINS)}

@@ -34,7 +34,7 @@ def test_prediction_delay_defaults_to_what_each_law_predicts():
     whole loop latency; the paper's ṽ(t+τ) after the camera's dead time."""
     exp = load_config(RADIAL)
     assert prediction_delay(exp) == loop_latency_cycles(exp.robot) == 6  # docs/cerebellum.md's 200 ms
-    paper = load_config(RADIAL, ["cb.control_law=paper"])
+    paper = load_config(RADIAL, ["cb.control_law=paper", "cb.predict_position=false"])
     assert prediction_delay(paper) == paper.robot.sensors.dead_time_cycles
     assert prediction_delay(load_config(RADIAL, ["cb.prediction_delay_cycles=5"])) == 5
 
@@ -102,12 +102,12 @@ def test_the_position_lead_is_the_worlds_unseen_motion():
     assert misses(lead - 1) > 1e-3 and misses(lead + 1) > 1e-3
 
 
-def test_the_papers_law_refuses_a_present_point():
+def test_the_papers_law_refuses_a_present_point_when_the_config_is_read():
     import pytest
 
-    from neurocb.models.smith import LoopDesignError
+    from neurocb.config import ConfigError
     from neurocb.protocols.pipeline import law_gains
 
-    with pytest.raises(LoopDesignError, match="predict_position"):
-        law_gains(load_config(RADIAL, ["cb.control_law=paper"]))
+    with pytest.raises(ConfigError, match=r"cb: predict_position needs control_law 'smith'"):
+        load_config(RADIAL, ["cb.control_law=paper"])
     assert law_gains(load_config(RADIAL, ["cb.control_law=paper", "cb.predict_position=false"]))["law"] == "paper"
