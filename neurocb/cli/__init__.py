@@ -16,9 +16,9 @@ import sys
 import typer
 
 from . import experiment, export, inspect, optimise, plot, render, simulate, validate
-from .common import describe_os_error, interrupted_status, parse_duration_ms, terminate
+from .common import describe_os_error, parse_duration_ms, terminate
 
-__all__ = ["app", "main", "describe_os_error", "interrupted_status", "parse_duration_ms"]
+__all__ = ["app", "main", "parse_duration_ms"]
 
 HELP = ("A spiking cerebellar controller for a camera-guided robot arm. An experiment runs in stages, "
         "each cached in the runs folder: babble (motor babbling), dm (DM training), cb (cerebellum "
@@ -27,7 +27,7 @@ HELP = ("A spiking cerebellar controller for a camera-guided robot arm. An exper
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, help=HELP)
 
 
-@app.callback(help=HELP)
+@app.callback()
 def _main() -> None:
     signal.signal(signal.SIGTERM, terminate)
 
@@ -47,7 +47,3 @@ def main() -> None:
             raise
         typer.echo(f"error: {describe_os_error(exc)}", err=True)
         sys.exit(1)
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -94,9 +94,9 @@ def parse_duration_ms(text: str) -> int:
     return int(value)
 
 
-def progress() -> Progress:
-    """Progress bars on stderr, one per task, kept when finished."""
-    return Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+def progress(*columns) -> Progress:
+    """Progress bars on stderr, one per task, kept when finished; `columns` go after the count."""
+    return Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), *columns,
                     TimeElapsedColumn(), TimeRemainingColumn(), console=err, transient=False)
 
 

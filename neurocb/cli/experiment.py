@@ -105,10 +105,7 @@ def register(app: typer.Typer) -> None:
         config is reused (--force babble redoes it)."""
         from ..protocols.pipeline import babble_stage
 
-        with progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
-            run_dir = _guard(lambda: babble_stage(p))
-        metrics = json.loads((run_dir / "metrics.json").read_text())
+        _, run_dir, metrics = _stage(babble_stage, experiment, overrides, runs_dir, force, overlay)
         out.print(f"{tables.babble_summary(metrics)} → {run_dir}", markup=False, highlight=False)
 
     @app.command()
@@ -126,10 +123,7 @@ def register(app: typer.Typer) -> None:
         stages = {"dm": dm_stage, "cb": cb_stage}
         if stage not in stages:
             fail(f"--stage: expected one of {', '.join(stages)}, got {stage!r}")
-        with progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay)
-            run_dir = _guard(lambda: stages[stage](p))
-        metrics = json.loads((run_dir / "metrics.json").read_text())
+        _, run_dir, metrics = _stage(stages[stage], experiment, overrides, runs_dir, force, overlay)
         first, *rest = tables.dm_summary(metrics) if stage == "dm" else tables.cb_summary(metrics)
         for line in [f"{first} → {run_dir}", *rest]:
             out.print(line, markup=False, highlight=False)
@@ -142,25 +136,17 @@ def register(app: typer.Typer) -> None:
     @evaluate.command("deformable")
     def deformable(experiment: Path = typer.Argument(DEFORMABLE_EXPERIMENT, help="An experiment config."),
                    overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
-                   force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option,
-                   jobs: Optional[int] = jobs_option) -> None:
+                   force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
         """The deformable-object experiment: stages babble, dm, cb, deformable (the test).
 
         The cord's centroid is servoed to 10 targets one after another, in every condition of the
-        radial test; each stage is reused when a finished run of it matches."""
+        radial test, in this process (each condition's targets follow one another); each stage is
+        reused when a finished run of it matches."""
         from ..analysis.deformable_report import write_deformable_figures
         from ..protocols.deformable_eval import deformable_stage
 
-        with progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay, jobs or 1)
-            run_dir = _guard(lambda: deformable_stage(p))
-        metrics = json.loads((run_dir / "metrics.json").read_text())
-        for table in tables.deformable_tables(metrics):
-            out.print(table)
-        out.print("figures: " + ", ".join(str(f) for f in write_deformable_figures(run_dir)), markup=False,
-                  highlight=False)
-        out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
-                  markup=False, highlight=False)
+        p, run_dir, metrics = _stage(deformable_stage, experiment, overrides, runs_dir, force, overlay)
+        _print_test(p, run_dir, tables.deformable_tables(metrics), write_deformable_figures(run_dir))
 
     @evaluate.command("radial")
     def radial(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
@@ -182,16 +168,27 @@ def register(app: typer.Typer) -> None:
         if sweep is not None:
             _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep, jobs or default_jobs())
             return
-        with progress() as bar:
-            p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay, jobs or default_jobs())
-            run_dir = _guard(lambda: radial_stage(p))
-        metrics = json.loads((run_dir / "metrics.json").read_text())
-        figures = write_radial_figures(run_dir)
-        for table in tables.radial_tables(metrics):
-            out.print(table)
-        out.print("figures: " + ", ".join(str(f) for f in figures), markup=False, highlight=False)
-        out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
-                  markup=False, highlight=False)
+        p, run_dir, metrics = _stage(radial_stage, experiment, overrides, runs_dir, force, overlay,
+                                     jobs or default_jobs())
+        _print_test(p, run_dir, tables.radial_tables(metrics), write_radial_figures(run_dir))
+
+
+def _stage(stage, experiment, overrides, runs_dir, force, overlay, jobs: int = 1):
+    """Run (or reuse) `stage` of the experiment, with the stages before it, under progress bars:
+    its pipeline, run directory and metrics."""
+    with progress() as bar:
+        p = _pipeline(experiment, overrides, runs_dir, force, bar, overlay, jobs)
+        run_dir = _guard(lambda: stage(p))
+    return p, run_dir, json.loads((run_dir / "metrics.json").read_text())
+
+
+def _print_test(p, run_dir, test_tables, figures) -> None:
+    """What a test command prints: its tables, its figures and which stages were reused or ran."""
+    for table in test_tables:
+        out.print(table)
+    out.print("figures: " + ", ".join(str(f) for f in figures), markup=False, highlight=False)
+    out.print(f"reused: {', '.join(p.reused) or 'nothing'}; ran: {', '.join(p.ran) or 'nothing'} → {run_dir}",
+              markup=False, highlight=False)
 
 
 def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, jobs: int = 1) -> None:

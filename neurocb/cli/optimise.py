@@ -10,16 +10,10 @@ from pathlib import Path
 from typing import Optional
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import TextColumn
 
 from . import tables
-from .common import RunsDirOption, SetOption, err, fail, interrupted_status, out
-
-
-def _progress(console) -> Progress:
-    return Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                    TextColumn("best loss {task.fields[best]}"), TimeElapsedColumn(), TimeRemainingColumn(),
-                    console=console, transient=False)
+from .common import RunsDirOption, SetOption, err, fail, interrupted_status, out, progress
 
 
 def register(app: typer.Typer) -> None:
@@ -69,7 +63,7 @@ def register(app: typer.Typer) -> None:
             if name == "dcn":
                 err.print("optimise dcn: simulated reaches with the trained DM (babbling and DM training run first "
                           "unless cached in the runs directory)", markup=False, highlight=False)
-            with _progress(err) as bar:
+            with progress(TextColumn("best loss {task.fields[best]}")) as bar:
                 task = bar.add_task(f"optimise {name}", total=trials, best="–")
 
                 def advance(done, total, best, task=task):

@@ -27,11 +27,6 @@ For a mapping entry the line is that of its key, for a list item that of the ite
 the document root.  Lines are 1-based; ``None`` when unknown (``--set`` values).
 """
 
-_YAML_TAG = "tag:yaml.org,2002:"
-_INCLUDE_TAG = "!include"
-_REPLACE_TAG = "!replace"
-_EXTENDS_KEY = "extends"
-
 
 class ConfigIssue(NamedTuple):
     """One problem in a configuration, located for the user.
