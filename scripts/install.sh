@@ -8,11 +8,14 @@
 # Ubuntu mark externally managed, PEP 668). Afterwards .venv/bin/neurocb and .venv/bin/python
 # work from any shell, activated or not.
 #
-#   NEUROCB_EXTRAS   the extras to install (default: test; CI adds nwb, neo, and spark where Java exists)
+#   NEUROCB_EXTRAS       the extras to install (default: test; CI adds nwb, neo, and spark where Java exists)
+#   NEUROCB_WHEEL_EXTRAS extras added only where their packages install from wheels for this Python
+#                        (CI: nest, whose NEST simulator has no sdist worth building here)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 extras="${NEUROCB_EXTRAS:-test}"
+wheel_extras="${NEUROCB_WHEEL_EXTRAS:-}"
 base=""
 
 if [ -n "${VIRTUAL_ENV:-}" ]; then
@@ -63,4 +66,8 @@ if [ -n "$make_venv" ]; then
 fi
 
 "$py" -m pip install -q --disable-pip-version-check -e ".[$extras]"
+for extra in ${wheel_extras//,/ }; do
+  "$py" -m pip install -q --disable-pip-version-check --only-binary=nest-simulator,pyNN -e ".[$extras,$extra]" \
+    >/dev/null 2>&1 || echo "no wheels of extra $extra for this Python: the tests that need it skip"
+done
 echo "installed: $("$py" -c 'import sys; print(sys.prefix)')/bin/neurocb"
