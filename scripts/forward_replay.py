@@ -1,5 +1,6 @@
 """How well a cerebellum learns the forward model, without the robot: replay the signals and sensed
-velocities of a finished CB training stage (`cb_training.npz`, in their order) into a fresh
+velocities of a finished CB training stage (`cb_training.npz`, direction by direction: every
+repetition of 0°, then of 45°, …, the order docs/cerebellum.md's replays were measured in) into a fresh
 cerebellum built from the experiment (plus `--set` changes), the olive taught exactly as in the
 loop (e(t) = v(t) − ṽ(t − τ)), then score it on the same reaches with learning off: RMS error of
 the matured prediction (units of s_ref) and mean e_pred, per training pass.
@@ -24,15 +25,10 @@ from neurocb.protocols import pipeline as pl
 from neurocb.protocols.stages import Pipeline
 
 
-def reaches(path: Path) -> list[dict[str, np.ndarray]]:
-    """The training reaches in the order they ran: per reach the signals and sensed velocity."""
-    with np.load(path) as data:
-        keys = sorted({tuple(map(int, k.split("/")[:2])) for k in data.files if k.endswith("/v_sensed")})
-        out = []
-        for k, r in sorted(keys):
-            signals = {f.split("/")[-1]: data[f] for f in data.files if f.startswith(f"{k}/{r}/signal/")}
-            out.append({"signals": signals, "sensed": data[f"{k}/{r}/v_sensed"]})
-    return out
+def reaches(path: Path) -> list[dict]:
+    """The training reaches direction by direction (`pipeline.training_reaches`, re-sorted): per
+    reach the signals and sensed velocity."""
+    return sorted(pl.training_reaches(path), key=lambda reach: (reach["direction"], reach["repetition"]))
 
 
 def replay(cb, reach: dict, tau: int, learn: bool) -> tuple[float, float, int]:

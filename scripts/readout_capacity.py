@@ -78,8 +78,6 @@ def held_out_rms(features: np.ndarray, target: np.ndarray, reach_of: np.ndarray,
 
 
 def main() -> None:
-    from forward_replay import reaches
-
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("cb_run", type=Path)
     parser.add_argument("--untrained", action="store_true", help="the network as built, weights untrained")
@@ -88,15 +86,19 @@ def main() -> None:
 
     exp = load_config(args.cb_run / "config.yaml", args.overrides)
     p = Pipeline(exp, root=args.cb_run.parents[1])
-    cb = pl.new_cerebellum(p)
-    weights = "untrained"
+    cb, weights = None, "untrained"
     if not args.untrained:
         try:
-            cb.load(args.cb_run / pl.CB_FILE)
+            cb = pl.build_cerebellum(exp)
+            cb.load(args.cb_run / pl.CB_FILE)  # its mossy codes too: no SOA fitted to be overwritten
             weights = "trained"
         except ValueError as exc:
-            weights = f"untrained ({exc})"
-    data = reaches(args.cb_run / pl.CB_TRAINING_FILE)
+            cb, weights = None, f"untrained ({exc})"
+    if cb is None:
+        cb = pl.new_cerebellum(p)
+    # direction by direction, as the folds below (every fourth reach held out) were measured
+    data = sorted(pl.training_reaches(args.cb_run / pl.CB_TRAINING_FILE),
+                  key=lambda reach: (reach["direction"], reach["repetition"]))
     counts, target, reach_of, drives = layer_counts(cb, data, pl.prediction_delay(exp))
     print(f"{len(data)} reaches, {len(target)} matured cycles, weights {weights}; "
           f"predicting nothing (ṽ ≡ 0): RMS {np.sqrt((target ** 2).sum(axis=1).mean()):.3f}")
@@ -114,7 +116,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
     main()

@@ -129,6 +129,19 @@ def trained_dm(p: Pipeline) -> DM:
 
 CB_FILE = "cerebellum.npz"
 CB_TRAINING_FILE = "cb_training.npz"
+"""Per training reach ``<direction>/<repetition>/``: ``signal/<name>`` (what the forward model was
+fed, one row per cycle), ``v_sensed``, ``t_s`` and ``x_true``; written in the order the reaches ran."""
+
+
+def training_reaches(path: Path) -> list[dict]:
+    """The reaches of a CB stage's `CB_TRAINING_FILE`, in the order they ran: per reach its
+    ``direction``, ``repetition``, ``signals`` ({name: per-cycle array}) and ``sensed`` velocity."""
+    with np.load(path) as data:
+        order = list(dict.fromkeys(tuple(map(int, f.split("/")[:2])) for f in data.files if f.endswith("/v_sensed")))
+        return [{"direction": k, "repetition": r, "sensed": data[f"{k}/{r}/v_sensed"],
+                 "signals": {f.rsplit("/", 1)[1]: np.asarray(data[f], np.float64)
+                             for f in data.files if f.startswith(f"{k}/{r}/signal/")}}
+                for k, r in order]
 
 
 def task_parts(p: Pipeline) -> tuple:

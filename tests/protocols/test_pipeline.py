@@ -105,3 +105,25 @@ def test_the_other_shipped_experiments_run_end_to_end(tmp_path, name):
     else:
         assert set(metrics["cell_lesions"]) == {"Golgi cells removed", "PF plasticity frozen"}
         assert {"cb", "cb-golgi", "cb-pf-plasticity"} <= set(p.ran)
+
+
+def test_training_reaches_come_back_in_the_order_they_ran(tmp_path):
+    """`training_reaches` reads a CB stage's training file in its writing order (repetition by
+    repetition), not sorted by direction, with every signal of each reach."""
+    import numpy as np
+
+    from neurocb.protocols.pipeline import training_reaches
+
+    ran = [(k, r) for r in range(2) for k in (0, 3, 1)]
+    arrays = {}
+    for i, (k, r) in enumerate(ran):
+        arrays[f"{k}/{r}/signal/q"] = np.full((4, 2), i, float)
+        arrays[f"{k}/{r}/signal/v_hat"] = np.full((4, 2), -i, float)
+        arrays[f"{k}/{r}/v_sensed"] = np.full((4, 2), 10 * i, float)
+        arrays[f"{k}/{r}/t_s"] = np.arange(4.0)
+    np.savez_compressed(tmp_path / "cb_training.npz", **arrays)
+    got = training_reaches(tmp_path / "cb_training.npz")
+    assert [(g["direction"], g["repetition"]) for g in got] == ran
+    for i, g in enumerate(got):
+        assert set(g["signals"]) == {"q", "v_hat"}
+        assert g["signals"]["q"][0, 0] == i and g["signals"]["v_hat"][0, 0] == -i and g["sensed"][0, 0] == 10 * i
