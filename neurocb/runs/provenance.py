@@ -85,13 +85,19 @@ def git_state(package_dir: Path | None = None) -> dict[str, object]:
     """
     where = Path(package_dir) if package_dir is not None else _PACKAGE_DIR
     unknown = {"commit": None, "dirty": None}
-    if _git(where, "ls-files", "--error-unmatch", "--", "__init__.py") is None:
+    if not _tracked(where):
         return unknown
     commit = _git(where, "rev-parse", "HEAD")
     status = _git(where, "status", "--porcelain")
     if commit is None:
         return unknown
     return {"commit": commit.strip(), "dirty": None if status is None else bool(status.strip())}
+
+
+def _tracked(where: Path) -> bool:
+    """Whether `where` is a package directory a git checkout tracks (not merely a folder inside
+    some unrelated repository)."""
+    return _git(where, "ls-files", "--error-unmatch", "--", "__init__.py") is not None
 
 
 def git_diff(package_dir: Path | None = None) -> dict[str, object] | None:
@@ -103,7 +109,7 @@ def git_diff(package_dir: Path | None = None) -> dict[str, object] | None:
     :func:`git_state` knows no checkout.
     """
     where = Path(package_dir) if package_dir is not None else _PACKAGE_DIR
-    if git_state(where)["commit"] is None:
+    if not _tracked(where):
         return None
     diff = _git(where, "diff", "HEAD", "--binary")
     untracked = _git(where, "ls-files", "--others", "--exclude-standard", "--full-name", ":/")
