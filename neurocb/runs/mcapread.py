@@ -424,6 +424,30 @@ class Population:
             labels[start:stop] = name
         return labels
 
+    def trains(self, start: float | None = None, stop: float | None = None) -> list[np.ndarray]:
+        """Each neuron's spike times (s, sorted), within ``[start, stop)`` where given."""
+        inside = np.ones(self.times_s.size, bool)
+        if start is not None:
+            inside &= self.times_s >= start
+        if stop is not None:
+            inside &= self.times_s < stop
+        t, n = self.times_s[inside], self.neurons[inside]
+        order = np.lexsort((t, n))
+        bounds = np.searchsorted(n[order], np.arange(self.n + 1))
+        return [t[order[bounds[i]:bounds[i + 1]]] for i in range(self.n)]
+
+
+def merged_spans(spans) -> np.ndarray:
+    """``(K, 2)`` spans ``[start, end)`` (s) joined where one ends as the next begins (within 1 µs):
+    one span per stretch of recording, e.g. per reach from a population's rate batches."""
+    out: list[list[float]] = []
+    for start, stop in sorted(map(tuple, np.asarray(spans, float).reshape(-1, 2))):
+        if out and start <= out[-1][1] + 1e-6:
+            out[-1][1] = max(out[-1][1], float(stop))
+        else:
+            out.append([float(start), float(stop)])
+    return np.asarray(out, float).reshape(-1, 2)
+
 
 def _described(meta: dict[str, str], topic: str) -> dict[str, Any]:
     try:
@@ -517,6 +541,7 @@ def to_neo(path: str | Path):
     by_population: dict[str, list] = {name: [] for name in pops}
     spans = read_segments(path)
     recorded = [b for p in pops.values() for b in p.batches]
+    labels = {name: p.assembly_labels() for name, p in pops.items()}
     if not spans and recorded:
         spans = [{"kind": "recording", "start": min(b[0] for b in recorded), "stop": max(b[1] for b in recorded)}]
     for span in spans:
@@ -527,15 +552,9 @@ def to_neo(path: str | Path):
         seg = neo.Segment(name=f"{span.get('kind', 'segment')} {len(block.segments)}", **fields)
         trains = []
         for name, p in pops.items():
-            inside = (p.times_s >= start) & (p.times_s < stop)
-            t_in, n_in = p.times_s[inside], p.neurons[inside]
-            order = np.argsort(n_in, kind="stable")
-            bounds = np.searchsorted(n_in[order], np.arange(p.n + 1))
-            labels = p.assembly_labels()
-            for i in range(p.n):
-                trains.append(neo.SpikeTrain(t_in[order[bounds[i]:bounds[i + 1]]], units=pq.s, t_start=start * pq.s,
-                                             t_stop=stop * pq.s, name=f"{name}[{i}]", population=name, neuron=i,
-                                             assembly=labels[i]))
+            for i, train in enumerate(p.trains(start, stop)):
+                trains.append(neo.SpikeTrain(train, units=pq.s, t_start=start * pq.s, t_stop=stop * pq.s,
+                                             name=f"{name}[{i}]", population=name, neuron=i, assembly=labels[name][i]))
                 by_population[name].append(trains[-1])
         seg.spiketrains = SpikeTrainList(items=trains)
         block.segments.append(seg)
