@@ -181,10 +181,10 @@ class World:
         it tracks: a hanging cord is seen by its pixels, which weigh its high ends (near the
         camera, seen large) above its low middle, so no single geometric depth fits it
         (docs/robot.md, "Deformable object")."""
-        from neurocb.robot.camera import back_project, centroid_px, segment
+        from neurocb.robot.camera import back_project
 
         cam = self.camera
-        c = centroid_px(segment(cam.render(self.data), cam.hsv_ranges), cam.min_area_px)
+        c, _ = cam.locate(cam.render(self.data), self.data)
         origin, mat = self.data.cam_xpos[cam.cam_id], self.data.cam_xmat[cam.cam_id].reshape(3, 3)
         p0, p1 = (back_project(c, cam.intrinsics, d, origin, mat)[:2] for d in (0.0, 1.0))
         slope = p1 - p0
