@@ -112,3 +112,8 @@ class ExperimentConfig(Strict):
     def test(self) -> Controls:
         """The section of the task `neurocb eval` tests (its conditions)."""
         return getattr(self, self.task)
+
+    @property
+    def n_targets(self) -> int:
+        """How many targets the task reaches for: the star's directions, or the deformable ones."""
+        return self.radial.directions if self.task == "radial" else self.deformable.targets

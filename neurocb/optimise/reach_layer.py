@@ -50,8 +50,7 @@ import numpy as np
 from ..config.experiment import ExperimentConfig
 from ..config.optimise import PCStage
 from ..models.controller import Controller
-from ..protocols.pipeline import deformable_targets, make_world, new_cerebellum, smith, start_pose, trained_dm
-from ..protocols.radial import star
+from ..protocols.pipeline import make_world, new_cerebellum, smith, start_pose, task_targets, trained_dm
 from ..protocols.reach import reach
 from ..protocols.stages import Pipeline
 from . import objectives
@@ -77,7 +76,7 @@ def with_camera(experiment: ExperimentConfig, mode: str | None) -> ExperimentCon
 def draw_directions(experiment: ExperimentConfig, n_test: int, rng: np.random.Generator) -> np.ndarray:
     """`n_test` of the task's targets (indices: the star's directions, or the deformable task's
     targets): distinct while there are enough, then with repeats."""
-    n = experiment.radial.directions if experiment.task == "radial" else experiment.deformable.targets
+    n = experiment.n_targets
     if n_test <= n:
         return np.sort(rng.choice(n, size=n_test, replace=False))
     return np.concatenate([np.arange(n), rng.choice(n, size=n_test - n, replace=True)])
@@ -185,11 +184,7 @@ def evaluate_dcn(experiment: ExperimentConfig, directions: np.ndarray, runs_dir:
     cycle_ms = float(experiment.robot.cycle_ms)
     per_window = max(1, int(round(stage.window_ms / cycle_ms)))
     skip = int(round(stage.settle_ms / cycle_ms))
-    if experiment.task == "radial":
-        targets = star(np.asarray(experiment.robot.workspace.centre_m, float), experiment.radial.radius_m,
-                       experiment.radial.directions)
-    else:
-        targets = deformable_targets(p, "optimise")
+    targets = task_targets(p, "optimise")
     tests: list[list[ReachRecord]] = []
     try:
         start_q = start_pose(p, world)

@@ -194,12 +194,21 @@ def training_plan(p: Pipeline) -> list[tuple[int, int, np.ndarray, bool]]:
     after another from rest at the config pose."""
     exp = p.experiment
     if exp.task == "radial":
+        return [(k, r, target, True) for k, target in enumerate(task_targets(p, "training"))
+                for r in range(exp.radial.train_repetitions)]
+    return [(k, r, target, k == 0) for r in range(exp.deformable.train_passes)
+            for k, target in enumerate(task_targets(p, f"training-{r}"))]
+
+
+def task_targets(p: Pipeline, use: str) -> np.ndarray:
+    """The task's targets (m) for one use: the radial star (the same for every use), or a set of
+    deformable targets of that use's own (`deformable_targets`)."""
+    exp = p.experiment
+    if exp.task == "radial":
         from .radial import star
 
-        targets = star(np.asarray(exp.robot.workspace.centre_m, float), exp.radial.radius_m, exp.radial.directions)
-        return [(k, r, target, True) for k, target in enumerate(targets) for r in range(exp.radial.train_repetitions)]
-    return [(k, r, target, k == 0) for r in range(exp.deformable.train_passes)
-            for k, target in enumerate(deformable_targets(p, f"training-{r}"))]
+        return star(np.asarray(exp.robot.workspace.centre_m, float), exp.radial.radius_m, exp.radial.directions)
+    return deformable_targets(p, use)
 
 
 def start_pose(p: Pipeline, world: World) -> np.ndarray:
