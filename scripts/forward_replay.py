@@ -1,6 +1,6 @@
 """How well a cerebellum learns the forward model, without the robot: replay the signals and sensed
 velocities of a finished CB training stage (`cb_training.npz`, direction by direction: every
-repetition of 0°, then of 45°, …, the order docs/cerebellum.md's replays were measured in) into a fresh
+repetition of 0°, then of 45°, …, the order radial training runs them in) into a fresh
 cerebellum built from the experiment (plus `--set` changes), the olive taught exactly as in the
 loop (e(t) = v(t) − ṽ(t − τ)), then score it on the same reaches with learning off: RMS error of
 the matured prediction (units of s_ref) and mean e_pred, per training pass.
