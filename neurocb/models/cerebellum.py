@@ -64,7 +64,7 @@ class Activity:
         the spike count and the network time (s) they come from."""
         r = self.counts * (1000.0 / max(self.steps, 1))
         return {p: {**rate_statistics(r[v.slice]), "spikes": int(self.counts[v.slice].sum()),
-                    "duration_s": self.steps / 1000.0} for p, v in pops.items()}
+                    "duration_s": self.seconds} for p, v in pops.items()}
 
     def pc_dcn_correlation(self) -> dict:
         """Per-cycle spike-count correlation of each Purkinje assembly with the nucleus it inhibits

@@ -100,12 +100,13 @@ def history_free_cerebellum(exp) -> bool:
     return not exp.cb.learn_in_test and _quiet(exp.cerebellum)
 
 
-def run_in_process(p: Pipeline, logger, world_name: str, task, reaches: int, what: str) -> tuple[dict, dict, dict, float]:
+def run_in_process(p: Pipeline, logger, world_name: str, task, reaches: int, what: str) -> tuple[dict, dict, dict]:
     """Every condition of the test on one world (`make_world(p, world_name)`), one after another
     on one log clock: `task(world, controller, clock_s=…, progress=…, on_reach=…)` runs one
     condition's reaches and returns them and the log clock after them. Returns the reaches by
-    condition label, and the intact cerebellum's mean rates, PC–DCN correlation and the network
-    time they are over (s), over its reaches. Shared by the radial and the deformable test."""
+    condition label, and the intact cerebellum's mean rates (each with the network time it is over,
+    `duration_s`) and PC–DCN correlation over its reaches. Shared by the radial and the deformable
+    test."""
     exp = p.experiment
     dm = pl.trained_dm(p)
     cb = pl.trained_cerebellum(p)
@@ -122,4 +123,4 @@ def run_in_process(p: Pipeline, logger, world_name: str, task, reaches: int, wha
     if recorder is not None:
         recorder.close()
     world.close()
-    return results, cb.mean_rates(), cb.pc_dcn_correlation(), cb.activity.seconds
+    return results, cb.mean_rates(), cb.pc_dcn_correlation()

@@ -91,7 +91,7 @@ def deformable_stage(p: Pipeline):
                                 timeout_s=exp.reach.timeout_s, logger=run.log,
                                 noise=lambda k: target_noise(exp.seed, k), **kw)
 
-        results, rates, correlation, seconds = run_in_process(p, run.log, "deformable", task, len(targets),
+        results, rates, correlation = run_in_process(p, run.log, "deformable", task, len(targets),
                                                               "deformable test")
         summaries = {label: summarise(reaches) for label, reaches in results.items()}
         points = pl.reachable_set(pl.babble_stage(p) / pl.BABBLE_FILE, exp.deformable.margin_m)
@@ -111,7 +111,7 @@ def deformable_stage(p: Pipeline):
             "prediction_lead": {label: prediction_lead([[r] for r in results[label]]) for label in results if label != "DM"},
             "pc_dcn_correlation": {"test": correlation, "training": training.get("pc_dcn_correlation")},
             "rates": {"cerebellum_test": rates, "cerebellum_training": training["rates"]},
-            "rates_over": {"cerebellum_test": {"what": "every DM+CB test reach", "network_time_s": seconds},
+            "rates_over": {"cerebellum_test": pl.rates_over("every DM+CB test reach", rates),
                            "cerebellum_training": training.get("rates_over")},
         }
         return metrics

@@ -120,12 +120,12 @@ def radial_stage(p: Pipeline):
         centre = np.asarray(exp.robot.workspace.centre_m, float)
         targets = star(centre, exp.radial.radius_m, exp.radial.directions)
         if p.jobs > 1 and history_free_dm(exp):
-            results, rates, correlation, seconds = radial_parallel.run(p, run.log, p.jobs)
+            results, rates, correlation = radial_parallel.run(p, run.log, p.jobs)
         else:
             if p.jobs > 1:
                 p.log("radial: DM has noise or scheduled inputs, which tie each reach to the ones before: "
                       "running in this process")
-            results, rates, correlation, seconds = _run_in_process(p, run.log, centre, targets)
+            results, rates, correlation = _run_in_process(p, run.log, centre, targets)
         summaries = {label: summarise(reaches) for label, reaches in results.items()}
         _save(run.artefact(RADIAL_FILE), results)
         training = json.loads((cb_dir / "metrics.json").read_text())
@@ -139,7 +139,7 @@ def radial_stage(p: Pipeline):
             "prediction_lead": {label: prediction_lead(results[label]) for label in results if label != "DM"},
             "pc_dcn_correlation": {"test": correlation, "training": training.get("pc_dcn_correlation")},
             "rates": {"cerebellum_test": rates, "cerebellum_training": training["rates"]},
-            "rates_over": {"cerebellum_test": {"what": "every DM+CB test reach", "network_time_s": seconds},
+            "rates_over": {"cerebellum_test": pl.rates_over("every DM+CB test reach", rates),
                            "cerebellum_training": training.get("rates_over")},
         }
         if LESIONED in summaries:
@@ -156,10 +156,10 @@ def radial_stage(p: Pipeline):
     return p.stage("radial", radial_key(p), compute)
 
 
-def _run_in_process(p: Pipeline, logger, centre: np.ndarray, targets: np.ndarray) -> tuple[dict, dict, dict, float]:
+def _run_in_process(p: Pipeline, logger, centre: np.ndarray, targets: np.ndarray) -> tuple[dict, dict, dict]:
     """Every condition on one world, one after another on one log clock (`conditions.run_in_process`):
-    the reaches by label, [direction][repetition], and the intact cerebellum's mean rates, PC–DCN
-    correlation and the network time they are over (s)."""
+    the reaches by label, [direction][repetition], and the intact cerebellum's mean rates and PC–DCN
+    correlation."""
     exp = p.experiment
 
     def noise(k: int, r: int):

@@ -133,6 +133,13 @@ CB_TRAINING_FILE = "cb_training.npz"
 fed, one row per cycle), ``v_sensed``, ``t_s`` and ``x_true``; written in the order the reaches ran."""
 
 
+def rates_over(what: str, rates: dict | None) -> dict:
+    """metrics.json's statement of what a set of mean rates is over: `what` (in words) and the
+    network time (s) every population's rate shares (`Activity.mean_rates`' ``duration_s``)."""
+    seconds = next(iter(rates.values()))["duration_s"] if rates else 0.0
+    return {"what": what, "network_time_s": seconds}
+
+
 def training_reaches(path: Path) -> list[dict]:
     """The reaches of a CB stage's `CB_TRAINING_FILE`, in the order they ran: per reach its
     ``direction``, ``repetition``, ``signals`` ({name: per-cycle array}) and ``sensed`` velocity."""
@@ -402,9 +409,10 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
         cb.save(run.artefact(CB_FILE))
         np.savez_compressed(run.artefact(CB_TRAINING_FILE), **arrays)
         e = np.array([[t["e_pred_deg"] for t in trials if t["repetition"] == r] for r in range(reps)])
+        rates = cb.mean_rates()
         metrics = {"trials": trials, "e_pred_by_repetition_deg": np.nanmean(e, axis=1).tolist(),
-                   "rates": cb.mean_rates(), "pc_dcn_correlation": cb.pc_dcn_correlation(),
-                   "rates_over": {"what": "every training reach", "network_time_s": cb.activity.seconds},
+                   "rates": rates, "pc_dcn_correlation": cb.pc_dcn_correlation(),
+                   "rates_over": rates_over("every training reach", rates),
                    "control_law": law_gains(exp), "prediction_delay_cycles": predictor.tau}
         if lesion is None:
             kept = [k for k, x in enumerate(inputs) if len(x)]

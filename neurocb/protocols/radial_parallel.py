@@ -219,7 +219,7 @@ def run(p: Pipeline, logger, jobs: int) -> tuple[dict, dict | None, dict | None]
     run_pool(run_unit, [ordered[i] for i in by_cost], jobs, on_report=on_report, on_result=on_result)
     replay.close()
     if not intact:
-        return results, None, None, 0.0
+        return results, None, None
     done = [intact[k] for k in sorted(intact)]
     activity = functools.reduce(operator.add, (r.activity for r in done))
-    return results, activity.mean_rates(done[0].pops), activity.pc_dcn_correlation(), activity.seconds
+    return results, activity.mean_rates(done[0].pops), activity.pc_dcn_correlation()
