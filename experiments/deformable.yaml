@@ -1,7 +1,9 @@
 # The deformable-object experiment (docs/model.md §10): the hanging cord's centroid, seen by the
 # camera, servoed to 10 targets drawn from its own reachable set, one after another; DM alone vs
 # DM + cerebellum, with the radial test's controls (the cerebellum lesioned, an ideal model).
-# Networks, cerebellum and control law are the radial experiment's (experiments/radial.yaml).
+# Networks and cerebellum are the radial experiment's (experiments/radial.yaml); the control law is
+# its previous design (integral alone, v* from the seen centroid), which did better here than the
+# radial one (docs/cerebellum.md, "Control laws").
 kind: experiment
 name: deformable
 task: deformable

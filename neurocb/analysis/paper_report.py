@@ -142,8 +142,7 @@ def write_report(target: str | Path, out: str | Path, runs_dir: str | Path | Non
           f"{replayed[0].upper()}{replayed[1:]}, once as trained and once with every Golgi→granule weight 0. The mossy fibres are the "
           "same in both (Golgi cells inhibit granule cells only); the label of each panel gives its mean rate.")
     steps = min(REPLAYED_MS, len(with_golgi.v))
-    pc_names = list(with_golgi.assemblies["PC"])
-    pc_names = pc_names[:1]
+    pc_names = list(with_golgi.assemblies["PC"])[:1]
     first = [with_golgi.assemblies["PC"][name][0] for name in pc_names]
     _save(plots.phase_portrait(with_golgi.v[:steps, first], with_golgi.u[:steps, first],
                                labels=[f"PC {name} (neuron {i})" for name, i in zip(pc_names, first)],

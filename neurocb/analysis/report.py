@@ -417,10 +417,10 @@ def _phase_figures(data: RunData, out_dir: Path) -> list[Path]:
             at = (ee_t >= r.start_s - 1e-9) & (ee_t <= r.end_s + 1e-9)
             panels[phase].append((ee_t[at] - r.start_s,
                                   np.linalg.norm(ee_xy[at, :2] - np.asarray(r.target_m), axis=1), r.direction))
-        ran = [r for r in reaches if any(np.any((t >= r.start_s) & (t < r.end_s)) for t, _ in data.spikes.values())]
-        if not ran:
+        first = next((r for r in reaches if any(np.any((t >= r.start_s) & (t < r.end_s))
+                                                for t, _ in data.spikes.values())), None)
+        if first is None:
             continue
-        first = ran[0]
         one = _window(data, first.start_s, max(first.end_s, first.start_s + 1e-3))
         to = f"target {first.direction}" if first.numbered else f"{360 * first.direction / directions:g}°"
         what = f"{phase}, reach to {to} (repetition {first.repetition + 1}), {one.t1:.2f} s"
