@@ -4,9 +4,16 @@ deviation and execution time, the cerebellum against its lesion and against DM a
 smaller or shorter, and in how many directions), its share of the ideal model's gain, how far its
 prediction leads the sensed velocity, and the PC–DCN partner correlation.
 
-    python scripts/radial_table.py runs/radial [--by seed|dead_time|lesions]
+    python scripts/radial_table.py runs/radial
+    python scripts/radial_table.py runs/radial --bound
 
-Nothing is recomputed: every figure is read from metrics.json.
+`--bound` judges the ideal forward model by the same bars instead: how much straighter and faster
+it is than the lesion and than DM alone (and in how many directions), and how much straighter it
+is than the spiking network, which bounds what a perfect cerebellar cortex could still add on top
+of the nuclei (so what freezing PF plasticity could cost at most). A bar the ideal model misses is
+one no forward model in this loop meets.
+
+Nothing is recomputed from trajectories: every figure is read from metrics.json.
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ from pathlib import Path
 import yaml
 
 from neurocb.analysis.tables import condition_cell
+from neurocb.protocols.evaluate import improvement
 
 
 def _versus(share: dict, key: str, a: str, b: str) -> str:
@@ -26,6 +34,27 @@ def _versus(share: dict, key: str, a: str, b: str) -> str:
     if x is None or y is None or x != x or y != y:
         return "–"
     return f"{100 * (1 - y / x):+.0f} % ({share[key]['directions_better']})"
+
+
+def _pair(c: dict, before: str, after: str) -> str:
+    """`after` against `before` on both of the paper's figures, as `_versus` writes them."""
+    share = {name: improvement(c[before], c[after], key, ("a", "b"))
+             for key, name in (("max_deviation_m", "max_deviation"), ("execution_time_s", "execution_time"))}
+    return f"{_versus(share, 'max_deviation', 'a', 'b')} / {_versus(share, 'execution_time', 'a', 'b')}"
+
+
+def bound(found: list) -> None:
+    print("| seed | dead time | ideal model | ideal vs lesioned: deviation / time (directions) "
+          "| ideal vs DM: deviation / time (directions) | DM + CB's deviation above the ideal model's |")
+    print("|---" * 6 + "|")
+    for _, cfg, m in found:
+        c = m["conditions"]
+        if "ideal model" not in c:
+            continue
+        dev = improvement(c["ideal model"], c["DM+CB"], "max_deviation_m", ("ideal", "dmcb"))
+        excess = 100 * (dev["dmcb"] / dev["ideal"] - 1)
+        print(f"| {cfg['seed']} | {cfg['robot']['sensors']['dead_time_cycles']} | {condition_cell(c['ideal model']['mean'])} | "
+              f"{_pair(c, 'CB lesioned', 'ideal model')} | {_pair(c, 'DM', 'ideal model')} | {excess:+.0f} % |")
 
 
 def rows(root: Path):
@@ -39,10 +68,14 @@ def rows(root: Path):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("root", type=Path, help="an experiment's runs folder, e.g. runs/radial")
+    parser.add_argument("--bound", action="store_true",
+                        help="judge the ideal forward model by the same bars (what no forward model exceeds)")
     args = parser.parse_args()
     found = list(rows(args.root))
     if not found:
         raise SystemExit(f"{args.root}: no finished radial test runs (*-radial/metrics.json)")
+    if args.bound:
+        return bound(found)
     labels = list(found[0][2]["conditions"])
     print("| seed | dead time | " + " | ".join(labels) + " | DM + CB vs lesioned: deviation / time (directions) "
           "| DM + CB vs DM: deviation / time (directions) | share of ideal (deviation, time) | lead / τ (cycles) "

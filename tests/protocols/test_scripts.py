@@ -71,3 +71,31 @@ def test_the_deformable_object_script_measures_the_cord():
     lag = float(re.search(r"during the move: max ([\d.]+) mm", done.stdout).group(1))
     assert 8.0 <= gap <= 17.0 and 0.5 <= lag <= 6.0, done.stdout
     assert "within 1 mm not within 1 s" in done.stdout, done.stdout
+
+
+def test_the_radial_table_judges_the_ideal_model_by_the_same_bars(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    table = _script("radial_table")
+
+    def condition(devs_mm, times_s):
+        rows = [{"success": 1.0, "max_deviation_m": d / 1000, "execution_time_s": t, "where_max_deviation": 0.5}
+                for d, t in zip(devs_mm, times_s)]
+        mean = {k: sum(r[k] for r in rows) / len(rows) for k in ("max_deviation_m", "execution_time_s")}
+        return {"per_direction": rows, "mean": {**mean, "success": 1.0}}
+
+    conditions = {"DM": condition([4, 4, 4, 4], [3, 3, 3, 3]), "DM+CB": condition([3, 3, 3, 3], [2, 2, 2, 2]),
+                  "CB lesioned": condition([8, 8, 8, 8], [2, 2, 2, 2]),
+                  "ideal model": condition([2, 2, 2, 5], [2, 2, 1, 1])}
+    run = tmp_path / "20260101-000000-radial"
+    run.mkdir()
+    (run / "metrics.json").write_text(json.dumps({"conditions": conditions}))
+    (run / "config.yaml").write_text(yaml.safe_dump({"seed": 7, "robot": {"sensors": {"dead_time_cycles": 3}}}))
+    table.bound(list(table.rows(tmp_path)))
+    row = capsys.readouterr().out.splitlines()[2]
+    # ideal mean 2.75 mm / 1.5 s: against the lesion (8 mm / 2 s) 66 % straighter in 4 directions and
+    # 25 % faster in 2; against DM (4 mm / 3 s) 31 % straighter in 3, 50 % faster in 4; DM + CB's
+    # 3 mm is 9 % above the ideal model's 2.75
+    assert row == ("| 7 | 3 | 2.8 mm / 1.50 s | +66 % (4) / +25 % (2) | +31 % (3) / +50 % (4) | +9 % |"), row
