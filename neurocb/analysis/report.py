@@ -1,6 +1,7 @@
 """Figures of a run directory: read ``log.mcap`` and ``config.yaml``, write PNGs to ``figures/``.
 
-The reading goes through :mod:`neurocb.runs` (``summarize``, ``spike_raster``, ``read_topic``, ``channel_metadata``);
+The reading goes through :mod:`neurocb.runs` (``summarize``, ``described_populations``, ``spike_raster``,
+``read_rates``, ``read_topic``);
 the drawing through the pure functions of :mod:`neurocb.analysis.plots`. Population sizes and
 assemblies come from the run's resolved ``config.yaml``: a ``kind: network`` config, a
 ``kind: dm`` one (network under ``network:``) or a ``kind: experiment`` one (cerebellum under
@@ -36,7 +37,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..runs import channel_metadata, read_topic, spike_raster, summarize
+from ..runs import described_populations, read_rates, read_topic, spike_raster, summarize
 from .phases import Reach, phase_order, radial_test_reaches, training_reaches
 from .rates import RunRates, clip_spans, rates_over, recorded_spans, what_was_recorded
 
@@ -206,12 +207,10 @@ def load_run_data(
     summary = summarize(log)
     topics = summary["topics"]
     logged = [t.split("/")[2] for t in topics if t.startswith("/snn/") and t.endswith("/spikes")]
-    described = channel_metadata(log)
-    for pop in logged:
-        meta = described.get(f"/snn/{pop}/spikes", {})
-        if pop not in sizes and "n" in meta:
-            sizes[pop] = int(meta["n"])
-            assemblies.setdefault(pop, {k: tuple(v) for k, v in json.loads(meta.get("assemblies", "{}")).items()})
+    for pop, described in described_populations(log).items():
+        if pop not in sizes:
+            sizes[pop] = described["n"]
+            assemblies.setdefault(pop, described["assemblies"])
     logged_rates = [t.split("/")[2] for t in topics if t.startswith("/snn/") and t.endswith("/rate")]
     available = list(dict.fromkeys(
         [p for p in sizes if p in logged or p in logged_rates]
@@ -249,24 +248,12 @@ def load_run_data(
         if pop not in sizes:
             sizes[pop] = int(n.max()) + 1 if n.size else 1
     rate_times, rates = {}, {}
-    for pop in available:
-        if pop not in logged_rates:
-            continue
-        times, means = [], []
-        for t, msg in read_topic(log, f"/snn/{pop}/rate"):
-            m = msg.get("mean_hz")
-            if "t" in msg:  # neurocb.PopulationRateSeries: a batch of windows
-                for tk, mk in zip(msg["t"], m):
-                    if lo <= tk < hi:
-                        times.append(float(tk))
-                        means.append(np.nan if mk is None else float(mk))
-            elif lo <= t < hi:
-                times.append(t)
-                means.append(np.nan if m is None else float(m))
-            if pop not in sizes and msg.get("rate_hz") is not None:
-                sizes[pop] = len(msg["rate_hz"])
-        rate_times[pop] = np.asarray(times, dtype=np.float64)
-        rates[pop] = np.asarray(means, dtype=np.float64)
+    for pop in (p for p in available if p in logged_rates):
+        series = read_rates(log, pop)
+        keep = (series["t_s"] >= lo) & (series["t_s"] < hi)
+        rate_times[pop], rates[pop] = series["t_s"][keep], series["mean_hz"][keep]
+        if pop not in sizes and series["n"] is not None:
+            sizes[pop] = series["n"]
 
     info: dict[str, Any] = {}
     if (run_dir / "run.json").is_file():

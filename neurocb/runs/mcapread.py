@@ -481,11 +481,19 @@ def read_population(path: str | Path, pop: str, metadata: dict[str, dict[str, st
     return Population(name=pop, times_s=times, neurons=neurons, batches=spans, **described)
 
 
+def described_populations(path: str | Path, metadata: dict[str, dict[str, str]] | None = None) -> dict[str, dict]:
+    """What each spike channel that describes itself says of its population, in channel order:
+    ``{pop: {"n", "dt_s", "window_s", "assemblies", "first_neuron"}}`` (a log of an older
+    version, whose channels carry no description, gives ``{}``)."""
+    meta = metadata if metadata is not None else channel_metadata(path)
+    return {topic.split("/")[2]: _described(m, topic) for topic, m in meta.items()
+            if topic.startswith("/snn/") and topic.endswith("/spikes") and "n" in m}
+
+
 def read_populations(path: str | Path) -> dict[str, Population]:
     """Every described population of the log (:func:`read_population`), in channel order."""
     meta = channel_metadata(path)
-    names = [t.split("/")[2] for t in meta if t.startswith("/snn/") and t.endswith("/spikes") and "n" in meta[t]]
-    return {name: read_population(path, name, meta) for name in names}
+    return {name: read_population(path, name, meta) for name in described_populations(path, meta)}
 
 
 def read_segments(path: str | Path, kind: str | None = None) -> list[dict[str, Any]]:
@@ -498,12 +506,19 @@ def read_segments(path: str | Path, kind: str | None = None) -> list[dict[str, A
 
 
 def read_rates(path: str | Path, pop: str) -> dict[str, Any]:
-    """Population `pop`'s windowed rates (``neurocb.PopulationRateSeries``) as arrays:
-    ``t_s`` (window starts), ``length_s``, ``mean_hz`` and ``assemblies`` ``{name: mean_hz}``;
-    NaN where a window had no value."""
-    t, length, mean, assemblies = [], [], [], {}
+    """Population `pop`'s windowed rates as arrays, from either rate schema on ``/snn/<pop>/rate``
+    (``neurocb.PopulationRateSeries`` batches, or one ``neurocb.PopulationRate`` message per
+    window): ``t_s`` (window starts), ``length_s``, ``mean_hz``, ``assemblies``
+    ``{name: mean_hz}`` (batches only) and ``n``, the neurons a message's ``rate_hz`` lists (None if
+    none does); NaN where a window had no value."""
+    t, length, mean, assemblies, n = [], [], [], {}, None
     for _, msg in read_topic(path, f"/snn/{pop}/rate"):
+        if n is None and msg.get("rate_hz") is not None:
+            n = len(msg["rate_hz"])
         if "t" not in msg:
+            t.append(msg["t0"])
+            length.append(msg["window"])
+            mean.append(msg.get("mean_hz"))
             continue
         t += msg["t"]
         length += msg.get("length") or list(np.diff(np.append(msg["t"], msg["t_end"])))
@@ -512,7 +527,7 @@ def read_rates(path: str | Path, pop: str) -> dict[str, Any]:
             assemblies.setdefault(a["name"], []).extend(a["mean_hz"])
     as_float = lambda v: np.array([np.nan if x is None else x for x in v], float)  # noqa: E731
     return {"t_s": np.asarray(t, float), "length_s": np.asarray(length, float), "mean_hz": as_float(mean),
-            "assemblies": {k: as_float(v) for k, v in assemblies.items()}}
+            "assemblies": {k: as_float(v) for k, v in assemblies.items()}, "n": n}
 
 
 def to_neo(path: str | Path):

@@ -197,6 +197,34 @@ def test_rates_come_back_with_each_window_length(tmp_path, rng):
     assert set(rates["assemblies"]) == {"a", "b"} and rates["mean_hz"].tolist() == [7.0] * 6
 
 
+def test_rates_logged_one_window_a_message_read_back_alike(tmp_path):
+    from neurocb.runs import read_rates
+
+    path = tmp_path / "log.mcap"
+    with McapLogger(path) as log:
+        for k, rates in enumerate(([1.0, 3.0, 5.0], [np.nan, 4.0, 8.0], [0.0, 0.0, 0.0])):
+            log.rates("pc", 0.02 * k, np.array(rates), 0.02)
+    read = read_rates(path, "pc")
+    np.testing.assert_allclose(read["t_s"], [0.0, 0.02, 0.04])
+    np.testing.assert_allclose(read["length_s"], [0.02] * 3)
+    # a window with a NaN neuron has no population mean
+    np.testing.assert_allclose(read["mean_hz"], [3.0, np.nan, 0.0])
+    assert read["n"] == 3 and read["assemblies"] == {}
+
+
+def test_described_populations_are_what_the_channels_say(tmp_path, rng):
+    from neurocb.runs import described_populations
+
+    path = tmp_path / "log.mcap"
+    _described_session(path, rng)
+    described = described_populations(path)
+    assert list(described) == ["P"]
+    assert described["P"]["n"] == 5 and described["P"]["assemblies"] == {"a": (0, 2), "b": (2, 5)}
+    old = tmp_path / "old.mcap"
+    _write_session(old, rng)
+    assert described_populations(old) == {}
+
+
 def test_neo_block_has_a_segment_per_reach_and_a_train_per_neuron(tmp_path, rng):
     neo = pytest.importorskip("neo")
     from neurocb.runs import read_segments, to_neo
