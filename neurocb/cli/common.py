@@ -32,6 +32,23 @@ RunsDirLookupOption = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR"
                                    "radial/20261215-103754-radial (default ./runs).")
 
 
+BACKENDS = ("auto", "numpy", "numba")
+
+
+def _checked_backend(value: str) -> str:
+    if value not in BACKENDS:
+        fail(f"--backend: expected {', '.join(BACKENDS[:-1])} or {BACKENDS[-1]}, got {value!r}")
+    return value
+
+
+BackendOption = typer.Option("auto", callback=_checked_backend, help="The simulator's kernel: auto | numpy | numba.")
+
+
+def with_seed(overrides: list[str] | None, seed: int | None) -> list[str]:
+    """The `--set` overrides, with `--seed` (if given) last, so that it wins."""
+    return [*(overrides or ()), *([f"seed={seed}"] if seed is not None else [])]
+
+
 class Terminated(KeyboardInterrupt):
     """SIGTERM, handled as Ctrl-C is: the running stage is marked interrupted, its log finished,
     worker processes ended; the exit status is 143 (128 + 15) instead of 130."""

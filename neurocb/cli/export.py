@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from .common import RunsDirLookupOption, SetOption, fail, find_run_dir, load, out, parse_duration_ms
+from .common import RunsDirLookupOption, SetOption, fail, find_run_dir, load, out, parse_duration_ms, with_seed
 
 FORMATS = {"nwb": "a run directory as one NWB file (Neurodata Without Borders; extra 'nwb')",
            "pynn": "a network config as a PyNN script for NEST (extra 'nest' to run it)"}
@@ -61,7 +61,7 @@ def _pynn(config: Path, out_path: Path | None, duration: str, seed: int | None, 
 
     if out_path is None:
         fail("--out: --to pynn needs the script's path, e.g. --out net_pynn.py")
-    cfg = load(config, [*(overrides or ()), *([f"seed={seed}"] if seed is not None else [])], expect=NetworkConfig)
+    cfg = load(config, with_seed(overrides, seed), expect=NetworkConfig)
     done = write_pynn_script(cfg, out_path, duration_ms=parse_duration_ms(duration), source=str(config))
     out.print(f"wrote {out_path}: {len(done.synapses)} projections, {sum(done.synapses.values())} synapses; "
               f"run it with: python {out_path}", markup=False, highlight=False)

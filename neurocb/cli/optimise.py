@@ -13,7 +13,7 @@ import typer
 from rich.progress import TextColumn
 
 from . import tables
-from .common import RunsDirOption, SetOption, err, fail, interrupted_status, out, progress
+from .common import BackendOption, RunsDirOption, SetOption, err, fail, interrupted_status, out, progress
 
 
 def register(app: typer.Typer) -> None:
@@ -31,7 +31,7 @@ def register(app: typer.Typer) -> None:
                                                         help="Spark master URL for --spark, e.g. local[4] or spark://host:7077."),
                  fresh: bool = typer.Option(False, "--fresh", help="Start from trial 0, ignoring earlier runs of the stage."),
                  overrides: Optional[list[str]] = SetOption,
-                 backend: str = typer.Option("auto", help="auto | numpy | numba"),
+                 backend: str = BackendOption,
                  jobs: Optional[int] = typer.Option(
                      None, "--jobs", min=1, help="Worker processes for a stage's batch of suggestions (its `batch`; "
                      "default: the cores available). The results do not depend on it."),
@@ -46,8 +46,6 @@ def register(app: typer.Typer) -> None:
             fail("give exactly one of --layer mf|gc|pc|dcn and --all")
         if layer is not None and layer not in LAYERS:
             fail(f"--layer: expected one of {', '.join(LAYERS)}, got {layer!r}")
-        if backend not in ("auto", "numpy", "numba"):
-            fail(f"--backend: expected auto, numpy or numba, got {backend!r}")
         if master is not None and not spark_on:
             fail(f"unexpected argument {master!r} (a Spark master URL goes after --spark)")
         spark = (master or "local[2]") if spark_on else None

@@ -8,7 +8,7 @@ from typing import Optional
 import typer
 
 from ..config import NetworkConfig, config_hash, dump_yaml
-from .common import RunsDirOption, SetOption, fail, interrupted_status, load, out, parse_duration_ms, progress
+from .common import BackendOption, RunsDirOption, SetOption, fail, interrupted_status, load, out, parse_duration_ms, progress, with_seed
 from .tables import population_rates
 
 
@@ -16,7 +16,7 @@ def simulate(config: Path = typer.Argument(..., help="A network config (kind: ne
              duration: str = typer.Option("10s", "--duration", "-d", help="Simulated time, e.g. 10s or 500ms."),
              overrides: Optional[list[str]] = SetOption,
              seed: Optional[int] = typer.Option(None, help="Override the config's seed."),
-             backend: str = typer.Option("auto", help="auto | numpy | numba"),
+             backend: str = BackendOption,
              name: str = typer.Option("simulate", help="Run name (the folder's suffix)."),
              runs_dir: Optional[Path] = RunsDirOption,
              mcap: bool = typer.Option(True, help="Write spikes and rates to log.mcap.")) -> None:
@@ -30,10 +30,7 @@ def simulate(config: Path = typer.Argument(..., help="A network config (kind: ne
     if not RUN_NAME.fullmatch(name):
         fail(f"--name {name!r}: expected one path component of letters, digits, '.', '_' or '-' "
              "(not starting with '.', '_' or '-')")
-    cfg: NetworkConfig = load(config, (overrides or []) + ([f"seed={seed}"] if seed is not None else []),
-                              expect=NetworkConfig)
-    if backend not in ("auto", "numpy", "numba"):
-        fail(f"--backend: expected auto, numpy or numba, got {backend!r}")
+    cfg: NetworkConfig = load(config, with_seed(overrides, seed), expect=NetworkConfig)
     try:
         check_size(cfg)
     except NetworkTooLarge as exc:
