@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 import pprint
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -326,18 +327,9 @@ def _render(cfg, net, duration_ms, source, notes, populations, start, changes, v
 
 
 def _wrap(line: str, width: int = 100) -> str:
-    if len(line) <= width:
-        return line
-    words, out, cur = line.split(" "), [], ""
-    indent = "  " if line.startswith("- ") else ""
-    for w in words:
-        if cur and len(cur) + 1 + len(w) > width:
-            out.append(cur)
-            cur = indent + w
-        else:
-            cur = f"{cur} {w}" if cur else w
-    out.append(cur)
-    return "\n".join(out)
+    """A header line folded at `width`, a list item's continuation indented under its text."""
+    return textwrap.fill(line, width, subsequent_indent="  " if line.startswith("- ") else "",
+                         break_long_words=False, break_on_hyphens=False)
 
 
 _CODE = '''
