@@ -9,12 +9,11 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 from matplotlib.transforms import blended_transform_factory
 
 from ..reference import reference_for
-from .style import BIOLOGY_COLOUR, PAPER_STYLE, new_figure, pop_colour, time_range
+from .style import new_figure, pop_colour, reference_handles, reference_lines, time_range
 
 
 def raster(
@@ -222,8 +221,7 @@ def population_rates(
     fig = new_figure(width_in, 1.0 + 1.45 * len(order))
     axes = fig.subplots(len(order), 1, sharex=True, squeeze=False)[:, 0]
     have_max = False
-    have_band = have_tick = False
-    have_paper = False
+    drawn: set[str] = set()
     for k, (ax, pop) in enumerate(zip(axes, order)):
         colour = pop_colour(pop, k)
         t, r = series_t[pop], series_r[pop]
@@ -241,19 +239,9 @@ def population_rates(
         if ref is not None:
             to_axes = blended_transform_factory(ax.transAxes, ax.transData)
             for value in ref.values:
-                ax.axhline(value.paper_hz, gid=f"paper:{value.stat}", **PAPER_STYLE)
+                drawn.add(reference_lines(ax, value, band_alpha=0.08))
                 ax.text(1.004, value.paper_hz, f"{value.paper_hz:g}", transform=to_axes,
                         ha="left", va="center", fontsize=7.5, color="0.25", clip_on=False)
-                have_paper = True
-                blo, bhi = value.biology_hz
-                if bhi > blo:
-                    ax.axhspan(blo, bhi, color=BIOLOGY_COLOUR, alpha=0.08, lw=0,
-                               gid=f"biology:{value.stat}", zorder=0)
-                    have_band = True
-                else:
-                    ax.axhline(blo, color=BIOLOGY_COLOUR, ls=":", lw=1.2,
-                               gid=f"biology:{value.stat}")
-                    have_tick = True
                 labels.append(f"{value.label} {value.paper_hz:g} Hz (biology {value.biology})")
         ax.set_ylabel(f"{pop}\n(Hz)", rotation=0, ha="right", va="center", fontsize=9)
         ax.relim(visible_only=True)  # a hidden raw line must not set the y range
@@ -274,12 +262,8 @@ def population_rates(
         handles.append(Line2D([], [], color="0.3", lw=0.6, alpha=0.35, label="population mean per window"))
     if have_max:
         handles.append(Line2D([], [], color="0.3", lw=1.0, ls=":", label="busiest neuron"))
-    if have_paper:
-        handles.append(Line2D([], [], label="paper's model (docs/model.md §10)", **PAPER_STYLE))
-    if have_band:
-        handles.append(Patch(color=BIOLOGY_COLOUR, alpha=0.25, label="biology cited (range)"))
-    if have_tick:
-        handles.append(Line2D([], [], color=BIOLOGY_COLOUR, ls=":", lw=1.2, label="biology cited (value)"))
+    if drawn:
+        handles += reference_handles(drawn, "paper's model (docs/model.md §10)")
     fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 4), fontsize=8,
                frameon=False)
     if title:

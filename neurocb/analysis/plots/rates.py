@@ -14,7 +14,7 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 
 from ..reference import reference_for
-from .style import BIOLOGY_COLOUR, PAPER_STYLE, new_figure, pop_colour
+from .style import BIOLOGY_COLOUR, PAPER_STYLE, new_figure, pop_colour, reference_handles, reference_lines
 
 
 class RateRow(NamedTuple):
@@ -102,24 +102,15 @@ def rates_vs_paper(measured: Mapping[str, Mapping[str, Any]], *, title: str | No
     ax.set_yticks(range(len(pops)), list(reversed(pops)))
     ax.set_xlabel("firing rate (Hz)")
     ax.grid(axis="x", color="0.92", lw=0.6)
-    bands = any(v.biology_hz[1] > v.biology_hz[0] for p in pops for v in (reference_for(p).values if reference_for(p) else ()))
-    ticks = any(v.biology_hz[1] <= v.biology_hz[0] for p in pops for v in (reference_for(p).values if reference_for(p) else ()))
+    kinds = {"band" if v.biology_hz[1] > v.biology_hz[0] else "tick"
+             for p in pops for v in (reference_for(p).values if reference_for(p) else ())}
     fig.legend(handles=[Patch(color="0.5", alpha=0.6, label="ours, population mean"),
                         Line2D([], [], marker="o", ls="", color="0.3", label="ours, busiest neuron"),
-                        *_reference_handles(bands, ticks)],
+                        *reference_handles(kinds)],
                fontsize=7, loc="outside lower center", ncol=3, frameon=False)
     if title:
         ax.set_title(title)
     return fig
-
-
-def _reference_handles(have_band: bool, have_tick: bool) -> list:
-    handles = [Line2D([], [], **PAPER_STYLE, label="paper's model")]
-    if have_band:
-        handles.append(Patch(color=BIOLOGY_COLOUR, alpha=0.3, label="biology cited (range)"))
-    if have_tick:
-        handles.append(Line2D([], [], color=BIOLOGY_COLOUR, lw=1.5, ls=":", label="biology cited (value)"))
-    return handles
 
 
 def rates_over_training(
@@ -144,22 +135,14 @@ def rates_over_training(
     fig = new_figure(6.4, 1.9 * len(pops) + 0.9)
     axes = fig.subplots(len(pops), 1, sharex=True, squeeze=False)[:, 0]
     x = np.asarray(x, dtype=np.float64)
-    have_band = have_tick = False
+    drawn: set[str] = set()
     for ax, pop in zip(axes, pops):
         colour = pop_colour(pop)
         ax.plot(x, np.asarray(rates[pop], float), "o-", color=colour, ms=4, gid=pop)
         if test and pop in test:
             ax.axhline(test[pop], color=colour, lw=1.0, ls="-.", gid=f"{pop}:test")
         ref = reference_for(pop)
-        for value in ref.values if ref else ():
-            ax.axhline(value.paper_hz, **PAPER_STYLE)
-            lo, hi = value.biology_hz
-            if hi > lo:
-                ax.axhspan(lo, hi, color=BIOLOGY_COLOUR, alpha=0.12, lw=0, zorder=0)
-                have_band = True
-            else:
-                ax.axhline(lo, color=BIOLOGY_COLOUR, lw=1.5, ls=":")
-                have_tick = True
+        drawn.update(reference_lines(ax, value, band_alpha=0.12) for value in (ref.values if ref else ()))
         ax.set_ylabel(f"{pop} mean rate (Hz)", fontsize=9)
         ax.set_ylim(bottom=0)
         ax.grid(color="0.92", lw=0.6)
@@ -168,7 +151,7 @@ def rates_over_training(
     handles = [Line2D([], [], marker="o", color="0.3", ms=4, label="ours, each training repetition")]
     if test:
         handles.append(Line2D([], [], color="0.3", ls="-.", label="ours, during the DM + CB test"))
-    fig.legend(handles=handles + _reference_handles(have_band, have_tick), loc="outside lower center", ncol=3,
+    fig.legend(handles=handles + reference_handles(drawn), loc="outside lower center", ncol=3,
                fontsize=8, frameon=False)
     if title:
         fig.suptitle(title)

@@ -36,6 +36,34 @@ PAPER_STYLE = {"color": "0.25", "linestyle": "--", "linewidth": 1.0}
 BIOLOGY_COLOUR = "tab:green"
 
 
+def reference_lines(ax, value, *, band_alpha: float = 0.1) -> str:
+    """Draw one reference rate of a population (`analysis.reference`) across a time-series axes:
+    the paper's model value as a dashed line, the biology it cites as a band (a range) or a
+    dotted line (one value), with gids ``paper:<stat>`` and ``biology:<stat>``. Returns
+    ``"band"`` or ``"tick"``, the kind the legend must explain (`reference_handles`)."""
+    ax.axhline(value.paper_hz, gid=f"paper:{value.stat}", **PAPER_STYLE)
+    lo, hi = value.biology_hz
+    if hi > lo:
+        ax.axhspan(lo, hi, color=BIOLOGY_COLOUR, alpha=band_alpha, lw=0, gid=f"biology:{value.stat}", zorder=0)
+        return "band"
+    ax.axhline(lo, color=BIOLOGY_COLOUR, ls=":", lw=1.2, gid=f"biology:{value.stat}")
+    return "tick"
+
+
+def reference_handles(kinds, paper_label: str = "paper's model") -> list:
+    """Legend entries for the paper's value and the kinds of biology drawn (`reference_lines`'s
+    ``"band"`` and ``"tick"``)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [Line2D([], [], **PAPER_STYLE, label=paper_label)]
+    if "band" in kinds:
+        handles.append(Patch(color=BIOLOGY_COLOUR, alpha=0.3, label="biology cited (range)"))
+    if "tick" in kinds:
+        handles.append(Line2D([], [], color=BIOLOGY_COLOUR, lw=1.2, ls=":", label="biology cited (value)"))
+    return handles
+
+
 def pop_colour(pop: str, index: int = 0) -> str:
     """The colour of population ``pop`` (a fixed one for the paper's populations)."""
     return POP_COLOURS.get(pop, EXTRA_COLOURS[index % len(EXTRA_COLOURS)])
