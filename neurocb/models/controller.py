@@ -34,6 +34,13 @@ class Controller:
         if self.smith is not None:
             self.smith.reset()
 
+    def go_on(self) -> None:
+        """A new reach that goes on from the last one (targets visited one after another): the
+        networks and the predictor's model of the arm carry on as the arm does; the reach's
+        records and the predictor's integral start anew (`ClassicalLaw.new_record`)."""
+        if self.smith is not None:
+            self.smith.new_record()
+
     def command(self, obs, x_target: np.ndarray) -> np.ndarray:
         """Joint-velocity command (rad/s) from an observation and the target point (m); the
         predictor is then told the command made (its efference copy)."""

@@ -238,11 +238,17 @@ class SmithPredictor:
         self.reset()
 
     def reset(self) -> None:
-        """A new reach from rest: no predictions in flight, nothing moving."""
+        """A new reach from rest: no predictions in flight, nothing moving, new records."""
         self._in_flight = deque([np.zeros(2)] * self.tau, maxlen=self.tau + 1)
         self._filtered = np.zeros(2)
         self._error = np.zeros(2)
         self.cb.reset_state()
+        self.new_record()
+
+    def new_record(self) -> None:
+        """New records for a reach that goes on from the last one with the arm still moving: the
+        predictions in flight, the error and the cerebellum's state carry on (resetting them would
+        compare the motion already under way with no prediction, a false error for τ cycles)."""
         self.e_pred: list[float] = []
         self.errors: list[np.ndarray] = []
         self.predictions: list[np.ndarray] = []
@@ -331,11 +337,17 @@ class ClassicalLaw(SmithPredictor):
         super().reset()
         self._integral = np.zeros(2)
 
+    def new_record(self) -> None:
+        """The model's side carries on (`SmithPredictor.new_record`); the integral, the primary
+        controller's correction of the direction asked for, starts afresh for the new target's
+        direction (carried over ten targets it winds up: docs/cerebellum.md, "Chained reaches")."""
+        super().new_record()
+        self._integral = np.zeros(2)
+
     def correct(self, obs, v_star: np.ndarray) -> np.ndarray:
         self._compare(obs)
         v_star = np.asarray(v_star, float)
-        latest = self.predictions[-1] if self.predictions else np.zeros(2)
-        v_check = latest + self._filtered
+        v_check = self._in_flight[-1] + self._filtered
         gap = v_star - v_check
         self._integral = self._integral + self.k * gap
         return v_star + self._integral + self.kp * gap

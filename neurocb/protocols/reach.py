@@ -147,8 +147,8 @@ def reach(world, controller, start_q: np.ndarray | None, target: np.ndarray, *, 
           timeout_s: float, logger=None, after: Reach | None = None) -> Reach:
     """Run one reach of `controller` in `world` from rest at joint pose `start_q` to point
     `target`; with `start_q` None, from wherever reach `after` left the world (the arm and the
-    object as they are, possibly moving: targets visited one after another). Either way the
-    controller starts afresh and the reach's time runs from 0 at its start."""
+    object as they are, possibly moving: targets visited one after another), the controller
+    going on as it was (`Controller.go_on`). The reach's time runs from 0 at its start."""
     target = np.asarray(target, float)
     if start_q is not None:
         obs, t0 = world.reset(start_q), 0.0
@@ -157,7 +157,7 @@ def reach(world, controller, start_q: np.ndarray | None, target: np.ndarray, *, 
     else:
         obs = after.end
         t0 = obs.t_s
-    controller.reset()
+    (controller.reset if start_q is not None else controller.go_on)()
     start = world.true_point()
     rows = {"t_s": [obs.t_s - t0], "x_seen": [obs.x], "x_true": [start], "q": [obs.q], "u": [np.zeros(2)]}
     if logger is not None:

@@ -25,9 +25,10 @@ from ..config import ExperimentConfig, dump_yaml
 from ..runs import Run, artefact_digest, default_runs_root, find_completed, start_run, verify_artefacts
 from ..runs.locks import stage_lock
 
-FORMAT = 8
-"""Version of the stages' artefacts and metrics: bump it when their layout changes, so runs
-cached by an older layout are not reused."""
+FORMAT = 9
+"""Version of the stages' artefacts and metrics: bump it when their layout, or what a stage
+computes from the same config, changes, so runs cached by an older version are not reused
+(9: chained deformable reaches carry the predictor on)."""
 
 Progress = Callable[[str, int], Callable[[int], None]]
 """`progress(description, total)` → `advance(n)`: how a stage reports progress to the CLI."""

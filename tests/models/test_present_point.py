@@ -86,3 +86,38 @@ def test_the_predicted_point_stops_the_arm_at_the_target_and_the_seen_one_oversh
 def test_a_lead_longer_than_the_predictions_in_flight_is_refused():
     with pytest.raises(ValueError, match="position lead"):
         ClassicalLaw(LesionedCerebellum(), 4, S_REF, integral_gain=0.1, position_lead_cycles=5, cycle_s=CYCLE_S)
+
+
+def _chained(model, a, dead, delay, targets, switch, carry_on: bool, cycles=60):
+    """The point arm above visiting two targets, the second from cycle `switch` on, with the arm
+    still moving; the predictor goes on (`new_record`) or starts afresh (`reset`). Returns the
+    errors e(t) = v(t) − ṽ(t − τ) the predictor recorded for the second reach."""
+    sp = ClassicalLaw(model, dead + delay + 1, S_REF, integral_gain=0.16, proportional_gain=0.3,
+                      position_lead_cycles=dead + delay, cycle_s=CYCLE_S)
+    x, sent = [np.zeros(2)], []
+    for t in range(cycles):
+        if t == switch:
+            (sp.new_record if carry_on else sp.reset)()
+        seen = x[max(t - dead, 0)]
+        velocity = (x[t - dead] - x[t - dead - 1]) / CYCLE_S if t - dead >= 1 else np.zeros(2)
+        obs = SimpleNamespace(x=seen, v=velocity, q=np.zeros(2))
+        target = targets[int(t >= switch)]
+        v_hat = sp.correct(obs, desired_direction(sp.present_point(obs), target))
+        sp.efference(np.zeros(2), np.zeros(2), v_hat, np.zeros(2))
+        sent.append(v_hat)
+        acting = sent[t - delay] if t >= delay else np.zeros(2)
+        x.append(x[t] + CYCLE_S * S_REF * np.asarray(a, float) @ acting)
+    return np.asarray(sp.errors)
+
+
+def test_a_reach_that_goes_on_keeps_the_predictions_in_flight():
+    """With a perfect model the error is zero once the start's transient is past; a reach that
+    goes on from a moving arm keeps it zero, while starting afresh compares the motion already
+    under way with no prediction: an error of the whole sensed velocity for τ cycles."""
+    a = 0.9 * np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
+    targets, dead, delay = (np.array([0.07, 0.0]), np.array([0.07, 0.07])), 3, 1
+    carried = _chained(PlantModel(a), a, dead, delay, targets, switch=20, carry_on=True)
+    afresh = _chained(PlantModel(a), a, dead, delay, targets, switch=20, carry_on=False)
+    np.testing.assert_allclose(carried, 0.0, atol=1e-12)
+    tau = dead + delay + 1
+    assert np.linalg.norm(afresh[:tau], axis=1).min() > 0.5

@@ -28,6 +28,57 @@ def _grid(side_m: float = 0.1, step_m: float = 0.001) -> np.ndarray:
     return np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
 
 
+def test_targets_visited_one_after_another_go_on_with_the_controller_as_it_was():
+    """`run_sequence`'s reaches: the first from rest (the controller reset), each next one from
+    where the last ended, the controller going on (`Controller.go_on`: predictions in flight
+    kept, docs/cerebellum.md)."""
+    from types import SimpleNamespace
+
+    from neurocb.protocols.deformable import run_sequence
+
+    class World:
+        def __init__(self):
+            self.x, self.t = np.zeros(2), 0.0
+
+        def observe(self):
+            return SimpleNamespace(t_s=self.t, x=self.x.copy(), q=np.zeros(2), v=np.zeros(2))
+
+        def reset(self, q):
+            self.x, self.t = np.zeros(2), 0.0
+            return self.observe()
+
+        def true_point(self):
+            return self.x.copy()
+
+        def step(self, u):
+            self.x, self.t = self.x + u, self.t + 0.1
+            return self.observe()
+
+    calls = []
+
+    class Spy:
+        label = "spy"
+
+        def reset(self):
+            calls.append("reset")
+
+        def go_on(self):
+            calls.append("go_on")
+
+        def command(self, obs, target):
+            d = target - obs.x
+            return d if np.linalg.norm(d) < 0.01 else 0.01 * d / np.linalg.norm(d)
+
+        def trace(self):
+            return {}
+
+    targets = np.array([[0.03, 0.0], [0.03, 0.03], [0.0, 0.03]])
+    reaches, _ = run_sequence(World(), Spy(), np.zeros(2), targets, tolerance_m=1e-3, timeout_s=10.0)
+    assert calls == ["reset", "go_on", "go_on"]
+    assert all(r.reached for r in reaches)
+    np.testing.assert_allclose(reaches[1].start, targets[0], atol=1e-3)
+
+
 def test_reachable_points_are_inside_the_sampled_set_and_off_its_edge():
     square = _grid()
     points = reachable_points(square, np.ones(len(square), bool), 0.005)
