@@ -15,7 +15,7 @@ A run as arrays, from its log alone (the channels describe themselves, see
     dcn.spike_counts()                           # spikes per neuron
     dcn.neurons_of("x+")                         # the neurons of assembly x+ (population indices)
     reaches = mcapread.read_segments(log, "reach")  # [{"start", "stop", "condition", "direction", ...}]
-    rates = mcapread.read_rates(log, "DCN")      # {"t_s", "length_s", "mean_hz", "assemblies": {...}}
+    rates = mcapread.read_rates(log, "DCN")      # {"t_s", "length_s", "mean_hz", "assemblies": {...}, "n"}
     block = mcapread.to_neo(log)                 # neo.Block, one neo.Segment per recorded reach
 
 Times are simulated time in s; neuron indices run 0..n-1 within their population.
