@@ -449,6 +449,9 @@ def merged_spans(spans) -> np.ndarray:
     return np.asarray(out, float).reshape(-1, 2)
 
 
+_DESCRIBED_KEYS = {"n", "dt_s", "window_s", "assemblies"}
+
+
 def _described(meta: dict[str, str], topic: str) -> dict[str, Any]:
     try:
         return {"n": int(meta["n"]), "dt_s": float(meta["dt_s"]), "window_s": float(meta["window_s"]),
@@ -484,10 +487,10 @@ def read_population(path: str | Path, pop: str, metadata: dict[str, dict[str, st
 def described_populations(path: str | Path, metadata: dict[str, dict[str, str]] | None = None) -> dict[str, dict]:
     """What each spike channel that describes itself says of its population, in channel order:
     ``{pop: {"n", "dt_s", "window_s", "assemblies", "first_neuron"}}`` (a log of an older
-    version, whose channels carry no description, gives ``{}``)."""
+    version, whose channels carry no full description, gives ``{}``)."""
     meta = metadata if metadata is not None else channel_metadata(path)
     return {topic.split("/")[2]: _described(m, topic) for topic, m in meta.items()
-            if topic.startswith("/snn/") and topic.endswith("/spikes") and "n" in m}
+            if topic.startswith("/snn/") and topic.endswith("/spikes") and _DESCRIBED_KEYS <= m.keys()}
 
 
 def read_populations(path: str | Path) -> dict[str, Population]:
@@ -509,15 +512,16 @@ def read_rates(path: str | Path, pop: str) -> dict[str, Any]:
     """Population `pop`'s windowed rates as arrays, from either rate schema on ``/snn/<pop>/rate``
     (``neurocb.PopulationRateSeries`` batches, or one ``neurocb.PopulationRate`` message per
     window): ``t_s`` (window starts), ``length_s``, ``mean_hz``, ``assemblies``
-    ``{name: mean_hz}`` (batches only) and ``n``, the neurons a message's ``rate_hz`` lists (None if
-    none does); NaN where a window had no value."""
+    ``{name: mean_hz}`` (batches only; a topic carries one schema) and ``n``, the neurons a
+    message's ``rate_hz`` lists (None if none does); NaN where a window had no value. A
+    ``PopulationRate`` message of a version that logged no ``t0`` counts from its log time."""
     t, length, mean, assemblies, n = [], [], [], {}, None
-    for _, msg in read_topic(path, f"/snn/{pop}/rate"):
+    for log_t, msg in read_topic(path, f"/snn/{pop}/rate"):
         if n is None and msg.get("rate_hz") is not None:
             n = len(msg["rate_hz"])
         if "t" not in msg:
-            t.append(msg["t0"])
-            length.append(msg["window"])
+            t.append(msg.get("t0", log_t))
+            length.append(msg.get("window", np.nan))
             mean.append(msg.get("mean_hz"))
             continue
         t += msg["t"]
