@@ -35,8 +35,8 @@ RunsDirLookupOption = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR"
 BACKENDS = ("auto", "numpy", "numba")
 
 
-def _checked_backend(value: str) -> str:
-    if value not in BACKENDS:
+def _checked_backend(ctx: typer.Context, value: str) -> str:
+    if not ctx.resilient_parsing and value not in BACKENDS:
         fail(f"--backend: expected {', '.join(BACKENDS[:-1])} or {BACKENDS[-1]}, got {value!r}")
     return value
 

@@ -95,8 +95,9 @@ def history_free_dm(exp) -> bool:
 def history_free_cerebellum(exp) -> bool:
     """Whether a trained cerebellum's predictions in a test reach depend on nothing before the
     reach: its weights frozen for the test (`cb.learn_in_test` false) and no current noise. Its
-    state is reset at every reach (`Smith.reset`) and its inputs are the protocol's (the model
-    drops their schedules), so then each reach, or each direction's, may run anywhere."""
+    state is reset at every reach from rest (`SmithPredictor.reset`: every radial reach; chained
+    reaches carry it on) and its inputs are the protocol's (the model drops their schedules), so
+    then each radial reach, or each direction's, may run anywhere."""
     return not exp.cb.learn_in_test and _quiet(exp.cerebellum)
 
 
