@@ -121,3 +121,48 @@ def test_a_reach_that_goes_on_keeps_the_predictions_in_flight():
     np.testing.assert_allclose(carried, 0.0, atol=1e-12)
     tau = dead + delay + 1
     assert np.linalg.norm(afresh[:tau], axis=1).min() > 0.5
+
+
+def test_going_on_keeps_the_networks_and_the_prediction_and_restarts_the_integral():
+    """`Controller.go_on`: no network is reset, the first command of the new reach compares the
+    sensed velocity with the prediction made τ cycles before the boundary and corrects v* with the
+    newest prediction, the integral starting from zero (v̂ = v* + k·g + K_p·g)."""
+    from neurocb.models.controller import Controller
+
+    class Counting(PlantModel):
+        resets = 0
+
+        def reset_state(self):
+            self.resets += 1
+
+    class DM:
+        def __init__(self):
+            self.net = SimpleNamespace(reset_state=self._reset)
+            self.resets = 0
+
+        def _reset(self):
+            self.resets += 1
+
+        def command(self, q, v_in):
+            return np.asarray(v_in, float)
+
+    model, dm, tau, k, kp = Counting(np.eye(2)), DM(), 3, 0.16, 0.3
+    sp = ClassicalLaw(model, tau, S_REF, integral_gain=k, proportional_gain=kp)
+    controller = Controller(dm, sp)
+    controller.reset()
+    resets = (model.resets, dm.resets)
+    rng = np.random.default_rng(1)
+    target = np.array([0.05, 0.02])
+    made = []
+    for _ in range(6):
+        obs = SimpleNamespace(x=rng.normal(size=2) * 0.01, v=rng.normal(size=2) * S_REF, q=np.zeros(2))
+        made.append(controller.command(obs, target))
+    controller.go_on()
+    assert (model.resets, dm.resets) == resets and sp.predictions == [] and sp.errors == []
+    obs = SimpleNamespace(x=np.zeros(2), v=np.array([0.5, -0.2]) * S_REF, q=np.zeros(2))
+    v_hat = controller.command(obs, target)
+    # the plant model predicts A·v̂ = v̂: due now is the command of τ cycles ago, the newest the last one
+    np.testing.assert_allclose(sp.errors[0], np.array([0.5, -0.2]) - made[-tau])
+    v_star = target / np.linalg.norm(target)
+    gap = v_star - (made[-1] + sp.errors[0])
+    np.testing.assert_allclose(v_hat, v_star + k * gap + kp * gap)
