@@ -8,10 +8,10 @@ prediction leads the sensed velocity, and the PC–DCN partner correlation.
     python scripts/radial_table.py runs/radial --bound
 
 `--bound` judges the ideal forward model by the same bars instead: how much straighter and faster
-it is than the lesion and than DM alone (and in how many directions), and how much straighter it
-is than the spiking network, which bounds what a perfect cerebellar cortex could still add on top
-of the nuclei (so what freezing PF plasticity could cost at most). A bar the ideal model misses is
-one no forward model in this loop meets.
+it is than the lesion and than DM alone (and in how many directions), and how far the spiking
+network's deviation lies above the ideal model's (DM + CB / ideal − 1: what freezing PF plasticity
+would cost were a perfect cerebellar cortex to bring the network to the ideal model). A bar the
+ideal model misses is one that a model as good as it does not meet in this loop.
 
 Nothing is recomputed from trajectories: every figure is read from metrics.json.
 """
@@ -49,7 +49,7 @@ def bound(found: list) -> None:
     print("|---" * 6 + "|")
     for _, cfg, m in found:
         c = m["conditions"]
-        if "ideal model" not in c:
+        if not {"ideal model", "CB lesioned"} <= c.keys():
             continue
         dev = improvement(c["ideal model"], c["DM+CB"], "max_deviation_m", ("ideal", "dmcb"))
         excess = 100 * (dev["dmcb"] / dev["ideal"] - 1)
@@ -69,7 +69,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("root", type=Path, help="an experiment's runs folder, e.g. runs/radial")
     parser.add_argument("--bound", action="store_true",
-                        help="judge the ideal forward model by the same bars (what no forward model exceeds)")
+                        help="judge the ideal forward model by the same bars")
     args = parser.parse_args()
     found = list(rows(args.root))
     if not found:
