@@ -37,9 +37,9 @@ class Controller:
     def go_on(self) -> None:
         """A new reach that goes on from the last one (targets visited one after another): the
         networks and the predictor's model of the arm carry on as the arm does; the reach's
-        records and the predictor's integral start anew (`ClassicalLaw.new_record`)."""
+        records and the predictor's integral start anew (`SmithPredictor.go_on`)."""
         if self.smith is not None:
-            self.smith.new_record()
+            self.smith.go_on()
 
     def command(self, obs, x_target: np.ndarray) -> np.ndarray:
         """Joint-velocity command (rad/s) from an observation and the target point (m); the

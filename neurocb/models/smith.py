@@ -243,12 +243,13 @@ class SmithPredictor:
         self._filtered = np.zeros(2)
         self._error = np.zeros(2)
         self.cb.reset_state()
-        self.new_record()
+        self.go_on()
 
-    def new_record(self) -> None:
-        """New records for a reach that goes on from the last one with the arm still moving: the
-        predictions in flight, the error and the cerebellum's state carry on (resetting them would
-        compare the motion already under way with no prediction, a false error for τ cycles)."""
+    def go_on(self) -> None:
+        """A new reach that goes on from the last one with the arm still moving: new records and
+        the law's per-target state (`ClassicalLaw.go_on`), while the predictions in flight, the
+        error and the cerebellum's state carry on (resetting them would compare the motion already
+        under way with no prediction, a false error for τ cycles)."""
         self.e_pred: list[float] = []
         self.errors: list[np.ndarray] = []
         self.predictions: list[np.ndarray] = []
@@ -333,15 +334,11 @@ class ClassicalLaw(SmithPredictor):
         unseen = np.sum(list(self._in_flight)[-self.lead:], axis=0)
         return x + unseen * self.s_ref * self.cycle_s
 
-    def reset(self) -> None:
-        super().reset()
-        self._integral = np.zeros(2)
-
-    def new_record(self) -> None:
-        """The model's side carries on (`SmithPredictor.new_record`); the integral, the primary
-        controller's correction of the direction asked for, starts afresh for the new target's
-        direction (carried over ten targets it winds up: docs/cerebellum.md, "Chained reaches")."""
-        super().new_record()
+    def go_on(self) -> None:
+        """`SmithPredictor.go_on`, and the integral, the primary controller's correction of the
+        direction asked for, afresh for the new target's direction (carried over ten targets it
+        winds up: docs/cerebellum.md, "Chained reaches")."""
+        super().go_on()
         self._integral = np.zeros(2)
 
     def correct(self, obs, v_star: np.ndarray) -> np.ndarray:

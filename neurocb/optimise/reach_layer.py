@@ -101,10 +101,6 @@ class RecordingController(Controller):
         super().reset()
         self.reset_records()
 
-    def go_on(self) -> None:
-        super().go_on()
-        self.reset_records()
-
     def command(self, obs, x_target: np.ndarray) -> np.ndarray:
         u = super().command(obs, x_target)
         cb = self.smith.cb

@@ -90,14 +90,14 @@ def test_a_lead_longer_than_the_predictions_in_flight_is_refused():
 
 def _chained(model, a, dead, delay, targets, switch, carry_on: bool, cycles=60):
     """The point arm above visiting two targets, the second from cycle `switch` on, with the arm
-    still moving; the predictor goes on (`new_record`) or starts afresh (`reset`). Returns the
+    still moving; the predictor goes on (`go_on`) or starts afresh (`reset`). Returns the
     errors e(t) = v(t) − ṽ(t − τ) the predictor recorded for the second reach."""
     sp = ClassicalLaw(model, dead + delay + 1, S_REF, integral_gain=0.16, proportional_gain=0.3,
                       position_lead_cycles=dead + delay, cycle_s=CYCLE_S)
     x, sent = [np.zeros(2)], []
     for t in range(cycles):
         if t == switch:
-            (sp.new_record if carry_on else sp.reset)()
+            (sp.go_on if carry_on else sp.reset)()
         seen = x[max(t - dead, 0)]
         velocity = (x[t - dead] - x[t - dead - 1]) / CYCLE_S if t - dead >= 1 else np.zeros(2)
         obs = SimpleNamespace(x=seen, v=velocity, q=np.zeros(2))
