@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ..runs import merged_spans, read_topic
+from ..runs import merged_spans, read_rates
 from ..snn import rate_statistics
 
 _EDGE_S = 1e-9
@@ -29,8 +29,7 @@ span it starts."""
 def recorded_spans(log: str | Path, pop: str) -> np.ndarray:
     """The ``(K, 2)`` spans ``[start, end)`` of log time (s) in which ``pop`` ran and was recorded:
     its rate batches, joined where one ends as the next begins (one span per reach)."""
-    return merged_spans([(float(msg.get("t0", t)), float(msg["t_end"]))
-                         for t, msg in read_topic(log, f"/snn/{pop}/rate") if "t_end" in msg])
+    return merged_spans(read_rates(log, pop)["batches"])
 
 
 def clip_spans(spans: np.ndarray, t0: float | None, t1: float | None) -> np.ndarray:

@@ -37,9 +37,9 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..runs import described_populations, read_rates, read_topic, spike_raster, summarize
+from ..runs import described_populations, merged_spans, read_rates, read_topic, spike_raster, summarize
 from .phases import Reach, phase_order, radial_test_reaches, training_reaches
-from .rates import RunRates, clip_spans, rates_over, recorded_spans, what_was_recorded
+from .rates import RunRates, clip_spans, rates_over, what_was_recorded
 
 FIGURES_DIR = "figures"
 RATE_BIN_S = 0.01
@@ -247,9 +247,10 @@ def load_run_data(
         spikes[pop] = (t[keep], n[keep])
         if pop not in sizes:
             sizes[pop] = int(n.max()) + 1 if n.size else 1
-    rate_times, rates = {}, {}
+    rate_times, rates, batches = {}, {}, {}
     for pop in (p for p in available if p in logged_rates):
         series = read_rates(log, pop)
+        batches[pop] = series["batches"]
         keep = (series["t_s"] >= lo) & (series["t_s"] < hi)
         rate_times[pop], rates[pop] = series["t_s"][keep], series["mean_hz"][keep]
         if pop not in sizes and series["n"] is not None:
@@ -259,7 +260,10 @@ def load_run_data(
     if (run_dir / "run.json").is_file():
         info = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
     recorded = next((p for p in logged_rates if p in logged), None)
-    all_spans = recorded_spans(log, recorded) if recorded else np.empty((0, 2))
+    if recorded is None:
+        all_spans = np.empty((0, 2))
+    else:
+        all_spans = merged_spans(batches[recorded] if recorded in batches else read_rates(log, recorded)["batches"])
     ee = _poses(log, "/arm/ee", lo, hi) if "/arm/ee" in topics else None
     reaches: list[Reach] = []
     if isinstance(metrics.get("trials"), list) and len(all_spans) and config is not None:

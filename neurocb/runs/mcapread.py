@@ -258,30 +258,21 @@ def spike_raster(path: str | Path, pop: str) -> tuple[np.ndarray, np.ndarray]:
     neuron_ids : numpy.ndarray of int64
         Index of the neuron of each spike.
     """
-    times, neurons, _ = _spike_batches(path, pop)
-    return times, neurons
-
-
-def _spike_batches(path: str | Path, pop: str) -> tuple[np.ndarray, np.ndarray, list[float]]:
-    """`spike_raster` of `pop` and each batch's start time (s), from one pass over its topic."""
     times: list[np.ndarray] = []
     neurons: list[np.ndarray] = []
-    starts: list[float] = []
     for _, msg in read_topic(path, f"/snn/{pop}/spikes"):
         step = np.asarray(msg["step"], dtype=np.int64)
         if "step0" in msg:
             times.append((msg["step0"] + step) * float(msg["dt"]))
-            starts.append(msg["step0"] * msg["dt"])
         else:
             times.append(float(msg["t0"]) + step * float(msg["dt"]))
-            starts.append(msg["t0"])
         neurons.append(np.asarray(msg["neuron"], dtype=np.int64))
     if not times:
-        return np.empty(0, np.float64), np.empty(0, np.int64), starts
+        return np.empty(0, np.float64), np.empty(0, np.int64)
     t = np.concatenate(times).astype(np.float64)
     n = np.concatenate(neurons)
     order = np.argsort(t, kind="stable")
-    return t[order], n[order], starts
+    return t[order], n[order]
 
 
 def read_attachment(path: str | Path, name: str) -> bytes:
@@ -394,8 +385,9 @@ class Population:
     neurons : numpy.ndarray
         The neuron of each spike.
     batches : numpy.ndarray
-        (k, 2) start and end (s) of each logged batch: the spans that were recorded (a span
-        without spikes in it was silent, a span outside every batch was not recorded).
+        (k, 2) start and end (s) of each logged rate batch (`read_rates`): the spans that were
+        recorded (a span without spikes in it was silent, a span outside every batch was not
+        recorded).
     """
 
     name: str
@@ -477,11 +469,8 @@ def read_population(path: str | Path, pop: str, metadata: dict[str, dict[str, st
     if topic not in meta:
         raise KeyError(f"no {topic} in {path}")
     described = _described(meta[topic], topic)
-    times, neurons, starts = _spike_batches(path, pop)
-    rate_ends = [msg["t_end"] for _, msg in read_topic(path, f"/snn/{pop}/rate") if "t_end" in msg]
-    paired = len(rate_ends) == len(starts)
-    spans = np.array(list(zip(starts, rate_ends)) if paired else [], float).reshape(-1, 2)
-    return Population(name=pop, times_s=times, neurons=neurons, batches=spans, **described)
+    times, neurons = spike_raster(path, pop)
+    return Population(name=pop, times_s=times, neurons=neurons, batches=read_rates(path, pop)["batches"], **described)
 
 
 def described_populations(path: str | Path, metadata: dict[str, dict[str, str]] | None = None) -> dict[str, dict]:
@@ -513,9 +502,11 @@ def read_rates(path: str | Path, pop: str) -> dict[str, Any]:
     (``neurocb.PopulationRateSeries`` batches, or one ``neurocb.PopulationRate`` message per
     window): ``t_s`` (window starts), ``length_s``, ``mean_hz``, ``assemblies``
     ``{name: mean_hz}`` (batches only; a topic carries one schema) and ``n``, the neurons a
-    message's ``rate_hz`` lists (None if none does); NaN where a window had no value. A
+    message's ``rate_hz`` lists (None if none does); NaN where a window had no value; and
+    ``batches``, ``(k, 2)`` start and end (s) of each batch: the spans in which `pop` ran and was
+    recorded. A
     ``PopulationRate`` message of a version that logged no ``t0`` counts from its log time."""
-    t, length, mean, assemblies, n = [], [], [], {}, None
+    t, length, mean, assemblies, n, batches = [], [], [], {}, None, []
     for log_t, msg in read_topic(path, f"/snn/{pop}/rate"):
         if n is None and msg.get("rate_hz") is not None:
             n = len(msg["rate_hz"])
@@ -524,6 +515,7 @@ def read_rates(path: str | Path, pop: str) -> dict[str, Any]:
             length.append(msg.get("window", np.nan))
             mean.append(msg.get("mean_hz"))
             continue
+        batches.append((msg["t0"], msg["t_end"]))
         t += msg["t"]
         length += msg.get("length") or list(np.diff(np.append(msg["t"], msg["t_end"])))
         mean += msg["mean_hz"]
@@ -531,7 +523,8 @@ def read_rates(path: str | Path, pop: str) -> dict[str, Any]:
             assemblies.setdefault(a["name"], []).extend(a["mean_hz"])
     as_float = lambda v: np.array([np.nan if x is None else x for x in v], float)  # noqa: E731
     return {"t_s": np.asarray(t, float), "length_s": np.asarray(length, float), "mean_hz": as_float(mean),
-            "assemblies": {k: as_float(v) for k, v in assemblies.items()}, "n": n}
+            "assemblies": {k: as_float(v) for k, v in assemblies.items()}, "n": n,
+            "batches": np.asarray(batches, float).reshape(-1, 2)}
 
 
 def to_neo(path: str | Path):

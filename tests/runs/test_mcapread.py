@@ -212,6 +212,23 @@ def test_rates_logged_one_window_a_message_read_back_alike(tmp_path):
     assert read["n"] == 3 and read["assemblies"] == {}
 
 
+def test_a_population_s_recorded_spans_are_its_rate_batches_however_its_spikes_were_batched(tmp_path):
+    """Spikes logged in several messages within one recorded span (a `SpikeBatcher` flushing
+    every window) still give one span per rate batch, and a neo segment for it."""
+    from neurocb.runs import McapLogger, read_population
+
+    path = tmp_path / "log.mcap"
+    with McapLogger(path) as log:
+        log.population("P", 3, dt_s=1e-3, window_s=0.01, assemblies={"a": (0, 3)})
+        for start_ms in (0, 10, 20):
+            log.spikes("P", start_ms * 1e-3, 1e-3, np.array([0, 2]), np.array([1, 5]), step0=start_ms)
+        t = np.array([0.0, 0.01, 0.02])
+        log.rate_series("P", 0.0, 0.01, t, np.ones(3), t_end_s=0.03)
+    pop = read_population(path, "P")
+    np.testing.assert_allclose(pop.batches, [[0.0, 0.03]])
+    assert pop.times_s.size == 6
+
+
 def test_described_populations_are_what_the_channels_say(tmp_path, rng):
     from neurocb.runs import described_populations
 
