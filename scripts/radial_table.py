@@ -25,7 +25,7 @@ from pathlib import Path
 import yaml
 
 from neurocb.analysis.tables import condition_cell
-from neurocb.protocols.evaluate import improvement
+from neurocb.protocols.evaluate import both_figures
 
 
 def _versus(share: dict, key: str, a: str, b: str) -> str:
@@ -36,11 +36,9 @@ def _versus(share: dict, key: str, a: str, b: str) -> str:
     return f"{100 * (1 - y / x):+.0f} % ({share[key]['directions_better']})"
 
 
-def _pair(c: dict, before: str, after: str) -> str:
-    """`after` against `before` on both of the paper's figures, as `_versus` writes them."""
-    share = {name: improvement(c[before], c[after], key, ("a", "b"))
-             for key, name in (("max_deviation_m", "max_deviation"), ("execution_time_s", "execution_time"))}
-    return f"{_versus(share, 'max_deviation', 'a', 'b')} / {_versus(share, 'execution_time', 'a', 'b')}"
+def _both(share: dict, a: str, b: str) -> str:
+    """`b` against `a` on both of the paper's figures (`evaluate.both_figures`' layout)."""
+    return f"{_versus(share, 'max_deviation', a, b)} / {_versus(share, 'execution_time', a, b)}"
 
 
 def bound(found: list) -> None:
@@ -51,10 +49,10 @@ def bound(found: list) -> None:
         c = m["conditions"]
         if not {"ideal model", "CB lesioned"} <= c.keys():
             continue
-        dev = improvement(c["ideal model"], c["DM+CB"], "max_deviation_m", ("ideal", "dmcb"))
-        excess = 100 * (dev["dmcb"] / dev["ideal"] - 1)
+        excess = 100 * (c["DM+CB"]["mean"]["max_deviation_m"] / c["ideal model"]["mean"]["max_deviation_m"] - 1)
         print(f"| {cfg['seed']} | {cfg['robot']['sensors']['dead_time_cycles']} | {condition_cell(c['ideal model']['mean'])} | "
-              f"{_pair(c, 'CB lesioned', 'ideal model')} | {_pair(c, 'DM', 'ideal model')} | {excess:+.0f} % |")
+              f"{_both(both_figures(c['CB lesioned'], c['ideal model']), 'dm', 'dmcb')} | "
+              f"{_both(both_figures(c['DM'], c['ideal model']), 'dm', 'dmcb')} | {excess:+.0f} % |")
 
 
 def rows(root: Path):
@@ -84,9 +82,8 @@ def main() -> None:
     for run, cfg, m in found:
         c = m["conditions"]
         share, imp, soi = m.get("cerebellum_share"), m["improvement"], m.get("share_of_ideal") or {}
-        les = (f"{_versus(share, 'max_deviation', 'lesioned', 'intact')} / "
-               f"{_versus(share, 'execution_time', 'lesioned', 'intact')}") if share else "–"
-        dm = f"{_versus(imp, 'max_deviation', 'dm', 'dmcb')} / {_versus(imp, 'execution_time', 'dm', 'dmcb')}"
+        les = _both(share, "lesioned", "intact") if share else "–"
+        dm = _both(imp, "dm", "dmcb")
         fmt = lambda x: "–" if x is None else f"{x:.2f}"  # noqa: E731
         lead = (m.get("prediction_lead") or {}).get("DM+CB")
         corr = (m.get("pc_dcn_correlation") or {}).get("test") or {}

@@ -53,7 +53,7 @@ def _or_inf(x) -> float:
     return float(x) if x is not None and np.isfinite(x) else float("inf")
 
 
-def _compare(before: dict, after: dict, names: tuple[str, str] = ("dm", "dmcb")) -> dict:
+def both_figures(before: dict, after: dict, names: tuple[str, str] = ("dm", "dmcb")) -> dict:
     """`improvement` of both of the paper's figures (docs/model.md §10)."""
     return {"max_deviation": improvement(before, after, "max_deviation_m", names),
             "execution_time": improvement(before, after, "execution_time_s", names)}
@@ -133,7 +133,7 @@ def radial_stage(p: Pipeline):
         metrics = {
             "centre_m": centre.tolist(), "targets_m": targets.tolist(), "cb_key": pl.cb_key(p), "conditions": summaries,
             "control_law": pl.law_gains(exp), "prediction_delay_cycles": pl.prediction_delay(exp),
-            "improvement": _compare(summaries["DM"], intact),
+            "improvement": both_figures(summaries["DM"], intact),
             "paper": PAPER,
             "e_pred_by_training_repetition_deg": training["e_pred_by_repetition_deg"],
             "prediction_lead": {label: prediction_lead(results[label]) for label in results if label != "DM"},
@@ -143,13 +143,13 @@ def radial_stage(p: Pipeline):
                            "cerebellum_training": training.get("rates_over")},
         }
         if LESIONED in summaries:
-            metrics["cerebellum_share"] = _compare(summaries[LESIONED], intact, ("lesioned", "intact"))
+            metrics["cerebellum_share"] = both_figures(summaries[LESIONED], intact, ("lesioned", "intact"))
         if IDEAL in summaries:
-            metrics["ideal_vs_intact"] = _compare(summaries[IDEAL], intact, ("ideal", "intact"))
+            metrics["ideal_vs_intact"] = both_figures(summaries[IDEAL], intact, ("ideal", "intact"))
             if LESIONED in summaries:
                 metrics["share_of_ideal"] = share_of_ideal(summaries[LESIONED], intact, summaries[IDEAL])
         if exp.radial.cell_lesions:
-            metrics["cell_lesions"] = {LABELS[name]: _compare(summaries[LABELS[name]], intact, ("lesion", "intact"))
+            metrics["cell_lesions"] = {LABELS[name]: both_figures(summaries[LABELS[name]], intact, ("lesion", "intact"))
                                        for name in exp.radial.cell_lesions}
         return metrics
 
