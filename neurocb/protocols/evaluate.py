@@ -20,7 +20,7 @@ import numpy as np
 from . import pipeline as pl
 from . import radial_parallel
 from .conditions import IDEAL, LESIONED, history_free_dm, reach_noise, run_in_process
-from .radial import run_star, star, summarise
+from .radial import run_star, summarise
 from .reach import reach_arrays
 from .stages import Pipeline, stage_key
 
@@ -118,7 +118,7 @@ def radial_stage(p: Pipeline):
 
     def compute(run) -> dict:
         centre = np.asarray(exp.robot.workspace.centre_m, float)
-        targets = star(centre, exp.radial.radius_m, exp.radial.directions)
+        targets = pl.task_targets(p, "test")
         if p.jobs > 1 and history_free_dm(exp):
             results, rates, correlation = radial_parallel.run(p, run.log, p.jobs)
         else:
