@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import errno
 import re
+from contextlib import contextmanager
 from pathlib import Path
 
 import typer
@@ -92,12 +93,19 @@ def fail(message: str, code: int = 2) -> None:
     raise typer.Exit(code)
 
 
-def load(path: Path, overrides: list[str] | None, expect=None):
-    """`config.load_config`, a config error ending the command as one line per issue, status 2."""
+@contextmanager
+def config_errors():
+    """A config error inside ends the command as one line per issue, status 2."""
     try:
-        return load_config(path, overrides or (), expect=expect)
+        yield
     except ConfigError as exc:
         fail(str(exc))
+
+
+def load(path: Path, overrides: list[str] | None, expect=None):
+    """`config.load_config`, under `config_errors`."""
+    with config_errors():
+        return load_config(path, overrides or (), expect=expect)
 
 
 def parse_duration_ms(text: str) -> int:

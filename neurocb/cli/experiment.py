@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 from . import tables
-from .common import RunsDirOption, SetOption, fail, interrupted_status, load, narrate, out, progress
+from .common import RunsDirOption, SetOption, config_errors, fail, interrupted_status, narrate, out, progress
 
 DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
 DEFORMABLE_EXPERIMENT = Path("experiments/deformable.yaml")
@@ -33,14 +33,10 @@ def _experiment_path(path: Path) -> Path:
 
 def _experiment_config(experiment: Path, overrides, overlays=()):
     """The experiment as the command line gives it: the optimiser's overlays, then `--set`."""
-    from ..config import ConfigError, ExperimentConfig
-    from ..optimise.overlay import overlay_overrides
+    from ..optimise.overlay import load_experiment
 
-    try:
-        tuned = overlay_overrides(overlays or ())
-    except ConfigError as exc:
-        fail(str(exc))
-    return load(_experiment_path(experiment), [*tuned, *(overrides or ())], expect=ExperimentConfig)
+    with config_errors():
+        return load_experiment(_experiment_path(experiment), overlays or (), overrides or ())
 
 
 def _checked_force(force) -> set[str]:

@@ -13,7 +13,7 @@ import typer
 from rich.progress import TextColumn
 
 from . import tables
-from .common import BackendOption, RunsDirOption, SetOption, err, fail, interrupted_status, out, progress
+from .common import BackendOption, RunsDirOption, SetOption, config_errors, err, fail, interrupted_status, out, progress
 
 
 def register(app: typer.Typer) -> None:
@@ -52,10 +52,8 @@ def register(app: typer.Typer) -> None:
         todo = [layer] if layer else list(LAYERS)
         if all_layers:
             from ..optimise import load_experiment
-            try:
+            with config_errors():
                 cfg = load_experiment(experiment, (), overrides or ())
-            except ConfigError as exc:
-                fail(str(exc))
             todo = [name for name in LAYERS if getattr(cfg.optimise, name) is not None]
         for name in todo:
             if name == "dcn":
