@@ -16,7 +16,8 @@ import pytest
 from mcap.reader import make_reader
 from typer.testing import CliRunner
 
-from neurocb.cli import app, parse_duration_ms
+from neurocb.cli import app
+from neurocb.cli.common import parse_duration_ms
 
 ROOT = Path(__file__).resolve().parents[1]
 CEREBELLUM = ROOT / "configs" / "network" / "cerebellum.yaml"

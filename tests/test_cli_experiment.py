@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
+from budget import DEFORMABLE_TINY
 from typer.testing import CliRunner
 
 from neurocb.cli import app
@@ -47,9 +48,6 @@ def test_a_broken_overlay_is_one_clear_error(tmp_path):
 def test_a_sweep_runs_each_point_through_the_cached_pipeline_and_tabulates_it(tmp_path):
     """Two dead times on the tiny budget: one radial run per point (babbling, DM, CB, test each),
     a sweep run with a table whose rows point at them, and a figure; a second sweep reuses all."""
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parent / "protocols"))
     from budget import TINY
 
     args = ["eval", "radial", str(RADIAL), "--runs-dir", str(tmp_path), "--jobs", "1",
@@ -92,9 +90,6 @@ def test_force_with_an_unknown_stage_lists_the_stages(tmp_path):
 def test_inspect_shows_what_each_stage_of_an_experiment_measured(tmp_path):
     """`inspect` on each of a radial experiment's runs, named relative to --runs-dir: the figures
     its metrics.json holds, as the command that ran it printed them."""
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parent / "protocols"))
     from budget import TINY
 
     runs = tmp_path / "runs"
@@ -138,9 +133,6 @@ def test_force_help_names_every_stage():
 
 
 DEFORMABLE = RADIAL.parent / "deformable.yaml"
-DEFORMABLE_TINY = ["babble.n_targets=12", "deformable.targets=3", "deformable.min_spacing_m=0.01",
-                   "deformable.margin_m=0.02", "deformable.train_passes=1", "reach.timeout_s=1",
-                   "robot.camera.mode=ideal", "cb.soa_iterations=200"]
 
 
 def _tiny(root: Path, budget=DEFORMABLE_TINY) -> list[str]:

@@ -18,10 +18,10 @@ import time
 from pathlib import Path
 
 import pytest
+from budget import TINY as RADIAL_TINY
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY = ["babble.n_targets=6", "radial.directions=2", "reach.timeout_s=0.5", "robot.camera.mode=ideal",
-        "radial.test_repetitions=2", "radial.train_repetitions=1"]
+TINY = [*RADIAL_TINY, "radial.test_repetitions=2"]
 BARS = ("babbling", "training DM", "training CB", "radial test, DM", "radial test, DM+CB",
         "radial test, CB lesioned", "radial test, ideal model")
 BAR_LINE = re.compile(r"^(?P<what>\S.*?)\s+━+\s+\d+/\d+\s+\d+:\d\d:\d\d\s+(\d+:\d\d:\d\d|-:--:--)$")

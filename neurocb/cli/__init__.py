@@ -16,9 +16,9 @@ import sys
 import typer
 
 from . import experiment, export, inspect, optimise, plot, render, simulate, validate
-from .common import describe_os_error, parse_duration_ms, terminate
+from .common import describe_os_error, terminate
 
-__all__ = ["app", "main", "parse_duration_ms"]
+__all__ = ["app", "main"]
 
 HELP = ("A spiking cerebellar controller for a camera-guided robot arm. An experiment runs in stages, "
         "each cached in the runs folder: babble (motor babbling), dm (DM training), cb (cerebellum "

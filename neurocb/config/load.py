@@ -29,16 +29,14 @@ from pathlib import Path
 from pydantic import BaseModel
 
 from .canonical import config_hash, dump_yaml
-from .issues import SET_FILE, ConfigError, ConfigIssue, DataPath, SourceMap, display
-from .reader import MAX_VALUES, read_yaml
+from .issues import SET_FILE, ConfigError, ConfigIssue, DataPath, display
+from .reader import read_yaml
 from .validation import locate, locate_issues, validate_data
 
 __all__ = [
-    "MAX_VALUES",
     "SET_FILE",
     "ConfigError",
     "ConfigIssue",
-    "SourceMap",
     "config_hash",
     "dump_yaml",
     "load",

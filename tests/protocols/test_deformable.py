@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from budget import DEFORMABLE_TINY
 
 from neurocb.analysis.deformable_report import write_deformable_figures
 from neurocb.config import load_config
@@ -19,8 +20,7 @@ from neurocb.protocols.deformable import TargetSpacingError, draw_targets, reach
 from neurocb.protocols.stages import Pipeline, rng_for
 
 DEFORMABLE = Path(__file__).resolve().parents[2] / "experiments" / "deformable.yaml"
-TINY = ["babble.n_targets=12", "deformable.targets=3", "deformable.min_spacing_m=0.01", "deformable.margin_m=0.02",
-        "deformable.train_passes=1", "reach.timeout_s=1", "robot.camera.mode=ideal", "cb.soa_iterations=200"]
+TINY = DEFORMABLE_TINY
 
 
 def _grid(side_m: float = 0.1, step_m: float = 0.001) -> np.ndarray:
