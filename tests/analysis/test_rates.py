@@ -61,6 +61,8 @@ def test_plot_prints_the_rates_eval_wrote(tiny_radial, stage, key):
     metrics = json.loads((_run(tiny_radial, "radial") / "metrics.json").read_text())
     measured = measured_rates(load_run_data(run))
     for pop, stats in metrics["rates"][key].items():
+        # every statistic metrics.json holds, but its raw spike count and the span it is over (`what`)
+        assert set(measured.rates[pop]) == set(stats) - {"duration_s", "spikes"}, pop
         assert measured.rates[pop] == pytest.approx({k: stats[k] for k in measured.rates[pop]}, rel=1e-12), pop
     assert measured.what == metrics["rates_over"][key]["what"]
     result = CliRunner().invoke(app, ["plot", str(run)])
