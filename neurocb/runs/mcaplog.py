@@ -393,16 +393,8 @@ class McapLogger:
     ) -> None:
         """Log a ``foxglove.PoseInFrame`` (position in m) on ``topic``, e.g. ``/arm/ee``."""
         ns = sim_time_ns(t_s)
-        p = _floats(position_xyz, 3, "position_xyz")
-        q = _floats(orientation_xyzw, 4, "orientation_xyzw")
-        payload = {
-            "timestamp": _stamp(ns),
-            "frame_id": str(frame_id),
-            "pose": {
-                "position": dict(zip("xyz", p)),
-                "orientation": dict(zip("xyzw", q)),
-            },
-        }
+        payload = {"timestamp": _stamp(ns), "frame_id": str(frame_id),
+                   "pose": _pose(position_xyz, orientation_xyzw, ("position_xyz", "orientation_xyzw"))}
         self._emit(topic, schemas.POSE_IN_FRAME, ns, payload)
 
     def image(
@@ -490,9 +482,10 @@ class McapLogger:
         self.close()
 
 
-def _pose(pos: Sequence[float], quat_xyzw: Sequence[float]) -> dict:
-    return {"position": dict(zip("xyz", _floats(pos, 3, "pos"))),
-            "orientation": dict(zip("xyzw", _floats(quat_xyzw, 4, "quat_xyzw")))}
+def _pose(pos: Sequence[float], quat_xyzw: Sequence[float], names: tuple[str, str] = ("pos", "quat_xyzw")) -> dict:
+    """A ``foxglove.Pose``; `names` are the arguments an error about them names."""
+    return {"position": dict(zip("xyz", _floats(pos, 3, names[0]))),
+            "orientation": dict(zip("xyzw", _floats(quat_xyzw, 4, names[1])))}
 
 
 def _color(rgba: Sequence[float]) -> dict:

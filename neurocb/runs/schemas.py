@@ -4,7 +4,7 @@ Foxglove's messages (``foxglove.PoseInFrame``, ``foxglove.CompressedImage``,
 ``foxglove.JointStates``, ``foxglove.FrameTransforms``, ``foxglove.SceneUpdate``) are described
 here by the part of Foxglove's published JSON schemas (the ``@foxglove/schemas`` package) that
 neurocb writes: the same names, types and required sets, so Foxglove's panels recognise them;
-fields neurocb never writes are left out. tests/runs/test_foxglove_schemas.py validates every
+fields neurocb never writes are left out. tests/test_run_log.py validates every
 ``foxglove.*`` message of a real run against the official schemas themselves
 (tests/data/foxglove_schemas/). The ``neurocb.*`` schemas describe our own messages. All times
 are simulated time.
