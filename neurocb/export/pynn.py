@@ -129,6 +129,8 @@ def _input_currents(net: Network, duration_ms: int) -> tuple[dict, dict, dict, l
     for name, d in drives.items():
         if d.schedule is not None:
             values[name] = {"hold_ms": d.schedule.hold, "times_ms": [], "values": []}
+    targeting = {pop: [d for d in drives.values() if view.start <= d.sl.start < view.start + view.N]
+                 for pop, view in net.pops.items()}
     for t in sorted(change_steps):
         for name, d in drives.items():
             before = d.value
@@ -137,11 +139,10 @@ def _input_currents(net: Network, duration_ms: int) -> tuple[dict, dict, dict, l
                 values[name]["times_ms"].append(t)
                 values[name]["values"].append([float(x) for x in np.atleast_1d(d.value)])
         for pop, view in net.pops.items():
-            targeting = [d for d in drives.values() if view.start <= d.sl.start < view.start + view.N]
-            if not targeting:
+            if not targeting[pop]:
                 continue
             cur = np.zeros(view.N)
-            for d in targeting:
+            for d in targeting[pop]:
                 cur[d.sl.start - view.start:d.sl.stop - view.start] += d.current
             if not rows.get(pop) or not np.array_equal(rows[pop][-1][1], cur):
                 rows.setdefault(pop, []).append((t, cur))
