@@ -25,12 +25,6 @@ from neurocb.protocols import pipeline as pl
 from neurocb.protocols.stages import Pipeline
 
 
-def reaches(path: Path) -> list[dict]:
-    """The training reaches direction by direction (`pipeline.training_reaches`, re-sorted): per
-    reach the signals and sensed velocity."""
-    return sorted(pl.training_reaches(path), key=lambda reach: (reach["direction"], reach["repetition"]))
-
-
 def replay(cb, reach: dict, tau: int, learn: bool) -> tuple[float, float, int]:
     """One reach through `cb`: (sum of squared matured errors, sum of e_pred, matured cycles)."""
     cb.reset_state()
@@ -61,7 +55,7 @@ def main() -> None:
     p = Pipeline(exp, root=args.cb_run.parents[1])
     cb = pl.new_cerebellum(p)
     tau = pl.prediction_delay(exp)
-    data = reaches(args.cb_run / pl.CB_TRAINING_FILE)
+    data = pl.training_reaches(args.cb_run / pl.CB_TRAINING_FILE, by_direction=True)
     for k in range(args.passes):
         for reach in data:
             replay(cb, reach, tau, learn=True)

@@ -97,8 +97,7 @@ def main() -> None:
     if cb is None:
         cb = pl.new_cerebellum(p)
     # direction by direction, as the folds below (every fourth reach held out) were measured
-    data = sorted(pl.training_reaches(args.cb_run / pl.CB_TRAINING_FILE),
-                  key=lambda reach: (reach["direction"], reach["repetition"]))
+    data = pl.training_reaches(args.cb_run / pl.CB_TRAINING_FILE, by_direction=True)
     counts, target, reach_of, drives = layer_counts(cb, data, pl.prediction_delay(exp))
     print(f"{len(data)} reaches, {len(target)} matured cycles, weights {weights}; "
           f"predicting nothing (ṽ ≡ 0): RMS {np.sqrt((target ** 2).sum(axis=1).mean()):.3f}")

@@ -140,11 +140,15 @@ def rates_over(what: str, rates: dict | None) -> dict:
     return {"what": what, "network_time_s": seconds}
 
 
-def training_reaches(path: Path) -> list[dict]:
-    """The reaches of a CB stage's `CB_TRAINING_FILE`, in the order they ran: per reach its
-    ``direction``, ``repetition``, ``signals`` ({name: per-cycle array}) and ``sensed`` velocity."""
+def training_reaches(path: Path, by_direction: bool = False) -> list[dict]:
+    """The reaches of a CB stage's `CB_TRAINING_FILE`, in the order they ran (`by_direction`:
+    every repetition of the first direction or target, then of the next, …, the radial training's
+    own order): per reach its ``direction``, ``repetition``, ``signals`` ({name: per-cycle array})
+    and ``sensed`` velocity."""
     with np.load(path) as data:
         order = list(dict.fromkeys(tuple(map(int, f.split("/")[:2])) for f in data.files if f.endswith("/v_sensed")))
+        if by_direction:
+            order.sort()
         return [{"direction": k, "repetition": r, "sensed": data[f"{k}/{r}/v_sensed"],
                  "signals": {f.rsplit("/", 1)[1]: np.asarray(data[f], np.float64)
                              for f in data.files if f.startswith(f"{k}/{r}/signal/")}}
