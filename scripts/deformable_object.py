@@ -20,7 +20,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from neurocb.config.load import load  # noqa: E402
+from neurocb.config import load_config  # noqa: E402
 from neurocb.config.robot import RobotConfig  # noqa: E402
 from neurocb.robot import World  # noqa: E402
 
@@ -38,10 +38,7 @@ def main() -> None:
     ap.add_argument("--move", type=float, default=0.5, help="how long the elbow turns, s")
     ap.add_argument("--after", type=float, default=5.0, help="how long to watch after the stop, s")
     args = ap.parse_args()
-    cfg = load(CONFIG, RobotConfig)
-    cfg = cfg.model_copy(update={"camera": cfg.camera.model_copy(update={"mode": "ideal"}),
-                                 "sensors": cfg.sensors.model_copy(update={"noise_std_m": 0.0})})
-    world = World.from_config(cfg)
+    world = World.from_config(load_config(CONFIG, ["camera.mode=ideal", "sensors.noise_std_m=0"], expect=RobotConfig))
     (a0, a1), (b0, b1) = world.ranges_rad
     gap = []
     for qa in np.linspace(a0, a1, 5):
@@ -56,6 +53,7 @@ def main() -> None:
     n_move = int(round(args.move / world.cycle_s))
     n_after = int(round(args.after / world.cycle_s))
     world.reset(q0)
+    start = world.true_point()
     xs, qs = [], []
     for k in range(n_move + n_after):
         obs = world.step(np.array([args.speed, 0.0]) if k < n_move else np.zeros(2))
@@ -65,7 +63,7 @@ def main() -> None:
     lag = [np.linalg.norm(xs[k] - settled(world, qs[k])) for k in range(0, n_move, max(1, n_move // 6))]
     rest = settled(world, qs[-1])
     after = np.linalg.norm(xs[n_move:] - rest, axis=1)
-    moved = np.linalg.norm(rest - settled(world, q0))
+    moved = np.linalg.norm(rest - start)
     step_dir = (rest - xs[n_move - 1]) / np.linalg.norm(rest - xs[n_move - 1])
     overshoot = max(0.0, float(np.max((xs[n_move:] - rest) @ step_dir)))
 
