@@ -138,12 +138,11 @@ def radial_table(metrics: Mapping[str, Any]) -> Table:
     for col in ("direction", "success (%)", "max deviation (mm)", "execution time (s)"):
         table.add_column(col, justify="right")
     n = len(metrics["conditions"][conditions[0]]["per_direction"])
-    fmt = lambda x, scale=1.0, p=1: "-" if x is None or x != x else f"{x * scale:.{p}f}"  # noqa: E731
 
     def cells(rows: list[dict]) -> list[str]:
         return [" / ".join(f"{100 * r['success']:.0f}" for r in rows),
-                " / ".join(fmt(r["max_deviation_m"], 1000) for r in rows),
-                " / ".join(fmt(r["execution_time_s"], p=2) for r in rows)]
+                " / ".join(_num(r["max_deviation_m"], 1000, ".1f") for r in rows),
+                " / ".join(_num(r["execution_time_s"]) for r in rows)]
 
     for k in range(n):
         table.add_row(f"{360 * k // n}°", *cells([metrics["conditions"][c]["per_direction"][k] for c in conditions]))
