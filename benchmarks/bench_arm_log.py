@@ -4,7 +4,8 @@ Run: ``python benchmarks/bench_arm_log.py [--cycles N] [--repeats R]``.  The rea
 steps under a slowly turning joint-velocity command (camera pipeline rendering, tracking
 window on); each row adds one item of `protocols.reach.log_state` to the same loop: nothing
 logged, joints + end-effector pose (what a reach logged before `/tf` and camera frames), + the
-arm's bodies (`/tf`), + a camera frame every `camera.log_every_cycles` cycles (JPEG). Printed:
+arm's bodies (`/tf`), + a camera frame every `camera.log_every_cycles` cycles (JPEG): the whole
+of `log_state`, called as a reach calls it. Printed:
 median ms per cycle over the repeats, its ratio to the unlogged loop, and the log's size per
 simulated second.
 """
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from neurocb.config import load_config
-from neurocb.protocols.reach import CAMERA_TOPIC
+from neurocb.protocols.reach import log_state
 from neurocb.robot import World
 from neurocb.runs import McapLogger
 
@@ -28,19 +29,19 @@ ROBOT = Path(__file__).resolve().parents[1] / "configs" / "robot" / "ur3_reach.y
 
 def _loop(world: World, cycles: int, log: McapLogger | None, items: tuple[str, ...]) -> float:
     obs = world.reset()
-    every = world.cfg.camera.log_every_cycles
     start = time.perf_counter()
     for k in range(cycles):
         phase = 2 * np.pi * k / 120
         obs = world.step(0.3 * np.array([np.cos(phase), np.sin(phase)]))
         if log is None:
             continue
-        log.joints(obs.t_s + k, list(world.joints), obs.q, obs.qdot)
-        log.pose("/arm/ee", obs.t_s + k, (*obs.x, 0.0))
+        if "frames" in items:
+            log_state(log, world, obs, k)
+            continue
+        log.joints(obs.t_s, list(world.joints), obs.q, obs.qdot)
+        log.pose("/arm/ee", obs.t_s, (*obs.x, world.plane_z_m))
         if "tf" in items:
-            log.transforms(obs.t_s + k, *world.link_poses())
-        if "frames" in items and k % every == 0:
-            log.image(CAMERA_TOPIC, obs.t_s + k, world.encoded_frame(), world.cfg.camera.log_format)
+            log.transforms(obs.t_s, *world.link_poses())
     return time.perf_counter() - start
 
 
