@@ -125,9 +125,9 @@ class World:
             self._site_id = self.model.site(cfg.tracking.name).id
         self._place(self.pose_rad)
         self._arm_bodies = arm_bodies(self.model)
-        self.plane_z_m = float(self._true_point3()[2])
         self.planar = self._measure_planar()
         self._settle()
+        self.plane_z_m = float(self._true_point3()[2])
         self._camera: Camera | None = None
         self._depth_m = self._plane_depth()
         if cfg.camera.mode == "render":

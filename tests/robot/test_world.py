@@ -121,6 +121,16 @@ def test_deformable_centroid_spans_centimetres_over_ranges():
     world.close()
 
 
+def test_the_motion_plane_is_the_height_of_the_settled_cord():
+    """`plane_z_m`, where the seen centroid and the targets are drawn, is the height of the
+    cord's own mean point at rest at the config pose (not where it was laid before it settled)."""
+    world = World.from_config(with_camera(load_robot("ur3_deformable", noise_std_m=0.0), mode="ideal"))
+    world.reset()
+    points = world.data.flexvert_xpos[world.cable.vert_adr:world.cable.vert_adr + world.cable.n_vert]
+    assert abs(world.plane_z_m - points[:, 2].mean()) < 1e-4
+    world.close()
+
+
 @pytest.mark.parametrize("frames", [1, 3])
 def test_velocity_is_the_finite_difference_over_velocity_frames(frames):
     """v released at cycle k is (x_c − x_{c−n}) / (n·T) of the true points c = k − τ (noise off)."""
