@@ -32,17 +32,21 @@ class PlantModel:
         pass
 
 
-def _reach(model, a, dead, delay, target, cycles=120, lead=None):
+def _reach(model, a, dead, delay, target, cycles=120, lead=None, then=None):
     """A point arm: the command of cycle t moves it at s_ref·A·v̂(t) over cycle t + `delay`; the
     camera shows the point `dead` cycles old and its last completed step as the velocity. v* points
-    from the predictor's present point. Returns the true points, the present points and, per
-    cycle, the true point when that cycle's command takes effect."""
+    from the predictor's present point. With `then` = (cycle, target, carry_on) a second target is
+    set at that cycle, the arm still moving, and the predictor goes on (`go_on`) or starts afresh
+    (`reset`). Returns the true points, the present points and the predictor."""
     latency = dead + delay + 1
     lead = dead + delay if lead is None else lead
     sp = ClassicalLaw(model, latency, S_REF, integral_gain=0.16, proportional_gain=0.3, position_lead_cycles=lead,
                       cycle_s=CYCLE_S)
     x, sent, present = [np.zeros(2)], [], []
     for t in range(cycles):
+        if then is not None and t == then[0]:
+            target = then[1]
+            (sp.go_on if then[2] else sp.reset)()
         seen = x[max(t - dead, 0)]
         velocity = (x[t - dead] - x[t - dead - 1]) / CYCLE_S if t - dead >= 1 else np.zeros(2)
         obs = SimpleNamespace(x=seen, v=velocity, q=np.zeros(2))
@@ -52,20 +56,20 @@ def _reach(model, a, dead, delay, target, cycles=120, lead=None):
         sent.append(v_hat)
         acting = sent[t - delay] if t >= delay else np.zeros(2)
         x.append(x[t] + CYCLE_S * S_REF * np.asarray(a, float) @ acting)
-    return np.asarray(x), np.asarray(present)
+    return np.asarray(x), np.asarray(present), sp
 
 
 @pytest.mark.parametrize("dead, delay", [(3, 1), (1, 1), (6, 2)])
 def test_with_a_perfect_model_the_present_point_is_where_the_command_will_act(dead, delay):
     a = 0.9 * np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
-    x, present = _reach(PlantModel(a), a, dead, delay, target=np.array([0.07, 0.0]), cycles=40)
+    x, present, _ = _reach(PlantModel(a), a, dead, delay, target=np.array([0.07, 0.0]), cycles=40)
     for t in range(dead + 1, 40 - delay):
         np.testing.assert_allclose(present[t], x[t + delay], atol=1e-12)
 
 
 def test_with_the_model_cut_the_present_point_is_the_seen_one():
     a = np.eye(2)
-    x, present = _reach(LesionedCerebellum(), a, 3, 1, target=np.array([0.07, 0.0]), cycles=40)
+    x, present, _ = _reach(LesionedCerebellum(), a, 3, 1, target=np.array([0.07, 0.0]), cycles=40)
     for t in range(4, 40):
         np.testing.assert_allclose(present[t], x[t - 3])
 
@@ -76,8 +80,8 @@ def test_the_predicted_point_stops_the_arm_at_the_target_and_the_seen_one_oversh
     predicted one by at most about a cycle's step."""
     a, target, dead, delay = np.eye(2), np.array([0.07, 0.0]), 4, 1
     step = S_REF * CYCLE_S
-    predicted, _ = _reach(PlantModel(a), a, dead, delay, target)
-    seen, _ = _reach(PlantModel(a), a, dead, delay, target, lead=0)
+    predicted, _, _ = _reach(PlantModel(a), a, dead, delay, target)
+    seen, _, _ = _reach(PlantModel(a), a, dead, delay, target, lead=0)
     past = lambda x: float((x[:, 0] - target[0]).max())
     assert past(predicted) < 1.5 * step
     assert past(seen) > (dead + delay - 1) * step
@@ -88,36 +92,14 @@ def test_a_lead_longer_than_the_predictions_in_flight_is_refused():
         ClassicalLaw(LesionedCerebellum(), 4, S_REF, integral_gain=0.1, position_lead_cycles=5, cycle_s=CYCLE_S)
 
 
-def _chained(model, a, dead, delay, targets, switch, carry_on: bool, cycles=60):
-    """The point arm above visiting two targets, the second from cycle `switch` on, with the arm
-    still moving; the predictor goes on (`go_on`) or starts afresh (`reset`). Returns the
-    errors e(t) = v(t) − ṽ(t − τ) the predictor recorded for the second reach."""
-    sp = ClassicalLaw(model, dead + delay + 1, S_REF, integral_gain=0.16, proportional_gain=0.3,
-                      position_lead_cycles=dead + delay, cycle_s=CYCLE_S)
-    x, sent = [np.zeros(2)], []
-    for t in range(cycles):
-        if t == switch:
-            (sp.go_on if carry_on else sp.reset)()
-        seen = x[max(t - dead, 0)]
-        velocity = (x[t - dead] - x[t - dead - 1]) / CYCLE_S if t - dead >= 1 else np.zeros(2)
-        obs = SimpleNamespace(x=seen, v=velocity, q=np.zeros(2))
-        target = targets[int(t >= switch)]
-        v_hat = sp.correct(obs, desired_direction(sp.present_point(obs), target))
-        sp.efference(np.zeros(2), np.zeros(2), v_hat, np.zeros(2))
-        sent.append(v_hat)
-        acting = sent[t - delay] if t >= delay else np.zeros(2)
-        x.append(x[t] + CYCLE_S * S_REF * np.asarray(a, float) @ acting)
-    return np.asarray(sp.errors)
-
-
 def test_a_reach_that_goes_on_keeps_the_predictions_in_flight():
     """With a perfect model the error is zero once the start's transient is past; a reach that
     goes on from a moving arm keeps it zero, while starting afresh compares the motion already
     under way with no prediction: an error of the whole sensed velocity for τ cycles."""
     a = 0.9 * np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
-    targets, dead, delay = (np.array([0.07, 0.0]), np.array([0.07, 0.07])), 3, 1
-    carried = _chained(PlantModel(a), a, dead, delay, targets, switch=20, carry_on=True)
-    afresh = _chained(PlantModel(a), a, dead, delay, targets, switch=20, carry_on=False)
+    first, second, dead, delay = np.array([0.07, 0.0]), np.array([0.07, 0.07]), 3, 1
+    carried, afresh = (np.asarray(_reach(PlantModel(a), a, dead, delay, first, 60, then=(20, second, on))[2].errors)
+                       for on in (True, False))
     np.testing.assert_allclose(carried, 0.0, atol=1e-12)
     tau = dead + delay + 1
     assert np.linalg.norm(afresh[:tau], axis=1).min() > 0.5
