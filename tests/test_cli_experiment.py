@@ -94,7 +94,7 @@ def test_inspect_shows_what_each_stage_of_an_experiment_measured(tmp_path):
 
     runs = tmp_path / "runs"
     result = runner.invoke(app, ["eval", "radial", str(RADIAL), "--runs-dir", str(runs), "--jobs", "1",
-                                 *[a for kv in TINY for a in ("--set", kv)]])
+                                 *[a for kv in TINY for a in ("--set", kv)]], env={"COLUMNS": "200"})
     assert result.exit_code == 0, result.output
     shown = {}
     for stage in ("babble", "dm", "cb", "radial"):
@@ -118,6 +118,11 @@ def test_inspect_shows_what_each_stage_of_an_experiment_measured(tmp_path):
     share = radial["cerebellum_share"]
     assert (f"better in {share['max_deviation']['directions_better']} of 2 directions by max deviation, "
             f"{share['execution_time']['directions_better']} of 2 by execution time") in " ".join(text.split())
+    # the per-direction table, row for row as `eval radial` printed it at the end of the test
+    printed = result.output.splitlines()
+    start = next(i for i, line in enumerate(printed) if "radial reaching, per direction" in line)
+    rows = [line for line in printed[start:] if line.lstrip("│ ").split(" ")[0] in ("0°", "180°", "mean")][:3]
+    assert len(rows) == 3 and all(row in text.splitlines() for row in rows), (rows, text)
 
 
 def test_force_help_names_every_stage():
