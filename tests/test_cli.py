@@ -263,10 +263,19 @@ def test_cli_modules_form_a_tree_under_common():
 
 
 def test_every_command_is_on_the_console_script_and_python_m():
+    """The installed `neurocb` entry point is `neurocb.cli:main`, and `python -m neurocb.cli`
+    lists every command `app` registers (the README's table of them included)."""
+    from importlib.metadata import entry_points
+
+    (script,) = [e for e in entry_points(group="console_scripts") if e.name == "neurocb"]
+    assert script.value == "neurocb.cli:main"
+    commands = {c.name or c.callback.__name__ for c in app.registered_commands} | {g.name for g in app.registered_groups}
+    assert {"validate", "simulate", "inspect", "render", "babble", "train", "eval", "optimise", "plot", "report",
+            "export"} <= commands
     res = subprocess.run([os.sys.executable, "-m", "neurocb.cli", "--help"], capture_output=True, text=True,
                          cwd=ROOT, timeout=120, env={**os.environ, "COLUMNS": "200"})
     assert res.returncode == 0, res.stderr
-    for command in ("validate", "simulate", "inspect", "render", "babble", "train", "eval", "optimise", "plot"):
+    for command in commands:
         assert re.search(rf"│ {command} ", res.stdout), command
 
 
