@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import json
 import struct
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -226,22 +226,30 @@ def read_topic(path: str | Path, topic: str) -> Iterator[tuple[float, dict[str, 
 
     ``t_s`` is the log time (simulated time) in s; ``message`` the decoded JSON object.
     """
+    yield from read_topics(path, [topic])[topic]
+
+
+def read_topics(path: str | Path, topics: Sequence[str]) -> dict[str, list[tuple[float, dict[str, Any]]]]:
+    """`read_topic` of several topics from one pass over the file (every topic sits in nearly
+    every chunk, so each pass decompresses nearly all of it): ``{topic: [(t_s, message), ...]}``."""
+    out: dict[str, list[tuple[float, dict[str, Any]]]] = {topic: [] for topic in topics}
     with open(path, "rb") as fh:
         reader = _indexed_reader(fh)
         if reader is not None:
-            for _, _, message in reader.iter_messages(topics=[topic]):
-                yield message.log_time / 1e9, json.loads(message.data)
-            return
-        channel_ids: set[int] = set()
+            for _, channel, message in reader.iter_messages(topics=list(out)):
+                out[channel.topic].append((message.log_time / 1e9, json.loads(message.data)))
+            return out
+        topic_of: dict[int, str] = {}
         found: list[Message] = []
         for record in _scan(fh, {}):
-            if isinstance(record, Channel) and record.topic == topic:
-                channel_ids.add(record.id)
-            elif isinstance(record, Message) and record.channel_id in channel_ids:
+            if isinstance(record, Channel) and record.topic in out:
+                topic_of[record.id] = record.topic
+            elif isinstance(record, Message) and record.channel_id in topic_of:
                 found.append(record)
         found.sort(key=lambda m: m.log_time)
         for message in found:
-            yield message.log_time / 1e9, json.loads(message.data)
+            out[topic_of[message.channel_id]].append((message.log_time / 1e9, json.loads(message.data)))
+    return out
 
 
 def spike_raster(path: str | Path, pop: str) -> tuple[np.ndarray, np.ndarray]:
@@ -258,9 +266,13 @@ def spike_raster(path: str | Path, pop: str) -> tuple[np.ndarray, np.ndarray]:
     neuron_ids : numpy.ndarray of int64
         Index of the neuron of each spike.
     """
+    return _spike_arrays(read_topic(path, f"/snn/{pop}/spikes"))
+
+
+def _spike_arrays(messages) -> tuple[np.ndarray, np.ndarray]:
     times: list[np.ndarray] = []
     neurons: list[np.ndarray] = []
-    for _, msg in read_topic(path, f"/snn/{pop}/spikes"):
+    for _, msg in messages:
         step = np.asarray(msg["step"], dtype=np.int64)
         if "step0" in msg:
             times.append((msg["step0"] + step) * float(msg["dt"]))
@@ -468,9 +480,14 @@ def read_population(path: str | Path, pop: str, metadata: dict[str, dict[str, st
     meta = (metadata if metadata is not None else channel_metadata(path))
     if topic not in meta:
         raise KeyError(f"no {topic} in {path}")
-    described = _described(meta[topic], topic)
-    times, neurons = spike_raster(path, pop)
-    return Population(name=pop, times_s=times, neurons=neurons, batches=read_rates(path, pop)["batches"], **described)
+    return _population(pop, _described(meta[topic], topic),
+                       read_topics(path, [topic, f"/snn/{pop}/rate"]))
+
+
+def _population(pop: str, described: dict[str, Any], messages: dict[str, list]) -> Population:
+    times, neurons = _spike_arrays(messages[f"/snn/{pop}/spikes"])
+    return Population(name=pop, times_s=times, neurons=neurons,
+                      batches=_rates(messages[f"/snn/{pop}/rate"])["batches"], **described)
 
 
 def described_populations(path: str | Path, metadata: dict[str, dict[str, str]] | None = None) -> dict[str, dict]:
@@ -484,8 +501,9 @@ def described_populations(path: str | Path, metadata: dict[str, dict[str, str]] 
 
 def read_populations(path: str | Path) -> dict[str, Population]:
     """Every described population of the log (:func:`read_population`), in channel order."""
-    meta = channel_metadata(path)
-    return {name: read_population(path, name, meta) for name in described_populations(path, meta)}
+    described = described_populations(path)
+    messages = read_topics(path, [f"/snn/{pop}/{kind}" for pop in described for kind in ("spikes", "rate")])
+    return {pop: _population(pop, d, messages) for pop, d in described.items()}
 
 
 def read_segments(path: str | Path, kind: str | None = None) -> list[dict[str, Any]]:
@@ -506,8 +524,12 @@ def read_rates(path: str | Path, pop: str) -> dict[str, Any]:
     ``batches``, ``(k, 2)`` start and end (s) of each batch: the spans in which `pop` ran and was
     recorded. A
     ``PopulationRate`` message of a version that logged no ``t0`` counts from its log time."""
+    return _rates(read_topic(path, f"/snn/{pop}/rate"))
+
+
+def _rates(messages) -> dict[str, Any]:
     t, length, mean, assemblies, n, batches = [], [], [], {}, None, []
-    for log_t, msg in read_topic(path, f"/snn/{pop}/rate"):
+    for log_t, msg in messages:
         if n is None and msg.get("rate_hz") is not None:
             n = len(msg["rate_hz"])
         if "t" not in msg:
