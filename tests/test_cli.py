@@ -81,6 +81,58 @@ def test_validate_accepts_shipped_configs():
     assert result.stdout.count(": ok") == len(configs)
 
 
+def test_validate_accepts_shipped_experiments():
+    """The experiments pass the pre-run checks too (networks' memory, reach, law design, spaces)."""
+    experiments = sorted((ROOT / "experiments").glob("*.yaml"))
+    result = runner.invoke(app, ["validate", *map(str, experiments)])
+    assert result.exit_code == 0, result.stderr
+    assert result.stdout.count(": ok (experiment") == len(experiments) >= 4
+
+
+RADIAL = ROOT / "experiments" / "radial.yaml"
+REFUSED_BY_THE_RUN = {
+    # what `eval radial` refuses before any stage runs (tests/test_bad_inputs.py), which validate used to pass
+    "10^9 granule cells": ("cerebellum: {populations: {GC: {N: 1000000000}}}", "cerebellum.populations.GC.N",
+                           r"network 'cerebellum_efference' would need ≈ 5349\.\d GiB \(GC: N = 1,000,000,000"),
+    "centre at 5, 5 m": ("robot: {workspace: {centre_m: [5.0, 5.0]}}", "robot.workspace.centre_m",
+                         r"the centre \(robot\.workspace\.centre_m\) at \[5\.0, 5\.0\] m is out of the arm's reach"),
+    "5 m star": ("radial: {radius_m: 5.0}", "radial.radius_m",
+                 r"the 0° target \(radial\.radius_m = 5\.0\) at \[5\.313, 0\.018\] m is out of the arm's reach"),
+    "no law at 1 cycle": ("cb: {control_law: smith}\n"
+                          "robot: {sensors: {dead_time_cycles: 0, command_delay_cycles: 0, velocity_frames: 1}}",
+                          "cb.control_law", r"loop analysis needs a latency of at least 2 cycles, got 1"),
+    "space naming no number": ("optimise: {mf: {space: {cerebellum.populations.MF.name: [uniform, 0, 1]}}}",
+                               "optimise.mf.space.cerebellum.populations.MF.name", r"does not name a number"),
+}
+
+
+@pytest.mark.parametrize("case", list(REFUSED_BY_THE_RUN))
+def test_validate_refuses_what_the_run_refuses(tmp_path, monkeypatch, case):
+    """`validate` makes the runs' pre-run checks: one line, file:line: field: what is wrong, status 2."""
+    monkeypatch.setenv("NEUROCB_MEMORY_LIMIT_GB", "64")
+    edit, field, pattern = REFUSED_BY_THE_RUN[case]
+    path = tmp_path / "exp.yaml"
+    path.write_text(f"extends: [{RADIAL}]\n{edit}\n")
+    result = runner.invoke(app, ["validate", str(path)])
+    assert result.exit_code == 2, result.output
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith(f"{path}:2: {field}: "), lines[0]
+    assert re.search(pattern, lines[0]), lines[0]
+    assert ": ok" not in result.stdout
+
+
+def test_validate_refuses_a_network_too_large_and_names_the_field(monkeypatch):
+    """The memory estimate `simulate` refuses, for a network file and a --set override: the largest
+    population's N, or `scale` where the network as written would fit."""
+    monkeypatch.setenv("NEUROCB_MEMORY_LIMIT_GB", "64")
+    for override, field in (("populations.GC.N=1000000000", "populations.GC.N"), ("scale=100000", "scale")):
+        result = runner.invoke(app, ["validate", str(CEREBELLUM), "--set", override])
+        assert result.exit_code == 2, result.output
+        assert re.fullmatch(rf"<--set>: {re.escape(field)}: network 'cerebellum' would need ≈ [\d.]+ GiB .*"
+                            r"more than the 64\.0 GiB allowed \(\$NEUROCB_MEMORY_LIMIT_GB\)\n", result.stderr), result.stderr
+
+
 @pytest.mark.parametrize("text,ms", [("10s", 10_000), ("250ms", 250), ("1.5s", 1500), ("2", 2000)])
 def test_durations(text, ms):
     assert parse_duration_ms(text) == ms

@@ -229,18 +229,12 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
 
 
 def _check_sweep_points(experiment, overrides, overlay, field: str, values: list[str]) -> None:
-    """Every point's config and control-law design, checked before any point runs: a bad value
-    must not surface after the earlier points have spent minutes."""
-    from ..models.smith import LoopDesignError
-    from ..protocols.pipeline import check_task, law_gains
-    from ..protocols.stages import Pipeline
-    from ..robot import UnreachableError
-    from ..snn import NetworkTooLarge
+    """Every point's config and pre-run checks (`pipeline.task_problems`: sizes, control-law
+    design, reach), made before any point runs: a bad value must not surface after the earlier
+    points have spent minutes."""
+    from ..protocols.pipeline import task_problems
 
     for text in values:
         cfg = _experiment_config(experiment, [*(overrides or ()), f"{field}={text}"], overlay)
-        try:
-            law_gains(cfg)
-            check_task(Pipeline(cfg))
-        except (LoopDesignError, UnreachableError, NetworkTooLarge) as exc:
+        for _, exc in task_problems(cfg):
             fail(f"--sweep point {field}={text}: {exc}")

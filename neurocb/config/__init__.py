@@ -7,8 +7,9 @@ a `reference_issues()` method.
 
 from __future__ import annotations
 
+import functools
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 from pydantic import BaseModel
 
@@ -27,11 +28,14 @@ __all__ = ["KINDS", "ConfigError", "ConfigIssue", "DMConfig", "ExperimentConfig"
 
 
 def load_config(path: str | os.PathLike[str], overrides: Sequence[str] = (),
-                expect: type[BaseModel] | None = None) -> BaseModel:
+                expect: type[BaseModel] | None = None,
+                checks: Callable[[BaseModel], Iterable[tuple[Sequence[str | int], str]]] | None = None) -> BaseModel:
     """Read `path`, pick its schema by the top-level `kind`, validate, check cross-references.
 
     `expect`, if given, is the schema the caller needs; a file of another kind is an error at
-    its `kind` line rather than a confusing list of unknown fields.
+    its `kind` line rather than a confusing list of unknown fields. `checks`, if given, makes
+    further checks of a config that passed those (`neurocb validate` passes the runs'
+    `protocols.checks.prerun_problems`): ``(loc, message)`` pairs, placed like cross-references.
     """
     data, smap = read_yaml(path, overrides)
     root = str(path)
@@ -43,8 +47,8 @@ def load_config(path: str | os.PathLike[str], overrides: Sequence[str] = (),
         got = "no `kind`" if kind is None else f"kind {kind!r}"
         raise ConfigError([ConfigIssue(file, line, "kind", f"expected {' or '.join(map(repr, wanted))}, got {got}")])
     cfg = validate_data(data, smap, model, root_file=root)
-    check = getattr(cfg, "reference_issues", None)
-    if check is not None:
+    stages = [getattr(cfg, "reference_issues", None), None if checks is None else functools.partial(checks, cfg)]
+    for check in filter(None, stages):     # the further checks only once the references hold
         issues = locate_issues(check(), data, smap, root_file=root)
         if issues:
             raise ConfigError(issues)

@@ -166,4 +166,26 @@ class Overlay(Strict):
     frozen: list[str] = Field(default_factory=list)
 
 
+def space_problems(experiment, layer: str) -> list[tuple[tuple[str, ...], str]]:
+    """The search-space paths of stage `layer` of `experiment` (an `ExperimentConfig`) that do not
+    name a number of it, each as ``(loc, message)`` (`locate_issues` places them): `neurocb
+    optimise` refuses them before any trial, `neurocb validate` reports them."""
+    stage = getattr(experiment.optimise, layer)
+    if stage is None:
+        return []
+    values = experiment.model_dump(mode="python")
+    problems = []
+    for path in stage.space:
+        node: Any = values
+        for part in path.split("."):
+            node = node.get(part) if isinstance(node, dict) else (
+                node[int(part)] if isinstance(node, list) and part.lstrip("-").isdigit()
+                and -len(node) <= int(part) < len(node) else None)
+            if node is None:
+                break
+        if isinstance(node, bool) or not isinstance(node, (int, float)):
+            problems.append((("optimise", layer, "space", path), "does not name a number of the experiment"))
+    return problems
+
+
 STAGE_KINDS.update({"optimise-mf": MFStage, "optimise-gc": GCStage, "optimise-pc": PCStage, "optimise-dcn": DCNStage})

@@ -53,7 +53,7 @@ from hyperopt.base import Domain
 from ..config import ConfigError, ExperimentConfig, dump_yaml, load_config
 from ..config.update import with_values
 from ..config.load import ConfigIssue, locate_issues, read_yaml
-from ..config.optimise import LAYERS
+from ..config.optimise import LAYERS, space_problems
 from ..runs import default_runs_root, find_completed, start_run
 from ..runs.jsonio import to_jsonable
 from . import layers, overlay, search
@@ -195,21 +195,9 @@ def previous_overlays(experiment_path: str | os.PathLike, layer: str, overrides:
 
 
 def _space_issues(experiment_path, layer: str, frozen: ExperimentConfig, overrides: Sequence[str]) -> list[ConfigIssue]:
-    """Search-space paths that do not name a number of the experiment, located in the YAML."""
+    """Search-space paths that do not name a number of the experiment (`space_problems`), located in the YAML."""
     data, smap = read_yaml(experiment_path, overrides)
-    values = frozen.model_dump(mode="python")
-    problems = []
-    for path in getattr(frozen.optimise, layer).space:
-        node: Any = values
-        for part in path.split("."):
-            node = node.get(part) if isinstance(node, dict) else (
-                node[int(part)] if isinstance(node, list) and part.lstrip("-").isdigit()
-                and -len(node) <= int(part) < len(node) else None)
-            if node is None:
-                break
-        if isinstance(node, bool) or not isinstance(node, (int, float)):
-            problems.append((("optimise", layer, "space", path), "does not name a number of the experiment"))
-    return locate_issues(problems, data, smap, root_file=str(experiment_path))
+    return locate_issues(space_problems(frozen, layer), data, smap, root_file=str(experiment_path))
 
 
 def _current_values(frozen: ExperimentConfig, space: Mapping[str, Any]) -> dict[str, float]:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
@@ -31,25 +32,45 @@ def make_world(p: Pipeline, *names: str) -> World:
     return World.from_config(p.experiment.robot, rng_for(p.experiment.seed, "world", *names))
 
 
-def check_task(p: Pipeline) -> None:
-    """What must hold before any stage runs: both networks fit this machine's memory
-    (`snn.size.check_size`), and, for the radial task, the star lies in the robot's reach
-    (`radial.check_star`, on the kinematics alone: no renderer). The deformable task's targets
-    are checked when they are drawn, from the babbling (`deformable_targets`)."""
-    from ..snn.size import check_size
-    from .radial import check_star
+def task_problems(exp) -> Iterator[tuple[tuple[str | int, ...], Exception]]:
+    """Every check a task's run makes before any stage runs, each that fails as the experiment
+    field to change and the error the run raises: both networks fit this machine's memory
+    (`snn.size.check_size`), the control law has gains at the loop's latency (`law_gains`), and,
+    for the radial task, the star lies in the robot's reach (`radial.star_problem`, on the
+    kinematics alone: no renderer). The deformable task's targets are checked when they are
+    drawn, from the babbling (`deformable_targets`). `neurocb validate` reports them all;
+    `check_task` raises the first."""
+    from ..models.smith import LoopDesignError
+    from ..robot import UnreachableError
+    from ..snn.size import NetworkTooLarge, check_size
+    from .radial import star_problem
 
-    exp = p.experiment
-    for net in (exp.dm.network, exp.cerebellum):
-        check_size(net)
+    for section, net in ((("dm", "network"), exp.dm.network), (("cerebellum",), exp.cerebellum)):
+        try:
+            check_size(net)
+        except NetworkTooLarge as exc:
+            yield section + exc.field, exc
+    try:
+        law_gains(exp)
+    except LoopDesignError as exc:
+        yield ("cb", "control_law"), exc
     if exp.task != "radial":
         return
     robot = exp.robot.model_copy(update={"camera": exp.robot.camera.model_copy(update={"mode": "ideal"})})
     world = World.from_config(robot)
     try:
-        check_star(world, np.asarray(exp.robot.workspace.centre_m, float), exp.radial.radius_m, exp.radial.directions)
+        problem = star_problem(world, np.asarray(exp.robot.workspace.centre_m, float), exp.radial.radius_m,
+                               exp.radial.directions)
     finally:
         world.close()
+    if problem is not None:
+        yield problem[0], UnreachableError(problem[1])
+
+
+def check_task(p: Pipeline) -> None:
+    """What must hold before any stage runs (`task_problems`): raises the first that does not."""
+    for _, exc in task_problems(p.experiment):
+        raise exc
 
 
 def babble_key(p: Pipeline) -> str:

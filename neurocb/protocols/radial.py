@@ -17,20 +17,22 @@ def star(centre: np.ndarray, radius_m: float, directions: int) -> np.ndarray:
     return np.asarray(centre, float) + radius_m * np.stack((np.cos(angles), np.sin(angles)), axis=1)
 
 
-def check_star(world, centre: np.ndarray, radius_m: float, directions: int) -> None:
-    """The star's centre and every target must be points the arm reaches within its joints' task
-    ranges (`World.ik`); raises `UnreachableError` naming the first that is not, so that a star
-    drawn too large fails at once instead of timing out reach after reach."""
+def star_problem(world, centre: np.ndarray, radius_m: float,
+                 directions: int) -> tuple[tuple[str, ...], str] | None:
+    """The first point of the star (its centre, then each target) the arm does not reach within
+    its joints' task ranges (`World.ik`), as the experiment field to change and what is wrong;
+    None when it reaches them all."""
     from ..robot import UnreachableError
 
-    points = [("the centre (robot.workspace.centre_m)", centre)]
-    points += [(f"the {360 * k // directions}° target (radial.radius_m = {radius_m})", x)
+    points = [(("robot", "workspace", "centre_m"), "the centre (robot.workspace.centre_m)", centre)]
+    points += [(("radial", "radius_m"), f"the {360 * k // directions}° target (radial.radius_m = {radius_m})", x)
                for k, x in enumerate(star(centre, radius_m, directions))]
-    for what, x in points:
+    for field, what, x in points:
         try:
             world.ik(x)
         except UnreachableError as exc:
-            raise UnreachableError(f"{what} at {np.round(x, 4).tolist()} m is out of the arm's reach: {exc}") from None
+            return field, f"{what} at {np.round(x, 4).tolist()} m is out of the arm's reach: {exc}"
+    return None
 
 
 def run_star(world, controller, centre: np.ndarray, targets: np.ndarray, repetitions: int, *, tolerance_m: float,

@@ -19,7 +19,14 @@ LIMIT_ENV = "NEUROCB_MEMORY_LIMIT_GB"
 
 
 class NetworkTooLarge(ValueError):
-    """A network config whose estimated memory exceeds the limit (see :func:`check_size`)."""
+    """A network config whose estimated memory exceeds the limit (see :func:`check_size`).
+
+    `field` is the data path, within the network config, of the value to change: the largest
+    population's ``N`` (``()`` where the limit itself is at fault)."""
+
+    def __init__(self, message: str, field: tuple[str | int, ...] = ()):
+        super().__init__(message)
+        self.field = field
 
 
 def synapse_count(spec: NetworkConfig) -> dict[str, int]:
@@ -78,17 +85,20 @@ def _cgroup_limit() -> int | None:
 
 def check_size(spec: NetworkConfig) -> None:
     """Raise `NetworkTooLarge`, naming the largest parts, if `spec` (built at its `scale`) would
-    not fit the limit."""
-    spec = spec.scaled()
+    not fit the limit. Its `field` is `scale` where the network as written would fit, else the
+    largest population's N."""
+    written, spec = spec, spec.scaled()
     need, limit = memory_bytes(spec), memory_limit_bytes()
     if need <= limit:
         return
+    unscaled = written.model_copy(update={"scale": 1.0})
+    field = ("scale",) if written.scale > 1 and memory_bytes(unscaled) <= limit else None
     pops = sorted(spec.populations.items(), key=lambda kv: -kv[1].N)[:2]
     projs = sorted(synapse_count(spec).items(), key=lambda kv: -kv[1])[:2]
     parts = ", ".join([f"{name}: N = {p.N:,}" for name, p in pops] + [f"{name}: {n:,} synapses" for name, n in projs])
     source = f"${LIMIT_ENV}" if os.environ.get(LIMIT_ENV) else f"80 % of the memory this process may use; ${LIMIT_ENV} sets another"
     raise NetworkTooLarge(f"network {spec.name!r} would need ≈ {_size(need)} ({parts}), more than the "
-                          f"{_size(limit)} allowed ({source})")
+                          f"{_size(limit)} allowed ({source})", field=field or ("populations", pops[0][0], "N"))
 
 
 def _size(n: int) -> str:
