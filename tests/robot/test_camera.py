@@ -29,7 +29,10 @@ def test_deformable_centroid_follows_the_mean_of_the_cords_points():
     5 x 5 grid of settled poses: within the bound docs/robot.md reports (pixels weigh the cord's
     high, near ends above its low middle, so a single camera cannot see the points' mean
     exactly), and moving with it: the camera's displacements between poses are the points'
-    to within 15 % (a fit through the grid; measured 0.88 across the cord's span)."""
+    to within 15 % (a fit through the grid; measured 0.89 and 0.85). The bound is MuJoCo 4's
+    (mean 6.9, max 13.5 mm): its renderer draws the 1-D flex as a smooth tube, where MuJoCo 3
+    drew straight segments (mean 6.0, max 11.4 mm); the cord's points settle where they did to
+    0.05 mm (docs/robot.md, "Deformable object")."""
     world = World.from_config(load_robot("ur3_deformable", noise_std_m=0.0, dead_time_cycles=0))
     (a0, a1), (b0, b1) = world.ranges_rad
     seen, truth = [], []
@@ -39,7 +42,7 @@ def test_deformable_centroid_follows_the_mean_of_the_cords_points():
             truth.append(world.true_point())
     seen, truth = np.array(seen), np.array(truth)
     errors = np.linalg.norm(seen - truth, axis=1)
-    assert errors.mean() < 7e-3 and errors.max() < 12e-3, f"mean {errors.mean() * 1e3:.1f}, max {errors.max() * 1e3:.1f} mm"
+    assert errors.mean() < 7.5e-3 and errors.max() < 14.5e-3, f"mean {errors.mean() * 1e3:.1f}, max {errors.max() * 1e3:.1f} mm"
     d_seen, d_true = seen - seen.mean(axis=0), truth - truth.mean(axis=0)
     for i in range(2):
         slope = (d_seen[:, i] @ d_true[:, i]) / (d_true[:, i] @ d_true[:, i])
