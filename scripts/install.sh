@@ -1,21 +1,44 @@
 #!/usr/bin/env bash
 # Install neurocb and what it needs on a Debian/Ubuntu machine: the system libraries MuJoCo's
-# headless (EGL) renderer loads, then the package itself with its test extra.
+# headless (EGL) renderer loads, then the package itself with its test extra, at the exact
+# versions of uv.lock (the package set the README's figures were measured with).
+#
+#   bash scripts/install.sh            the locked versions (uv.lock), every file checked by its hash
+#   bash scripts/install.sh --latest   the newest releases pyproject.toml allows instead
 #
 # Where it installs: into the virtual environment that is active when the script runs
-# ($VIRTUAL_ENV); otherwise into the project's own .venv/ (made here, once, from $PYTHON or the
-# first python3 on PATH), so that nothing is installed into a system Python (which Debian and
-# Ubuntu mark externally managed, PEP 668). Afterwards .venv/bin/neurocb and .venv/bin/python
-# work from any shell, activated or not.
+# ($VIRTUAL_ENV); otherwise into $NEUROCB_VENV (default: the project's own .venv/, made here,
+# once, from $PYTHON or the first python3 on PATH), so that nothing is installed into a system
+# Python (which Debian and Ubuntu mark externally managed, PEP 668). Afterwards .venv/bin/neurocb
+# and .venv/bin/python work from any shell, activated or not.
+#
+# Packages are installed with uv (https://docs.astral.sh/uv/): the one on PATH, or one installed
+# into the environment from PyPI with pip.
 #
 #   NEUROCB_EXTRAS       the extras to install (default: test; CI adds nwb, neo, and spark where Java exists)
 #   NEUROCB_WHEEL_EXTRAS extras added only where their packages install from wheels for this Python
 #                        (CI: nest, whose NEST simulator has no sdist worth building here)
+#   NEUROCB_LATEST=1     the same as --latest
+#   NEUROCB_VENV         where to make the environment when none is active (default: .venv)
+#
+# Refreshing the lock (docs/reproducibility.md): `uv lock --upgrade`, then re-measure what the
+# README quotes and regenerate tests/data/reference/ (python scripts/reference_metrics.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+latest="${NEUROCB_LATEST:-}"
+for arg in "$@"; do
+  case "$arg" in
+    --latest) latest=1 ;;
+    -h|--help) sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "error: unknown option $arg (expected --latest)" >&2; exit 2 ;;
+  esac
+done
+[ "$latest" = "0" ] && latest=""
+
 extras="${NEUROCB_EXTRAS:-test}"
 wheel_extras="${NEUROCB_WHEEL_EXTRAS:-}"
+venv="${NEUROCB_VENV:-.venv}"
 base=""
 
 if [ -n "${VIRTUAL_ENV:-}" ]; then
@@ -24,12 +47,12 @@ if [ -n "${VIRTUAL_ENV:-}" ]; then
 else
   base="${PYTHON:-$(command -v python3 || true)}"
   if [ -z "$base" ]; then
-    echo "error: no python3 on PATH; install Python >= 3.10 (apt-get install python3) or set PYTHON=/path/to/python3" >&2
+    echo "error: no python3 on PATH; install Python >= 3.11 (apt-get install python3) or set PYTHON=/path/to/python3" >&2
     exit 1
   fi
-  py=".venv/bin/python"
+  py="$venv/bin/python"
 fi
-# A .venv/ left without pip (a venv made before python3.X-venv was installed) is made again.
+# A venv left without pip (one made before python3.X-venv was installed) is made again.
 make_venv=""
 if [ -z "${VIRTUAL_ENV:-}" ] && ! "$py" -m pip --version >/dev/null 2>&1; then
   make_venv=1
@@ -57,17 +80,57 @@ else
 fi
 
 if [ -n "$make_venv" ]; then
-  "$base" -c 'import sys; sys.exit(sys.version_info < (3, 10))' || {
-    echo "error: $base is Python $("$base" -c 'import platform; print(platform.python_version())'); neurocb needs >= 3.10 (set PYTHON=...)" >&2
+  "$base" -c 'import sys; sys.exit(sys.version_info < (3, 11))' || {
+    echo "error: $base is Python $("$base" -c 'import platform; print(platform.python_version())'); neurocb needs >= 3.11 (MuJoCo 4 does; set PYTHON=...)" >&2
     exit 1
   }
-  echo "creating the project's virtual environment .venv/ with $base"
-  "$base" -m venv --clear .venv
+  echo "creating the project's virtual environment $venv/ with $base"
+  "$base" -m venv --clear "$venv"
 fi
+"$py" -c 'import sys; sys.exit(sys.version_info < (3, 11))' || {
+  echo "error: $py is Python $("$py" -c 'import platform; print(platform.python_version())'); neurocb needs >= 3.11" >&2
+  exit 1
+}
 
-"$py" -m pip install -q --disable-pip-version-check -e ".[$extras]"
+uv="$(command -v uv || true)"
+if [ -z "$uv" ]; then
+  bindir="$("$py" -c 'import sys, os; print(os.path.join(sys.prefix, "bin"))')"
+  [ -x "$bindir/uv" ] || "$py" -m pip install -q --disable-pip-version-check uv
+  uv="$bindir/uv"
+fi
+export UV_PYTHON="$py"
+
+flags() {  # --extra E for every extra named in $1 (comma-separated)
+  local e
+  for e in ${1//,/ }; do printf -- '--extra %s ' "$e"; done
+}
+
+install_set() {  # $1: extras; then extra arguments to uv pip install
+  local set="$1"; shift
+  if [ -n "$latest" ]; then
+    "$uv" pip install -q --upgrade "$@" -e ".[$set]"
+  else
+    local req
+    req="$(mktemp)"
+    # shellcheck disable=SC2046
+    "$uv" export -q --locked --format requirements-txt --no-emit-project --no-header $(flags "$set") -o "$req" || {
+      rm -f "$req"
+      echo "error: uv.lock does not match pyproject.toml: run 'uv lock' (docs/reproducibility.md)" >&2
+      return 1
+    }
+    "$uv" pip install -q --require-hashes "$@" -r "$req" && "$uv" pip install -q --no-deps -e .
+    local rc=$?
+    rm -f "$req"
+    return $rc
+  fi
+}
+
+install_set "$extras"
 for extra in ${wheel_extras//,/ }; do
-  "$py" -m pip install -q --disable-pip-version-check --only-binary=nest-simulator,pyNN -e ".[$extras,$extra]" \
-    >/dev/null 2>&1 || echo "no wheels of extra $extra for this Python: the tests that need it skip"
+  install_set "$extras,$extra" --only-binary nest-simulator --only-binary pyNN >/dev/null 2>&1 \
+    || echo "no wheels of extra $extra for this Python: the tests that need it skip"
 done
+what="uv.lock's versions"
+[ -n "$latest" ] && what="the newest releases pyproject.toml allows"
+echo "installed ($what): $("$py" -c 'import importlib.metadata as m; print(", ".join(p + " " + m.version(p) for p in ("mujoco", "numpy", "scipy", "numba")))')"
 echo "installed: $("$py" -c 'import sys; print(sys.prefix)')/bin/neurocb"
