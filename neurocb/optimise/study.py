@@ -38,8 +38,11 @@ import functools
 
 import hashlib
 import json
+import logging
 import math
 import os
+import re
+import sys
 import tempfile
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -48,7 +51,7 @@ from pathlib import Path
 from typing import Any
 
 from hyperopt import STATUS_FAIL, STATUS_OK
-from hyperopt.base import Domain
+from hyperopt.base import JOB_STATE_ERROR, Domain
 
 from ..config import ConfigError, ExperimentConfig, dump_yaml, load_config
 from ..config.update import with_values
@@ -499,15 +502,51 @@ def _require_pyspark() -> None:
         raise StudyError("--spark needs pyspark (and Java): pip install 'neurocb[spark]'") from None
 
 
+PYTHON_ENV = ("PYSPARK_PYTHON", "PYSPARK_DRIVER_PYTHON")
+"""The interpreters Spark starts for its Python workers and driver; `spark_session` makes them this
+one unless they are set: from PATH (Spark's default, ``python3``) they are whatever Python comes
+first there, not the one neurocb runs in when the console script is started without its venv."""
+
+
 def spark_session(master: str):
-    """A Spark session for `SparkTrials`; a clear error when pyspark is missing."""
+    """A Spark session for `SparkTrials`, its Python workers this interpreter (`PYTHON_ENV`) and
+    checked to run neurocb (`StudyError` where they cannot, or where Spark does not start); a
+    clear error when pyspark is missing."""
     _require_pyspark()
     from pyspark.sql import SparkSession
 
-    spark = (SparkSession.builder.master(master).appName("neurocb-optimise")
-             .config("spark.ui.enabled", "false").config("spark.ui.showConsoleProgress", "false").getOrCreate())
-    spark.sparkContext.setLogLevel("ERROR")
+    for name in PYTHON_ENV:
+        os.environ.setdefault(name, sys.executable)
+    try:
+        spark = (SparkSession.builder.master(master).appName("neurocb-optimise")
+                 .config("spark.ui.enabled", "false").config("spark.ui.showConsoleProgress", "false").getOrCreate())
+    except Exception as exc:
+        raise StudyError(f"Spark did not start on {master}: {_spark_message(exc)}") from None
+    spark.sparkContext.setLogLevel("OFF")     # a failure is said in one line by neurocb, not by log4j
+    try:
+        spark.sparkContext.parallelize([0], 1).map(_worker_python).collect()
+    except Exception as exc:
+        spark.stop()
+        raise StudyError(f"Spark's Python workers ({os.environ['PYSPARK_PYTHON']}) cannot run neurocb: "
+                         f"{_spark_message(exc)} (set PYSPARK_PYTHON to a Python with neurocb installed, "
+                         f"or unset it for this one, {sys.executable})") from None
     return spark
+
+
+def _worker_python(_: Any) -> str:
+    """Run in a Spark worker: importing this module there is the test that it can run trials."""
+    return sys.executable
+
+
+def _spark_message(exc: BaseException) -> str:
+    """One line for a Spark or worker failure: the last Python exception line its text quotes
+    (the worker's traceback is inside the Java one), else its first line."""
+    text = str(exc)
+    found = re.findall(r"^\s*((?:[\w.]+\.)?\w*(?:Error|Exception|Exit)(?:\[\w+\])?: .+)$", text, flags=re.M)
+    python = [line for line in found if not line.startswith(("py4j.", "org.", "java."))]
+    if python or found:
+        return (python or found)[-1].strip()
+    return next((line.strip() for line in text.splitlines() if line.strip()), type(exc).__name__)
 
 
 def _run_spark(objective: TrialObjective, space, algo: search.SeededSuggest, budget: int, master: str,
@@ -529,6 +568,36 @@ def _run_spark(objective: TrialObjective, space, algo: search.SeededSuggest, bud
                 finished({**r, "tid": r["tid"] + 1})     # after trial 0, the starting point
         return False, args
 
-    fmin(objective, space, algo=algo, max_evals=budget, trials=trials, rstate=np.random.default_rng(algo.study_seed),
-         show_progressbar=False, early_stop_fn=log_new)
+    with _spark_task_errors() as errors:
+        try:
+            fmin(objective, space, algo=algo, max_evals=budget, trials=trials,
+                 rstate=np.random.default_rng(algo.study_seed), show_progressbar=False, early_stop_fn=log_new)
+        except Exception as exc:
+            cause = errors[0] if errors else _spark_message(exc)
+            raise StudyError(f"Spark on {master}: {cause}") from None
     log_new(trials)
+    failed = [doc for doc in trials.trials if doc["state"] == JOB_STATE_ERROR]
+    if failed:
+        cause = errors[0] if errors else str((failed[0]["misc"].get("error") or ("unknown error",))[0])
+        raise StudyError(f"Spark on {master}: {len(failed)} of {len(trials.trials)} trial tasks failed; first: {cause}")
+
+
+@contextlib.contextmanager
+def _spark_task_errors():
+    """The failures hyperopt's SparkTrials logs of its tasks (each a worker's whole traceback), as
+    one line each (`_spark_message`) in the list yielded, instead of on stderr."""
+    logger = logging.getLogger("hyperopt-spark")
+    errors: list[str] = []
+
+    class Collect(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            errors.append(_spark_message(Exception(record.getMessage())))
+
+    handler, propagate = Collect(logging.ERROR), logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield errors
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = propagate

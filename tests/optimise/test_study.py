@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -178,15 +179,80 @@ def test_bad_search_dimensions_are_config_errors(tmp_path, entry, message):
         load_experiment(exp)
 
 
-@pytest.mark.slow
-def test_spark_trials_in_local_mode_complete(tmp_path):
+@pytest.fixture
+def spark_launch(tmp_path, monkeypatch):
+    """`neurocb optimise --spark` as the README launches it, `.venv/bin/neurocb` with no venv
+    activated: the `python3` on PATH is another interpreter (here one that cannot even start),
+    PYSPARK_PYTHON unset; no Spark session of an earlier test left to reuse. Yields the folder of
+    that `python3`."""
     pytest.importorskip("pyspark")
+    from pyspark.sql import SparkSession
+
+    other = tmp_path / "other-python"
+    other.mkdir()
+    (other / "python3").write_text("#!/bin/sh\necho 'not the Python neurocb runs in' >&2\nexit 1\n")
+    (other / "python3").chmod(0o755)
+    monkeypatch.setenv("PATH", f"{other}{os.pathsep}{os.environ['PATH']}")
+    for name in ("PYSPARK_PYTHON", "PYSPARK_DRIVER_PYTHON"):
+        monkeypatch.setenv(name, "")      # recorded as unset, so that what the run sets is undone
+        monkeypatch.delenv(name)
+
+    def stop():
+        session = SparkSession.getActiveSession()
+        if session is not None:
+            session.stop()
+
+    stop()
+    yield other
+    stop()
+
+
+@pytest.mark.slow
+def test_spark_trials_in_local_mode_complete(tmp_path, spark_launch):
     exp = write_experiment(tmp_path, n=4)
     result = optimise_layer(exp, "mf", runs_dir=tmp_path / "runs", spark="local[2]")
+    assert os.environ["PYSPARK_PYTHON"] == os.environ["PYSPARK_DRIVER_PYTHON"] == sys.executable
     records = _records(result.run_dir)
     assert len(records) == 4 and all(r["status"] == "ok" for r in records)
     assert all(set(r["params"]) == {"cerebellum.populations.MF.d", "cerebellum.inputs.mossy.i_max"} for r in records)
     assert math.isfinite(result.best_loss) and (result.run_dir / "best.yaml").is_file()
+
+
+@pytest.mark.slow
+def test_spark_workers_that_cannot_run_neurocb_are_one_line_and_status_1(tmp_path, spark_launch, monkeypatch):
+    """PYSPARK_PYTHON set by the user to a Python without neurocb (here PATH's `python3`): the
+    workers are tried before any trial is handed to them, and the command ends in one line
+    saying so, not a traceback ending 'There are no evaluation tasks'."""
+    from typer.testing import CliRunner
+
+    from neurocb.cli import app
+
+    monkeypatch.setenv("PYSPARK_PYTHON", "python3")
+    exp = write_experiment(tmp_path, n=3)
+    res = CliRunner().invoke(app, ["optimise", str(exp), "--layer", "mf", "--spark", "local[1]",
+                                   "--runs-dir", str(tmp_path / "runs")])
+    assert res.exit_code == 1, res.output
+    assert "Traceback" not in res.output + res.stderr and "evaluation tasks" not in res.stderr
+    (line,) = [line for line in res.stderr.splitlines() if line.strip() and "━" not in line]   # beside the bar
+    assert line.startswith("optimise mf: Spark's Python workers (python3) cannot run neurocb: "), res.stderr
+    assert line.endswith(f"or unset it for this one, {sys.executable})")
+
+
+def test_a_spark_failure_is_said_as_the_python_exception_inside_it():
+    """Spark's errors quote the worker's traceback inside the Java one; the line kept is the
+    worker's exception (what the user has to fix), else the first line."""
+    from neurocb.optimise.study import _spark_message
+
+    java = ("An error occurred while calling z:org.apache.spark.api.python.PythonRDD.collectAndServe.\n"
+            ": org.apache.spark.SparkException: Job aborted due to stage failure: Task 0 in stage 0.0 failed\n"
+            "org.apache.spark.api.python.PythonException: Traceback (most recent call last):\n"
+            '  File "worker.py", line 1, in main\n'
+            "ModuleNotFoundError: No module named 'neurocb'\n"
+            "\tat org.apache.spark.api.python.BasePythonRunner.handlePythonException(PythonRunner.scala:1)\n"
+            "Caused by: java.io.EOFException: end of stream\n")
+    assert _spark_message(RuntimeError(java)) == "ModuleNotFoundError: No module named 'neurocb'"
+    assert _spark_message(RuntimeError("Java gateway process exited\nbefore sending its port")) == \
+        "Java gateway process exited"
 
 
 def test_spark_without_pyspark_says_how_to_install(tmp_path, monkeypatch, experiment):
