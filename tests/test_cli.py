@@ -175,6 +175,36 @@ def test_same_seed_same_numbers(tmp_path):
     assert rates[0] == rates[1]
 
 
+def test_output_to_a_pipe_is_not_wrapped(tmp_path):
+    """Written to a pipe (a log, `| grep`), a path and a table row stay one line each: rich wrapped
+    them at 80 columns there, e.g. `figures/deformable_distan` / `ce.png`."""
+    runs = tmp_path / ("a-runs-folder-whose-name-alone-is-wider-than-the-eighty-columns-rich-wraps-at-" * 2)
+    env = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "FORCE_COLOR", "TTY_COMPATIBLE")}
+    res = subprocess.run([os.sys.executable, "-m", "neurocb.cli", "simulate", str(CEREBELLUM), "--duration", "20ms",
+                          "--runs-dir", str(runs), "--name", "piped"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         stdin=subprocess.DEVNULL, text=True, cwd=tmp_path, timeout=300, env=env)
+    assert res.returncode == 0, res.stderr
+    (run_dir,) = (runs / "cerebellum").iterdir()
+    assert f"run directory: {run_dir}\n" in res.stdout, res.stdout
+    assert len(str(run_dir)) > 160
+
+
+def test_a_table_printed_off_a_terminal_keeps_each_row_on_one_line(capsys):
+    from rich.table import Table
+
+    from neurocb.cli.common import console, out
+
+    table = Table("figure", "what")
+    cell = "runs/deformable/20261215-103754-deformable/figures/deformable_distance.png"
+    table.add_row(cell, "the distance to each target, reach by reach, every condition " * 2)
+    for shown in (out, console(stderr=True)):
+        shown.print(table)
+    captured = capsys.readouterr()
+    for text in (captured.out, captured.err):
+        (row,) = [line for line in text.splitlines() if cell in line]
+        assert "every condition the distance" in row
+
+
 def _start_simulation(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     """A long `neurocb simulate` in `tmp_path`, once its run directory exists and it has run a while."""
     env = {**os.environ, "NEUROCB_RUNS_DIR": str(tmp_path)}

@@ -1,6 +1,7 @@
-"""What every `neurocb` command shares: the consoles, the `--set` and `--runs-dir` options (and
-`find_run_dir` for the commands that read a run), one-line errors and exit statuses, config
-loading, progress bars and the messages printed beside them (`narrate`).
+"""What every `neurocb` command shares: the consoles (`console`: unwrapped off a terminal), the
+`--set` and `--runs-dir` options (and `find_run_dir` for the commands that read a run), one-line
+errors and exit statuses, config loading, progress bars and the messages printed beside them
+(`narrate`).
 
 It imports none of the command modules (they import it), so the commands form a tree rather than
 a circle. User errors (a bad config, a missing file) print `file:line: field: what was expected`
@@ -17,13 +18,40 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import typer
-from rich.console import Console
+from rich.console import Console, ConsoleDimensions
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from ..config import ConfigError, load_config
 
-out = Console()
-err = Console(stderr=True)
+UNWRAPPED_WIDTH = 100_000
+"""The width of a console that is not a terminal: wide enough that nothing is wrapped."""
+
+
+class _Console(Console):
+    """A rich console that wraps at the terminal's width, and not at all when it writes to a file
+    or a pipe (a log, `| grep`, a test's capture): there rich would wrap at 80 columns (or the
+    width of whatever other stream is a terminal), breaking table cells, paths and the sweep's
+    Markdown rows across lines. Decided at each write, as rich decides `is_terminal`."""
+
+    @property
+    def size(self) -> ConsoleDimensions:
+        size = Console.size.fget(self)
+        if self._width is None and not self.is_terminal:
+            return ConsoleDimensions(UNWRAPPED_WIDTH, size.height)
+        return size
+
+    @size.setter
+    def size(self, new_size: tuple[int, int]) -> None:
+        Console.size.fset(self, new_size)
+
+
+def console(stderr: bool = False) -> Console:
+    """A console of the commands (`out`, `err`): unwrapped where it is not a terminal."""
+    return _Console(stderr=stderr)
+
+
+out = console()
+err = console(stderr=True)
 
 SetOption = typer.Option(None, "--set", help="Override a config value: path.to.field=value (repeatable).")
 RunsDirOption = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR",
