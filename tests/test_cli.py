@@ -379,6 +379,35 @@ def test_inspect_and_plot_find_a_run_under_the_runs_folder(tmp_path):
     assert all(Path(line).is_file() and Path(line).parent == run_dir / "figures" for line in plotted.stdout.split())
 
 
+def test_report_finds_a_run_under_the_runs_folder_as_plot_does(tmp_path, monkeypatch):
+    """`report radial/<stamp> --runs-dir DIR` ($NEUROCB_RUNS_DIR) is that run, as for `plot`
+    (`common.find_run_dir`); it used to say 'no such run directory'. The report itself (tested
+    on a real run in tests/analysis/test_paper_report.py) is replaced by a stub here."""
+    from neurocb.analysis import paper_report
+
+    runs = tmp_path / "runs"
+    run_dir = runs / "radial" / "20261215-103754-radial"
+    run_dir.mkdir(parents=True)
+    (run_dir / "run.json").write_text(json.dumps({"stage": "radial", "status": "completed"}))
+    made = []
+    monkeypatch.setattr(paper_report, "write_report", lambda radial, out: made.append(radial) or out / "index.md")
+    monkeypatch.chdir(tmp_path / "runs" / "radial")     # where neither ./radial nor ./runs exists
+    name = "radial/20261215-103754-radial"
+    for argv, env in ((["report", name, "--runs-dir", str(runs)], None),
+                      (["report", name], {"NEUROCB_RUNS_DIR": str(runs)}),
+                      (["report", str(run_dir)], None)):
+        res = runner.invoke(app, argv, env=env)
+        assert res.exit_code == 0, res.output
+        assert res.stdout.strip() == str(run_dir / "report" / "index.md")
+    assert made == [run_dir] * 3
+    missing = runner.invoke(app, ["report", "radial/20261215-000000-radial", "--runs-dir", str(runs)])
+    assert missing.exit_code == 2 and "radial/20261215-000000-radial: no such run directory" in missing.stderr
+    (runs / "radial" / "20261215-000000-simulate").mkdir()
+    (runs / "radial" / "20261215-000000-simulate" / "run.json").write_text(json.dumps({"stage": "simulate"}))
+    other = runner.invoke(app, ["report", "radial/20261215-000000-simulate", "--runs-dir", str(runs)])
+    assert other.exit_code == 2 and "a 'simulate' run; the report needs a radial run" in other.stderr
+
+
 def test_validate_accepts_the_optimisers_overlays_and_places_their_mistakes(tmp_path):
     from neurocb.optimise.overlay import write_overlay
 

@@ -51,11 +51,13 @@ def plot(
 
 
 def report(
-    target: Path = typer.Argument(..., help="A radial run directory, an experiment's runs folder "
-                                  "(runs/<experiment>/: its newest radial run) or an experiment YAML."),
+    target: Path = typer.Argument(..., help="A radial run directory (as a path, or relative to the runs folder "
+                                  "as `neurocb plot` takes it: radial/20261215-103754-radial), an experiment's "
+                                  "runs folder (runs/<experiment>/: its newest radial run) or an experiment YAML."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Folder to write (default: RUN_DIR/report/)."),
     runs_dir: Optional[Path] = typer.Option(None, "--runs-dir", envvar="NEUROCB_RUNS_DIR",
-                                            help="Runs root an experiment YAML's runs are under (default ./runs)."),
+                                            help="The runs folder a run directory may be named relative to, and "
+                                            "an experiment YAML's runs are under (default ./runs)."),
 ) -> None:
     """Write every figure worth comparing with the paper's, and index.md.
 
@@ -69,7 +71,7 @@ def report(
     from ..config import ConfigError
 
     try:
-        radial = find_radial_run(target, runs_dir)
+        radial = find_radial_run(find_run_dir(target, runs_dir), runs_dir)
     except ConfigError as exc:
         fail(str(exc))
     except (ReportError, ValueError) as exc:
