@@ -135,14 +135,38 @@ def cpu_info() -> dict[str, object]:
         usable = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
         usable = os.cpu_count()
-    return {"model": model, "logical_cores": os.cpu_count(), "usable_cores": usable}
+    return {"model": model, "llvm_name": _llvm_cpu_name(), "logical_cores": os.cpu_count(), "usable_cores": usable}
+
+
+def _llvm_cpu_name() -> str | None:
+    """The CPU's micro-architecture as LLVM names it (e.g. ``znver3``): what Numba compiles for,
+    finer than the model name, and so part of what makes two runs' floats identical."""
+    try:
+        from llvmlite import binding
+
+        return str(binding.get_host_cpu_name())
+    except Exception:  # noqa: BLE001 (llvmlite absent or unable to say: the run goes on)
+        return None
+
+
+def mesa_version() -> str | None:
+    """The Debian package version of the Mesa drivers MuJoCo's headless camera renders with
+    (``libgl1-mesa-dri``), where dpkg knows it: the camera's pixels, and so every closed-loop
+    number, depend on it."""
+    try:
+        out = subprocess.run(["dpkg-query", "-W", "-f=${Version}", "libgl1-mesa-dri"], capture_output=True,
+                             text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() or None if out.returncode == 0 else None
 
 
 def host_info() -> dict[str, object]:
-    """Host name, Python version, platform string and CPU (:func:`cpu_info`) of this process."""
+    """Host name, Python version, platform string, CPU (:func:`cpu_info`) and Mesa (:func:`mesa_version`) of this process."""
     return {
         "host": socket.gethostname(),
         "python": platform.python_version(),
         "platform": platform.platform(),
         "cpu": cpu_info(),
+        "mesa": mesa_version(),
     }
