@@ -19,22 +19,31 @@
 #   NEUROCB_WHEEL_EXTRAS extras added only where their packages install from wheels for this Python
 #                        (CI: nest, whose NEST simulator has no sdist worth building here)
 #   NEUROCB_LATEST=1     the same as --latest
-#   NEUROCB_VENV         where to make the environment when none is active (default: .venv)
+#   NEUROCB_VENV         where to make the environment when none is active, relative to the
+#                        repository's root (default: .venv)
+#
+# uv pip install adds and re-pins packages; it removes none that the lock dropped: for exactly the
+# locked set, remove the environment and run this again. In a virtual environment of your own it
+# re-pins the packages neurocb shares with it to the lock's versions.
 #
 # Refreshing the lock (docs/reproducibility.md): `uv lock --upgrade`, then re-measure what the
-# README quotes and regenerate tests/data/reference/ (python scripts/reference_metrics.py).
+# README quotes and regenerate tests/data/reference/ (scripts/reference_metrics.py).
 set -euo pipefail
-cd "$(dirname "$0")/.."
+self="$0"
 
-latest="${NEUROCB_LATEST:-}"
+latest=""
+case "${NEUROCB_LATEST:-}" in
+  ""|0|false|no) ;;
+  *) latest=1 ;;
+esac
 for arg in "$@"; do
   case "$arg" in
     --latest) latest=1 ;;
-    -h|--help) sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-    *) echo "error: unknown option $arg (expected --latest)" >&2; exit 2 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$self" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "error: unknown option $arg (expected --latest or --help)" >&2; exit 2 ;;
   esac
 done
-[ "$latest" = "0" ] && latest=""
+cd "$(dirname "$self")/.."
 
 extras="${NEUROCB_EXTRAS:-test}"
 wheel_extras="${NEUROCB_WHEEL_EXTRAS:-}"
@@ -51,11 +60,23 @@ else
     exit 1
   fi
   py="$venv/bin/python"
+  "$base" -c 'import sys; sys.exit(sys.version_info < (3, 11))' || {
+    echo "error: $base is Python $("$base" -c 'import platform; print(platform.python_version())'); neurocb needs >= 3.11 (MuJoCo 4 does; set PYTHON=...)" >&2
+    exit 1
+  }
 fi
-# A venv left without pip (one made before python3.X-venv was installed) is made again.
+# A venv left without pip (one made before python3.X-venv was installed), or on a Python older
+# than 3.11 (made before MuJoCo 4), is made again; a folder that is not a venv is never cleared.
 make_venv=""
-if [ -z "${VIRTUAL_ENV:-}" ] && ! "$py" -m pip --version >/dev/null 2>&1; then
-  make_venv=1
+if [ -z "${VIRTUAL_ENV:-}" ]; then
+  if [ -e "$venv" ] && [ ! -f "$venv/pyvenv.cfg" ]; then
+    echo "error: $venv exists and is not a virtual environment: set NEUROCB_VENV to a new folder" >&2
+    exit 1
+  fi
+  if ! "$py" -m pip --version >/dev/null 2>&1 \
+     || ! "$py" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
+    make_venv=1
+  fi
 fi
 
 DEBIAN_PACKAGES=(libegl1 libgl1-mesa-dri libopengl0)
@@ -80,10 +101,6 @@ else
 fi
 
 if [ -n "$make_venv" ]; then
-  "$base" -c 'import sys; sys.exit(sys.version_info < (3, 11))' || {
-    echo "error: $base is Python $("$base" -c 'import platform; print(platform.python_version())'); neurocb needs >= 3.11 (MuJoCo 4 does; set PYTHON=...)" >&2
-    exit 1
-  }
   echo "creating the project's virtual environment $venv/ with $base"
   "$base" -m venv --clear "$venv"
 fi
@@ -95,7 +112,16 @@ fi
 uv="$(command -v uv || true)"
 if [ -z "$uv" ]; then
   bindir="$("$py" -c 'import sys, os; print(os.path.join(sys.prefix, "bin"))')"
-  [ -x "$bindir/uv" ] || "$py" -m pip install -q --disable-pip-version-check uv
+  if [ ! -x "$bindir/uv" ]; then
+    "$py" -m pip --version >/dev/null 2>&1 || {
+      echo "error: no uv on PATH and no pip in $("$py" -c 'import sys; print(sys.prefix)') to install it with (pip install uv, or see https://docs.astral.sh/uv/)" >&2
+      exit 1
+    }
+    "$py" -m pip install -q --disable-pip-version-check "uv>=0.13" || {
+      echo "error: could not install uv from PyPI with pip (above)" >&2
+      exit 1
+    }
+  fi
   uv="$bindir/uv"
 fi
 export UV_PYTHON="$py"
@@ -110,16 +136,15 @@ install_set() {  # $1: extras; then extra arguments to uv pip install
   if [ -n "$latest" ]; then
     "$uv" pip install -q --upgrade "$@" -e ".[$set]"
   else
-    local req
+    local req rc=0
     req="$(mktemp)"
     # shellcheck disable=SC2046
     "$uv" export -q --locked --format requirements-txt --no-emit-project --no-header $(flags "$set") -o "$req" || {
       rm -f "$req"
-      echo "error: uv.lock does not match pyproject.toml: run 'uv lock' (docs/reproducibility.md)" >&2
+      echo "error: uv export failed (above); if uv.lock no longer matches pyproject.toml, refresh it with '$uv lock' (docs/reproducibility.md)" >&2
       return 1
     }
-    "$uv" pip install -q --require-hashes "$@" -r "$req" && "$uv" pip install -q --no-deps -e .
-    local rc=$?
+    "$uv" pip install -q --require-hashes "$@" -r "$req" && "$uv" pip install -q --no-deps -e . || rc=$?
     rm -f "$req"
     return $rc
   fi
@@ -127,8 +152,15 @@ install_set() {  # $1: extras; then extra arguments to uv pip install
 
 install_set "$extras"
 for extra in ${wheel_extras//,/ }; do
-  install_set "$extras,$extra" --only-binary nest-simulator --only-binary pyNN >/dev/null 2>&1 \
-    || echo "no wheels of extra $extra for this Python: the tests that need it skip"
+  if ! out="$(install_set "$extras,$extra" --only-binary nest-simulator --only-binary pyNN 2>&1)"; then
+    if grep -qiE "wheel|building from source" <<<"$out"; then
+      echo "no wheels of extra $extra for this Python: the tests that need it skip"
+    else
+      printf '%s\n' "$out" | tail -20 >&2
+      echo "error: extra $extra failed to install (above)" >&2
+      exit 1
+    fi
+  fi
 done
 what="uv.lock's versions"
 [ -n "$latest" ] && what="the newest releases pyproject.toml allows"
