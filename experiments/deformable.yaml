@@ -23,7 +23,11 @@ cb:
 babble:
   # The paper's 300 targets: small joint moves shift the centroid a lot, DM needs more data.
   n_targets: 300
-  joint_speed_deg_s: 30
+  # Slowly enough that the hanging cord follows the arm: at 30 deg/s its centroid lags by up to
+  # 4 mm and swings after every stop, so the camera's velocity is not the arm's doing and DM
+  # learns a map 55-71 deg off (seeds 0-2, MuJoCo 4.2), against 29-31 deg at 10 deg/s, where the
+  # loop no longer runs away (docs/dm.md, "The deformable object's map").
+  joint_speed_deg_s: 10
   tolerance_deg: 0.5
   max_cycles_per_target: 200
 reach:
