@@ -183,7 +183,8 @@ def test_the_quick_start_uses_the_venv_install_sh_makes():
     """The Quick start calls the programs of the `.venv/` that scripts/install.sh creates (and
     that .gitignore keeps out of git), never a bare `python`, which stock Debian does not have."""
     install = (ROOT / "scripts" / "install.sh").read_text(encoding="utf-8")
-    assert re.search(r'-m venv (--clear )?\.venv', install) and 'py=".venv/bin/python"' in install
+    assert 'venv="${NEUROCB_VENV:-.venv}"' in install, "install.sh's default environment is .venv/"
+    assert '-m venv --clear "$venv"' in install and 'py="$venv/bin/python"' in install
     assert ".venv/" in (ROOT / ".gitignore").read_text().splitlines()
     for line in _quick_start_lines():
         for word in re.split(r"\s*&&\s*|\s+", line):
