@@ -5,8 +5,8 @@ two sets of them may differ (docs/reproducibility.md).
 deviation, execution time and success rate, and the cerebellum's share of the ideal model's gain;
 the deformable test's targets reached and mean final error. `spread` summarises the same figures
 over several seeds (mean and sample sd), and `outside_band` says which figures of one run lie
-further from a reference than a band of k seed-to-seed standard deviations: the natural scale of
-"the same result" for a stochastic experiment whose numbers move with every change of package.
+outside the prediction interval those seeds give for a new draw: the natural scale of "the same
+result" for a stochastic experiment whose numbers move with every change of package.
 """
 
 from __future__ import annotations
@@ -49,19 +49,28 @@ def spread(runs: Iterable[Mapping[str, float]]) -> dict[str, dict[str, float]]:
     return out
 
 
-def outside_band(figures: Mapping[str, float], reference: Mapping[str, float],
-                 sd: Mapping[str, dict], k: float = 2.0) -> list[str]:
-    """The figures further than `k` seed-to-seed sd (`spread`'s) from `reference`, one line each;
-    a figure the reference has and `figures` lacks (or is NaN where the reference is not) counts."""
+FLOORS = {".success": 2 / 80, ".reached": 1.0}
+"""The least band of a counted figure, by its name's ending: two reaches of the radial test's 80,
+one target of the deformable test's 10 (a count that never varied over the seeds has sd 0, and a
+band of 0 would fail on the first reach that goes otherwise)."""
+
+
+def outside_band(figures: Mapping[str, float], spread_: Mapping[str, dict], k: float = 3.0) -> list[str]:
+    """The figures of one run that lie outside the seeds' prediction interval, one line each.
+
+    Each figure of `spread_` (`spread` over n seeds: mean m, sd s) bounds a new draw at
+    m ± k·s·√(1 + 1/n), widened to `FLOORS` for counts: where a change of package acts like a change
+    of seed, a run lands inside with probability ≈ 99.7 % per figure at k = 3 (normal draws). A
+    figure the spread has and the run lacks, or has as NaN, counts as outside.
+    """
     out = []
-    for key, ref in sorted(reference.items()):
-        if not math.isfinite(ref):
-            continue
+    for key, st in sorted(spread_.items()):
         got = figures.get(key, math.nan)
-        band = k * sd.get(key, {}).get("sd", 0.0)
-        if not math.isfinite(got) or abs(got - ref) > band:
-            out.append(f"{key}: {got:.4g} against the reference's {ref:.4g} (band ± {band:.3g}, "
-                       f"{k:g} sd over seeds)")
+        band = k * st["sd"] * math.sqrt(1 + 1 / max(st["n"], 1))
+        band = max(band, next((f for end, f in FLOORS.items() if key.endswith(end)), 0.0))
+        if not math.isfinite(got) or abs(got - st["mean"]) > band * (1 + 1e-9):
+            out.append(f"{key}: {got:.4g}, outside the seeds' {st['mean']:.4g} ± {band:.3g} "
+                       f"({k:g} sd·√(1 + 1/n), n = {st['n']})")
     return out
 
 

@@ -29,10 +29,12 @@ def test_spread_is_the_sample_mean_and_sd():
     assert s["b"] == {"mean": 5.0, "sd": 0.0, "n": 1}
 
 
-def test_outside_band_names_the_figures_beyond_k_sd():
-    sd = {"a": {"sd": 1.0}, "b": {"sd": 0.5}}
-    assert outside_band({"a": 2.9, "b": 1.0}, {"a": 1.0, "b": 1.0}, sd, k=2.0) == []
-    far = outside_band({"a": 3.1, "b": 2.1}, {"a": 1.0, "b": 1.0}, sd, k=2.0)
-    assert [line.split(":")[0] for line in far] == ["a", "b"]
-    assert outside_band({}, {"a": 1.0}, sd) != [], "a figure missing from the run counts"
-    assert outside_band({"a": 5.0}, {"a": 5.0}, {}) == [], "no spread: only the same figure is within"
+def test_outside_band_is_the_seeds_prediction_interval():
+    sd = {"a.max_deviation_m": {"mean": 1.0, "sd": 1.0, "n": 3}, "b.success": {"mean": 1.0, "sd": 0.0, "n": 5}}
+    half = 3 * math.sqrt(1 + 1 / 3)  # 3.46
+    assert outside_band({"a.max_deviation_m": 1 + 3.4, "b.success": 1 - 2 / 80}, sd) == []
+    far = outside_band({"a.max_deviation_m": 1 + 3.5, "b.success": 1 - 3 / 80}, sd)
+    assert [line.split(":")[0] for line in far] == ["a.max_deviation_m", "b.success"]
+    assert f"± {half:.3g}" in far[0]
+    assert outside_band({"b.success": 1.0}, sd) != [], "a figure missing from the run counts"
+    assert outside_band({"a.max_deviation_m": math.nan, "b.success": 1.0}, sd) != [], "so does a NaN"
