@@ -19,7 +19,7 @@ import yaml
 
 def cell(summary: dict) -> str:
     m = summary["mean"]
-    time = "–" if m["time_s"] != m["time_s"] else f"{m['time_s']:.2f} s"
+    time = "–" if m["time_s"] is None or m["time_s"] != m["time_s"] else f"{m['time_s']:.2f} s"  # none reached: null
     return (f"{summary['reached']}/{summary['targets']}, {1e3 * m['final_error_m']:.1f} mm "
             f"({1e3 * m['final_error_true_m']:.1f}) / {time} / {1e3 * m['path_length_m']:.0f} mm")
 
