@@ -92,7 +92,7 @@ def differences(a, b, where: str = "") -> list[str]:
 
 def run_experiment(task: str, runs: Path) -> dict:
     env = {**os.environ, "NEUROCB_RUNS_DIR": str(runs)}
-    done = subprocess.run([sys.executable, "-m", "neurocb", "eval", task], cwd=ROOT, env=env,
+    done = subprocess.run([sys.executable, "-m", "neurocb.cli", "eval", task], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=1800)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     (metrics,) = sorted(runs.glob(f"{task}/*-{task}/metrics.json"))

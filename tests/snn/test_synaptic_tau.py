@@ -18,9 +18,12 @@ from snndrive import BACKENDS
 
 TUNED = Path(__file__).resolve().parents[2] / "configs" / "network" / "cerebellum_tuned.yaml"
 
-INSTANTANEOUS_FINGERPRINT = (13206, "f094042d248bbb42bd1a0537fe6e2c8b693652dbeacabe23070564d6476427c3")
+INSTANTANEOUS_FINGERPRINT = (13206, "6819fefb851a6278ec949bd85d0cc201c637b5f39e5f4ddd98e7011852314d7c")
 """(spikes, SHA-256 of `_fingerprint`) of cerebellum_tuned.yaml with noise σ = 2, 400 steps, made
-by the NumPy engine of commit 3dca2da, before synaptic currents could decay."""
+by the NumPy engine of commit 3dca2da, before synaptic currents could decay, under uv.lock's
+package set (NumPy 2.4.6). The floats depend on the package set: under the one before the lock
+the same engine gave f094042d…; a refresh of the lock that changes this is re-made by running
+that commit's engine on the new set (docs/reproducibility.md)."""
 
 
 class _Collect:
