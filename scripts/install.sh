@@ -125,6 +125,9 @@ if [ -z "$uv" ]; then
   uv="$bindir/uv"
 fi
 export UV_PYTHON="$py"
+# uv trusts the certificates of the system's store, as pip does (a proxy's CA installed there
+# included), not only the ones it was built with; UV_SYSTEM_CERTS=0 turns that off.
+export UV_SYSTEM_CERTS="${UV_SYSTEM_CERTS:-1}"
 
 flags() {  # --extra E for every extra named in $1 (comma-separated)
   local e
