@@ -180,7 +180,42 @@ class SymmetricSTDP(_Rule):
     tau2_ms: float = Field(gt=0)
 
 
-PlasticityRule = Annotated[Union[AntisymmetricSTDP, SymmetricSTDP], Field(discriminator="rule")]
+class ClimbingFibreRule(_Rule):
+    """Parallel-fibre plasticity taught by the climbing fibre, per control cycle (docs/cerebellum.md,
+    "The climbing-fibre rule"): the cerebellar learning rule of Marr, Albus and Ito as the
+    strongest spiking cerebellar controllers use it (EDLUT, CerebNEST), on a GC→PC projection.
+
+    With n_i the spikes of parallel fibre i in the cycle just run, c_j the climbing-fibre signal of
+    Purkinje cell j (the mean spikes per cell of the olive assembly that teaches it), T the
+    cycle and κ(s) = (s/s_peak)·exp(1 − s/s_peak) a kernel over the lag s = k·T (κ(0) = 0):
+
+        Δw_ij = ltp·n_i − ltd·c_j·Σ_{k=0..K} κ(k·T)·n_i(t − k)
+
+    A fixed potentiation per PF spike, and depression at each climbing-fibre spike of the PFs
+    that were active about `kernel_peak_ms` before it (the error the olive reports now is that of
+    a prediction made a loop latency earlier). The two balance where the olive fires at
+    ltp / (ltd·Σκ) spikes per cycle. Weights stay within [0, w_max]. Applied by the cerebellum
+    model each cycle, never by the network's own schedule (`apply_every_ms` must be unset).
+    """
+
+    rule: Literal["climbing"]
+    ltp: float = Field(ge=0, description="weight added per parallel-fibre spike")
+    ltd: float = Field(ge=0, description="weight removed per climbing-fibre spike, per unit of the kernel-weighted PF spikes")
+    kernel_peak_ms: float = Field(150.0, gt=0, description="lag (ms) at which a PF spike is most depressed by a CF spike")
+    kernel_cycles: int = Field(16, ge=1, description="how many past control cycles the kernel reaches")
+
+    @model_validator(mode="after")
+    def _applied_by_the_model(self):
+        if self.apply_every_ms is not None:
+            raise ValueError("the climbing-fibre rule is applied by the cerebellum each control cycle; "
+                             "apply_every_ms must be unset")
+        return self
+
+
+STDPRule = Union[AntisymmetricSTDP, SymmetricSTDP]
+"""The rules the network engine itself runs, spike by spike."""
+
+PlasticityRule = Annotated[Union[AntisymmetricSTDP, SymmetricSTDP, ClimbingFibreRule], Field(discriminator="rule")]
 
 
 class RandomSchedule(Strict):

@@ -29,9 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config.schema import ErrorInput, GaussianInput, NetworkConfig
+from ..config.schema import ClimbingFibreRule, ErrorInput, GaussianInput, NetworkConfig
 from ..snn import Network, SpikeCounter, rate_statistics
 from ..snn import coding
+from .climbing import ClimbingFibre, teacher_of
 
 MOSSY_SIGNALS = {"q1": ("q", 0), "q2": ("q", 1), "vx": ("v_star", 0), "vy": ("v_star", 1),
                  "v_hat_x": ("v_hat", 0), "v_hat_y": ("v_hat", 1), "u1": ("u", 0), "u2": ("u", 1)}
@@ -142,7 +143,12 @@ class Cerebellum:
         self.encode = MossyReader(self.mossy.names)
         self.signals = self.encode.signals
         self._pair_order, self._pair_starts = self._pair_layout()
-        self._ungated = [n for n, p in cfg.projections.items() if p.plasticity is not None and n not in gated]
+        self.climbing = {n: self._climbing_fibre(n) for n, p in cfg.projections.items()
+                         if p.plasticity is not None and isinstance(cfg.plasticity[p.plasticity], ClimbingFibreRule)}
+        """The projections under the climbing-fibre rule (`models.climbing`), applied each cycle."""
+        self.gated = [n for n in self.gated if n not in self.climbing]
+        self._ungated = [n for n, p in cfg.projections.items()
+                         if p.plasticity is not None and n not in gated and n not in self.climbing]
         self.eligibility_cycles = int(eligibility_cycles)
         self._eligible = {n: deque(np.zeros_like(self.net.plasticity_accumulator(n)) for _ in range(self.eligibility_cycles))
                           for n in self.gated}
@@ -170,6 +176,25 @@ class Cerebellum:
                 raise ValueError(f"{proj} must send each {pre} assembly to {post} "
                                  f"{', '.join(partner(n) for n in order_pre)} (docs/cerebellum.md); "
                                  f"{post} lists {', '.join(order_post)}")
+
+    def _climbing_fibre(self, name: str) -> ClimbingFibre:
+        proj = self.cfg.projections[name]
+        if (proj.pre, proj.post) != ("GC", "PC"):
+            raise ValueError(f"projection {name}: the climbing-fibre rule teaches parallel fibres (GC→PC), "
+                             f"not {proj.pre}→{proj.post}")
+        view, pc, io = self.net.projections[name], self.net.pops["PC"], self.net.pops["IO"]
+        self._teachers = [(pc.assemblies[a].start - pc.start, pc.assemblies[a].stop - pc.start, io.assemblies[teacher_of(a)])
+                          for a in pc.assemblies]
+        return ClimbingFibre(self.cfg.plasticity[proj.plasticity], self.net.weights(name), view.pre_local,
+                             view.post_local, self.net.pops["GC"].N, self.window, proj.w_max)
+
+    def _climbing_signal(self) -> np.ndarray:
+        """Each Purkinje cell's climbing-fibre signal this cycle: the mean spikes per cell of the
+        olive assembly that teaches it (`models.climbing.teacher_of`)."""
+        cf = np.zeros(self.net.pops["PC"].N)
+        for lo, hi, io in self._teachers:
+            cf[lo:hi] = self.counter.counts[io].sum() / max(io.stop - io.start, 1)
+        return cf
 
     def _partners(self, pop: str) -> np.ndarray:
         """For each neuron of `pop`, the global index ranges of its olivary partner assembly (same
@@ -209,6 +234,8 @@ class Cerebellum:
         self.activity.counts += self.counter.counts
         self.activity.steps += self.window
         self.activity.pairs.append(self._partner_counts())
+        for cf in self.climbing.values():
+            cf.observe(self.counter.counts[self.net.pops["GC"].slice])
         if learn:
             self._learn()
         else:
@@ -230,6 +257,10 @@ class Cerebellum:
             self.net.apply_plasticity(reward, [name])
         if self._ungated:
             self.net.apply_plasticity(1.0, self._ungated)
+        if self.climbing:
+            signal = self._climbing_signal()
+            for cf in self.climbing.values():
+                cf.apply(signal)
 
     def decode(self) -> np.ndarray:
         """ṽ_j = (Σ Θ_DCN+,j − Σ Θ_DCN−,j) / (Θ_max · n_DCN) · v_max (docs/model.md §7).
@@ -253,6 +284,8 @@ class Cerebellum:
         waiting for their teaching signal; weights are kept."""
         self.net.reset_state()
         self._dcn_hz = None
+        for cf in self.climbing.values():
+            cf.reset()
         for waiting in self._eligible.values():
             for acc in waiting:
                 acc[:] = 0.0

@@ -31,7 +31,7 @@ from ..config.schema import NetworkConfig
 from . import compiled, connect
 from .inputs import Drive, build_drive
 from .neurons import IzhikevichState
-from .plasticity import STDP
+from .plasticity import STDP, STDP_RULES
 from .size import check_size
 
 
@@ -167,8 +167,8 @@ class Network:
             n = pre_l.size
             view = ProjectionView(name, proj.pre, proj.post, slice(offset, offset + n), pre_l, post_l, proj.delay_ms,
                                   proj.tau_syn_ms)
-            if proj.plasticity is not None:
-                rule = self.spec.plasticity[proj.plasticity]
+            rule = self.spec.plasticity[proj.plasticity] if proj.plasticity is not None else None
+            if isinstance(rule, STDP_RULES):
                 view.stdp = STDP(rule, pre_l, post_l, pre.N, post.N, proj.sign, proj.w_max)
                 view.apply_every = rule.apply_every_ms
             self.projections[name] = view
