@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 import signal
 import socket
 import subprocess
@@ -18,6 +17,7 @@ from typer.testing import CliRunner
 
 from neurocb.cli import app
 from neurocb.cli.common import parse_duration_ms
+from _script import NEUROCB
 
 ROOT = Path(__file__).resolve().parents[1]
 CEREBELLUM = ROOT / "configs" / "network" / "cerebellum.yaml"
@@ -208,7 +208,7 @@ def test_a_table_printed_off_a_terminal_keeps_each_row_on_one_line(capsys):
 def _start_simulation(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     """A long `neurocb simulate` in `tmp_path`, once its run directory exists and it has run a while."""
     env = {**os.environ, "NEUROCB_RUNS_DIR": str(tmp_path)}
-    proc = subprocess.Popen(["neurocb", "simulate", str(CEREBELLUM), "--duration", "600s", "--backend", "numpy"],
+    proc = subprocess.Popen([NEUROCB, "simulate", str(CEREBELLUM), "--duration", "600s", "--backend", "numpy"],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60
     while time.time() < deadline and not list(tmp_path.glob("cerebellum/*/run.json")):
@@ -218,7 +218,7 @@ def _start_simulation(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     return proc, run_dir
 
 
-@pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
+@pytest.mark.skipif(NEUROCB is None, reason="console script not installed")
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_ctrl_c_and_sigterm_leave_an_interrupted_readable_run(tmp_path, sig, code):
     proc, run_dir = _start_simulation(tmp_path)
@@ -233,7 +233,7 @@ def test_ctrl_c_and_sigterm_leave_an_interrupted_readable_run(tmp_path, sig, cod
     assert n > 0
 
 
-@pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
+@pytest.mark.skipif(NEUROCB is None, reason="console script not installed")
 def test_a_killed_run_shows_as_crashed(tmp_path):
     proc, run_dir = _start_simulation(tmp_path)
     assert runner.invoke(app, ["inspect", str(run_dir)]).output.count("status: running") == 1
@@ -284,7 +284,7 @@ KILL_BUDGET = ["babble.n_targets=150", "dm.training.epochs=1", "radial.direction
 
 
 def _eval_radial(root: Path) -> list[str]:
-    return ["neurocb", "eval", "radial", str(ROOT / "experiments" / "radial.yaml"), "--jobs", "1",
+    return [NEUROCB, "eval", "radial", str(ROOT / "experiments" / "radial.yaml"), "--jobs", "1",
             "--runs-dir", str(root), *[a for kv in KILL_BUDGET for a in ("--set", kv)]]
 
 
@@ -297,7 +297,7 @@ def uninterrupted(tmp_path_factory) -> bytes:
     return (reference / "metrics.json").read_bytes()
 
 
-@pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
+@pytest.mark.skipif(NEUROCB is None, reason="console script not installed")
 @pytest.mark.parametrize("stage", ["babble", "dm", "cb", "radial"])
 def test_a_stage_killed_midway_is_crashed_then_redone_alone_to_the_same_numbers(tmp_path, stage, uninterrupted):
     """`kill -9` while `stage` runs: inspect says crashed and what its log holds; the next

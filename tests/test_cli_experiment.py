@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import shutil
 import signal
 import subprocess
 import time
@@ -14,6 +13,7 @@ from budget import DEFORMABLE_TINY
 from typer.testing import CliRunner
 
 from neurocb.cli import app
+from _script import NEUROCB
 
 RADIAL = Path(__file__).resolve().parents[1] / "experiments" / "radial.yaml"
 runner = CliRunner()
@@ -166,18 +166,18 @@ def test_targets_the_reachable_set_cannot_space_are_one_clear_failure(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(shutil.which("neurocb") is None, reason="console script not installed")
+@pytest.mark.skipif(NEUROCB is None, reason="console script not installed")
 def test_ctrl_c_in_the_deformable_test_then_resume_gives_the_uninterrupted_numbers(tmp_path):
     """Ctrl-C while the deformable test runs: exit status 130, the test marked interrupted and the
     stages before it completed; the next `eval deformable` reuses them, redoes the test alone and
     writes the metrics of a run never interrupted, byte for byte."""
     budget = [*DEFORMABLE_TINY, "reach.timeout_s=3", "deformable.targets=6", "deformable.min_spacing_m=0.005"]
-    clean = subprocess.run(["neurocb", "eval", "deformable", *_tiny(tmp_path / "clean", budget)],
+    clean = subprocess.run([NEUROCB, "eval", "deformable", *_tiny(tmp_path / "clean", budget)],
                            capture_output=True, text=True, timeout=600)
     assert clean.returncode == 0, clean.stderr
     (reference,) = (tmp_path / "clean" / "deformable").glob("*-deformable")
     root = tmp_path / "cut"
-    proc = subprocess.Popen(["neurocb", "eval", "deformable", *_tiny(root, budget)], stdout=subprocess.PIPE,
+    proc = subprocess.Popen([NEUROCB, "eval", "deformable", *_tiny(root, budget)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 300
     while time.time() < deadline and not list(root.glob("deformable/*-deformable/log.mcap")):
@@ -189,7 +189,7 @@ def test_ctrl_c_in_the_deformable_test_then_resume_gives_the_uninterrupted_numbe
     statuses = {json.loads(f.read_text())["stage"]: json.loads(f.read_text())["status"]
                 for f in root.glob("deformable/*/run.json")}
     assert statuses == {"babble": "completed", "dm": "completed", "cb": "completed", "deformable": "interrupted"}
-    again = subprocess.run(["neurocb", "eval", "deformable", *_tiny(root, budget)], capture_output=True, text=True,
+    again = subprocess.run([NEUROCB, "eval", "deformable", *_tiny(root, budget)], capture_output=True, text=True,
                            timeout=600)
     assert again.returncode == 0, again.stderr
     assert all(f"{s}: reusing" in again.stdout for s in ("babble", "dm", "cb")) and "deformable: running" in again.stdout
