@@ -9,6 +9,7 @@ projections:
   # the Purkinje cells' graded range spans PF weights of about 0-1.6 (cerebellum_cortex.yaml)
   GC_PC: {w_max: 2.0, plasticity: pf_climbing}
 plasticity:
-  # balance at ltp / (ltd·Σκ) ≈ 0.33 climbing-fibre spikes a cycle (Σκ ≈ 12.3 for a 150 ms peak
-  # over 16 cycles of 33 ms)
+  # balance at ltp / (ltd·Σκ) ≈ 0.37 climbing-fibre spikes a cycle (Σκ = 10.8 for a 150 ms peak
+  # over 16 cycles of 33 ms). The peak is shorter than the loop latency the olive's error lags by
+  # (τ = 6 cycles, 198 ms), but the kernel is broad: κ(6T) = 0.96.
   pf_climbing: {rule: climbing, ltp: 0.004, ltd: 0.001, kernel_peak_ms: 150, kernel_cycles: 16}

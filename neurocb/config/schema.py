@@ -199,6 +199,7 @@ class ClimbingFibreRule(_Rule):
     """
 
     rule: Literal["climbing"]
+    pairing: Literal["all"] = Field("all", description="unused: the rule pairs spike counts per cycle, not spikes")
     ltp: float = Field(ge=0, description="weight added per parallel-fibre spike")
     ltd: float = Field(ge=0, description="weight removed per climbing-fibre spike, per unit of the kernel-weighted PF spikes")
     kernel_peak_ms: float = Field(150.0, gt=0, description="lag (ms) at which a PF spike is most depressed by a CF spike")

@@ -240,9 +240,8 @@ def _plasticity(net: Network, name: str, spec, notes: list[str]) -> dict | None:
                      "its changes: static synapses here.")
         return None
     if not isinstance(rule, AntisymmetricSTDP):
-        what = ("symmetric, \"Mexican hat\" STDP, docs/model.md §4" if rule.rule == "symmetric"
-                else "the climbing-fibre rule, applied by the cerebellum model each control cycle")
-        notes.append(f"{name}: rule '{spec.plasticity}' ({what}) has no PyNN or NEST standard model: static synapses here.")
+        notes.append(f"{name}: rule '{spec.plasticity}' (symmetric, \"Mexican hat\" STDP, docs/model.md §4) has no "
+                     "PyNN or NEST standard model: static synapses here.")
         return None
     if rule.S_b == 0:
         notes.append(f"{name}: rule '{spec.plasticity}' has S_b = 0, which NEST's stdp_synapse cannot express "

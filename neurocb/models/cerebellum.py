@@ -118,7 +118,9 @@ class Cerebellum:
         Θ_DCN,max and v_max,j of the decoding (docs/model.md §7), v_max in units of s_ref.
     gated : list of str
         Plastic projections whose changes are applied per postsynaptic cell, gated by that cell's
-        olivary partner (PC: IO of the same assembly name; DCN: IO of the same name).
+        olivary partner (PC: IO of the same assembly name; DCN: IO of the same name). A projection
+        under the climbing-fibre rule (`models.climbing`) is taught by that rule instead, each
+        cycle, whether listed here or not.
     eligibility_cycles : int
         How many cycles a gated synapse's pairings wait for their teaching signal (an eligibility
         trace): the error that reaches the olive now is that of the prediction made this many
@@ -182,11 +184,14 @@ class Cerebellum:
         if (proj.pre, proj.post) != ("GC", "PC"):
             raise ValueError(f"projection {name}: the climbing-fibre rule teaches parallel fibres (GC→PC), "
                              f"not {proj.pre}→{proj.post}")
+        if proj.sign < 0:
+            raise ValueError(f"projection {name}: the climbing-fibre rule needs excitatory parallel fibres "
+                             f"(w_init > 0), not {proj.w_init}")
         view, pc, io = self.net.projections[name], self.net.pops["PC"], self.net.pops["IO"]
         self._teachers = [(pc.assemblies[a].start - pc.start, pc.assemblies[a].stop - pc.start, io.assemblies[teacher_of(a)])
                           for a in pc.assemblies]
-        return ClimbingFibre(self.cfg.plasticity[proj.plasticity], self.net.weights(name), view.pre_local,
-                             view.post_local, self.net.pops["GC"].N, self.window, proj.w_max)
+        return ClimbingFibre(self.cfg.plasticity[proj.plasticity], view.pre_local, view.post_local,
+                             self.net.pops["GC"].N, self.window, proj.w_max)
 
     def _climbing_signal(self) -> np.ndarray:
         """Each Purkinje cell's climbing-fibre signal this cycle: the mean spikes per cell of the
@@ -259,8 +264,8 @@ class Cerebellum:
             self.net.apply_plasticity(1.0, self._ungated)
         if self.climbing:
             signal = self._climbing_signal()
-            for cf in self.climbing.values():
-                cf.apply(signal)
+            for name, cf in self.climbing.items():
+                cf.apply(self.net.weights(name), signal)
 
     def decode(self) -> np.ndarray:
         """ṽ_j = (Σ Θ_DCN+,j − Σ Θ_DCN−,j) / (Θ_max · n_DCN) · v_max (docs/model.md §7).

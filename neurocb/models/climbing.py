@@ -36,8 +36,6 @@ class ClimbingFibre:
     Parameters
     ----------
     rule : ClimbingFibreRule
-    weights : ndarray
-        The projection's weights, a view into the network's (changed in place).
     pre, post : ndarray
         Each synapse's parallel fibre (local GC index) and Purkinje cell (local PC index).
     n_pre : int
@@ -48,9 +46,9 @@ class ClimbingFibre:
         Upper bound of the weights (lower bound 0: PF synapses are excitatory).
     """
 
-    def __init__(self, rule: ClimbingFibreRule, weights: np.ndarray, pre: np.ndarray, post: np.ndarray,
+    def __init__(self, rule: ClimbingFibreRule, pre: np.ndarray, post: np.ndarray,
                  n_pre: int, cycle_ms: float, w_max: float | None):
-        self.rule, self.w, self.pre, self.post = rule, weights, pre, post
+        self.rule, self.pre, self.post = rule, pre, post
         self.kernel = kernel(rule, cycle_ms)
         self.history: deque[np.ndarray] = deque(maxlen=len(self.kernel))
         self.n_pre = int(n_pre)
@@ -67,13 +65,14 @@ class ClimbingFibre:
             out += self.kernel[k] * n
         return out
 
-    def apply(self, cf: np.ndarray) -> None:
-        """Change the weights by the cycle's rule, `cf` the climbing-fibre signal per Purkinje cell."""
+    def apply(self, w: np.ndarray, cf: np.ndarray) -> None:
+        """Change the projection's weights `w` (in place) by the cycle's rule, `cf` the
+        climbing-fibre signal per Purkinje cell."""
         if not self.history:
             return
         now, trace = self.history[0], self.trace()
-        self.w += self.rule.ltp * now[self.pre] - self.rule.ltd * np.asarray(cf, float)[self.post] * trace[self.pre]
-        np.clip(self.w, *self.bounds, out=self.w)
+        w += self.rule.ltp * now[self.pre] - self.rule.ltd * np.asarray(cf, float)[self.post] * trace[self.pre]
+        np.clip(w, *self.bounds, out=w)
 
     def reset(self) -> None:
         """Forget the parallel fibres' past (between reaches, as the network's state is)."""

@@ -18,11 +18,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..config.schema import AntisymmetricSTDP, SymmetricSTDP
+from .connect import CSR
+
 
 STDP_RULES = (AntisymmetricSTDP, SymmetricSTDP)
 """The rules this module runs spike by spike; any other (the climbing-fibre rule) is applied by a
 model between runs, on the projection's weights."""
-from .connect import CSR
 
 
 EXP, HAT = 0, 1

@@ -72,7 +72,9 @@ def test_weight_change_is_the_hand_computed_pairing_of_each_cycle():
     pre, post = view.pre_local, view.post_local
     kappa = [(k * WINDOW / 99.0) * math.exp(1 - k * WINDOW / 99.0) for k in range(7)]
     history: list[np.ndarray] = []
-    errors = [None, None, np.array([0.5, 0.0]), np.array([0.5, -0.5]), None, np.array([0.5, 0.0])]
+    # 10 cycles against a kernel of 7 (K = 6): the oldest cycles fall out of the trace, with errors late
+    errors = [None, None, np.array([0.5, 0.0]), np.array([0.5, -0.5]), None, np.array([0.5, 0.0]),
+              None, np.array([0.0, 0.5]), np.array([0.5, 0.0]), np.array([-0.5, 0.5])]
     depressed_somewhere = False
     for e in errors:
         w_before = net.weights("GC_PC").copy()
@@ -88,6 +90,7 @@ def test_weight_change_is_the_hand_computed_pairing_of_each_cycle():
         np.testing.assert_allclose(net.weights("GC_PC"), expected, rtol=0, atol=1e-12)
         depressed_somewhere |= bool((expected < w_before).any())
     assert history[0].sum() > 0 and depressed_somewhere, "the case must exercise both LTP and LTD"
+    assert len(history) > 7, "the case must run past the kernel's reach"
 
 
 def test_a_positive_x_error_depresses_pc_x_minus_only():
@@ -133,6 +136,18 @@ def test_frozen_and_reset_leave_the_rule_idle_and_forgetful():
     assert not cb.climbing["GC_PC"].history
 
 
+def test_the_rule_teaches_gc_pc_even_where_it_is_listed_as_gated():
+    """The shipped experiments list GC_PC among the gated projections, with an eligibility trace:
+    under the climbing rule it is taught by the rule alone, and the other gated ones as before."""
+    a = Cerebellum(tiny(), WINDOW, dcn_max_hz=100.0, v_max=1.0, gated=("GC_PC",), eligibility_cycles=3)
+    b = Cerebellum(tiny(), WINDOW, dcn_max_hz=100.0, v_max=1.0, gated=())
+    assert a.gated == [] and list(a.climbing) == ["GC_PC"]
+    for e in (None, np.array([1.0, 0.0]), np.array([0.5, -0.5]), None):
+        a.step({"q": np.array([0.5, 0.5])}, e)
+        b.step({"q": np.array([0.5, 0.5])}, e)
+    np.testing.assert_array_equal(a.net.weights("GC_PC"), b.net.weights("GC_PC"))
+
+
 def test_the_rule_refuses_a_schedule_and_other_projections():
     with pytest.raises(ValueError, match="apply_every_ms must be unset"):
         ClimbingFibreRule.model_validate({**RULE, "apply_every_ms": 10})
@@ -141,3 +156,9 @@ def test_the_rule_refuses_a_schedule_and_other_projections():
     cfg["projections"]["GC_PC"].pop("per_pre_assembly", None)
     with pytest.raises(ValueError, match="teaches parallel fibres"):
         Cerebellum(NetworkConfig.model_validate(cfg), WINDOW, dcn_max_hz=100.0, v_max=1.0, gated=())
+    inhibitory = tiny().model_dump()
+    inhibitory["projections"]["GC_PC"].update(w_init=-0.5, w_max=-4.0)
+    with pytest.raises(ValueError, match="excitatory parallel fibres"):
+        Cerebellum(NetworkConfig.model_validate(inhibitory), WINDOW, dcn_max_hz=100.0, v_max=1.0, gated=())
+    with pytest.raises(ValueError):
+        ClimbingFibreRule.model_validate({**RULE, "pairing": "nearest"})
