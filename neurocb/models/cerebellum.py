@@ -32,7 +32,7 @@ import numpy as np
 from ..config.schema import ClimbingFibreRule, ErrorInput, GaussianInput, NetworkConfig
 from ..snn import Network, SpikeCounter, rate_statistics
 from ..snn import coding
-from .climbing import ClimbingFibre, teacher_of
+from .climbing import ClimbingFibre
 
 MOSSY_SIGNALS = {"q1": ("q", 0), "q2": ("q", 1), "vx": ("v_star", 0), "vy": ("v_star", 1),
                  "v_hat_x": ("v_hat", 0), "v_hat_y": ("v_hat", 1), "u1": ("u", 0), "u2": ("u", 1)}
@@ -154,7 +154,8 @@ class Cerebellum:
         self.eligibility_cycles = int(eligibility_cycles)
         self._eligible = {n: deque(np.zeros_like(self.net.plasticity_accumulator(n)) for _ in range(self.eligibility_cycles))
                           for n in self.gated}
-        self._partner = {pop: self._partners(pop) for pop in {cfg.projections[n].post for n in gated}}
+        posts = {cfg.projections[n].post for n in gated} | ({"PC"} if self.climbing else set())
+        self._partner = {pop: self._partners(pop) for pop in posts}
 
     @staticmethod
     def _check(cfg: NetworkConfig) -> None:
@@ -187,19 +188,17 @@ class Cerebellum:
         if proj.sign < 0:
             raise ValueError(f"projection {name}: the climbing-fibre rule needs excitatory parallel fibres "
                              f"(w_init > 0), not {proj.w_init}")
-        view, pc, io = self.net.projections[name], self.net.pops["PC"], self.net.pops["IO"]
-        self._teachers = [(pc.assemblies[a].start - pc.start, pc.assemblies[a].stop - pc.start, io.assemblies[teacher_of(a)])
-                          for a in pc.assemblies]
+        view = self.net.projections[name]
         return ClimbingFibre(self.cfg.plasticity[proj.plasticity], view.pre_local, view.post_local,
                              self.net.pops["GC"].N, self.window, proj.w_max)
 
     def _climbing_signal(self) -> np.ndarray:
         """Each Purkinje cell's climbing-fibre signal this cycle: the mean spikes per cell of the
-        olive assembly that teaches it (`models.climbing.teacher_of`)."""
-        cf = np.zeros(self.net.pops["PC"].N)
-        for lo, hi, io in self._teachers:
-            cf[lo:hi] = self.counter.counts[io].sum() / max(io.stop - io.start, 1)
-        return cf
+        olive assembly that teaches it, the opponent of its olivary partner (`_partners`; the
+        sign chain in `models.climbing`)."""
+        cum = np.concatenate(([0], np.cumsum(self.counter.counts)))
+        lo, hi = self._partner["PC"][:, 2:].T
+        return (cum[hi] - cum[lo]) / np.maximum(hi - lo, 1)
 
     def _partners(self, pop: str) -> np.ndarray:
         """For each neuron of `pop`, the global index ranges of its olivary partner assembly (same

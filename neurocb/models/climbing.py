@@ -5,7 +5,8 @@ The sign chain: an error e_x > 0 (the sensed velocity above the prediction ṽ_x
 assembly x+; it depresses the parallel fibres of Purkinje assembly x−, the one that inhibits
 nucleus x+ (PC→DCN crosses: PC x− → DCN x+); PC x− slows, DCN x+ speeds up and ṽ_x = DCN x+ −
 DCN x− rises. So the olive assembly that teaches PC assembly a is the one named like the nucleus
-a inhibits (`teacher_of`).
+a inhibits: the opponent (same DOF, other sign) of the PC's olivary partner, which
+`Cerebellum._partners` already lays out for the gated rules.
 """
 
 from __future__ import annotations
@@ -15,14 +16,6 @@ from collections import deque
 import numpy as np
 
 from ..config.schema import ClimbingFibreRule
-
-CROSS = {"+": "-", "-": "+"}
-
-
-def teacher_of(assembly: str) -> str:
-    """The olive assembly whose climbing fibres teach Purkinje assembly `assembly` (x+ → x−)."""
-    return assembly[:-1] + CROSS[assembly[-1]]
-
 
 def kernel(rule: ClimbingFibreRule, cycle_ms: float) -> np.ndarray:
     """κ(k·T) for k = 0..K: how strongly a PF spike k cycles before a CF spike is depressed."""

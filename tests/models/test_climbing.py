@@ -17,7 +17,7 @@ import pytest
 
 from neurocb.config.schema import ClimbingFibreRule, NetworkConfig
 from neurocb.models.cerebellum import Cerebellum
-from neurocb.models.climbing import kernel, teacher_of
+from neurocb.models.climbing import kernel
 
 WINDOW = 33
 RS = dict(a=0.02, b=0.2, c=-65.0, d=8.0)
@@ -25,6 +25,8 @@ IO = dict(a=0.02, b=0.25, c=-65.0, d=6.0)
 DCN = dict(a=0.45, b=0.08, c=-56.0, d=17.0)
 FOUR = {"x+": 3, "x-": 3, "y+": 3, "y-": 3}
 CROSSED = {"x-": 3, "x+": 3, "y-": 3, "y+": 3}
+TEACHER = {"x+": "x-", "x-": "x+", "y+": "y-", "y-": "y+"}
+"""The olive assembly that teaches each PC assembly, by the sign chain in the module docstring."""
 RULE = {"rule": "climbing", "ltp": 0.001, "ltd": 0.01, "kernel_peak_ms": 99.0, "kernel_cycles": 6}
 
 
@@ -84,7 +86,7 @@ def test_weight_change_is_the_hand_computed_pairing_of_each_cycle():
         trace = sum(kappa[k] * n for k, n in enumerate(history[:7]))
         cf = np.zeros(pc.N)
         for name, sl in pc.assemblies.items():
-            teach = io.assemblies[teacher_of(name)]
+            teach = io.assemblies[TEACHER[name]]
             cf[sl.start - pc.start:sl.stop - pc.start] = counts[teach].sum() / (teach.stop - teach.start)
         expected = np.clip(w_before + 0.001 * history[0][pre] - 0.01 * cf[post] * trace[pre], 0.0, 4.0)
         np.testing.assert_allclose(net.weights("GC_PC"), expected, rtol=0, atol=1e-12)
