@@ -99,7 +99,7 @@ def cerebellum(source, *, weights: str | Path | None = None, mossy_coding: str |
     if weights is not None:
         cb.load(weights)
     if mossy_coding is not None:
-        _load_coding(cb, mossy_coding)
+        cb.load_coding(mossy_coding)
     return cb
 
 
@@ -115,7 +115,7 @@ def run_cerebellum(cb_dir: str | Path, *, trained: bool = True):
     if trained:
         cb.load(cb_dir / CB_FILE)
     else:
-        _load_coding(cb, cb_dir / CB_FILE)
+        cb.load_coding(cb_dir / CB_FILE)
     return cb
 
 
@@ -125,26 +125,17 @@ def run_inputs(cb_dir: str | Path, reaches: int | None = None) -> tuple[list[dic
     s_ref, one row per cycle) and the prediction delay τ (cycles) of the run's control law, for
     `io_rate_hz`'s network's-own error."""
     from ..config import ExperimentConfig, load_config
-    from ..protocols.pipeline import CB_TRAINING_FILE, prediction_delay
-    from .replay import reach_signals
+    from ..protocols.pipeline import CB_TRAINING_FILE, prediction_delay, training_reaches
+    from .replay import per_cycle
 
     cb_dir = Path(cb_dir)
     exp = load_config(cb_dir / "config.yaml", expect=ExperimentConfig)
-    with np.load(cb_dir / CB_TRAINING_FILE) as data:
-        order = list(dict.fromkeys(tuple(map(int, f.split("/")[:2])) for f in data.files if f.endswith("/v_sensed")))
-        sensed_of = {key: np.asarray(data[f"{key[0]}/{key[1]}/v_sensed"], float) for key in order}
     signals, sensed = [], []
-    for key in order[:reaches]:
-        reach = reach_signals(cb_dir / CB_TRAINING_FILE, *key)
+    for r in training_reaches(cb_dir / CB_TRAINING_FILE)[:reaches]:
+        reach = per_cycle(r["signals"])
         signals += reach
-        sensed.append(sensed_of[key][:len(reach)])
+        sensed.append(np.asarray(r["sensed"], float)[:len(reach)])
     return signals, np.concatenate(sensed).reshape(-1, 2), int(prediction_delay(exp))
-
-
-def _load_coding(cb, path) -> None:
-    with np.load(path) as data:
-        for name in cb.mossy.names:
-            cb.mossy.set_coding(name, data[f"mossy/{name}/centres"], data[f"mossy/{name}/sigma"])
 
 
 class _Probe:
@@ -158,7 +149,7 @@ class _Probe:
         self.source = cb
         net = cb.net
         self.cb = Cerebellum(with_injection(cb.cfg), cb.window, dcn_max_hz=cb.dcn_max_hz, v_max=cb.v_max,
-                             smoothing_cycles=1.0 / (1.0 - cb._keep) if cb._keep < 1 else 1.0, gated=(),
+                             smoothing_cycles=cb.smoothing_cycles, gated=(),
                              seed=net.seed, backend=net.backend)
         copy = self.cb.net
         if copy.w.shape != net.w.shape or not (np.array_equal(copy.syn_pre, net.syn_pre)
@@ -199,6 +190,7 @@ class _Probe:
             finally:
                 net.weights(cut)[:] = kept
         cb.reset_state()
+        cb.clear_rates()
         self.inject.set(inject)
         counts = np.zeros((len(signals) - warmup_cycles, net.N), dtype=np.int64)
         predictions: list[np.ndarray] = []
@@ -209,12 +201,9 @@ class _Probe:
                 error = sensed[k] - (predictions[k - delay_cycles] if k >= delay_cycles else 0.0)
             else:
                 error = np.zeros(len(cb.olive.positive))
-            cb.mossy.set(cb.encode(cycle))
-            cb.olive.set(error)
-            cb.counter.reset()
-            net.run(cb.window, (cb.counter,))
+            predicted = cb.step(cycle, error, learn=False)
             if sensed is not None:
-                predictions.append(cb.decode())
+                predictions.append(predicted)
             if k >= warmup_cycles:
                 counts[k - warmup_cycles] = cb.counter.counts
         return counts

@@ -57,6 +57,11 @@ def reach_signals(training_file: Path, direction: int, repetition: int) -> list[
             raise ValueError(f"{training_file}: no signals of the reach to direction {direction}, "
                              f"repetition {repetition}")
         series = {n: np.asarray(data[prefix + n], dtype=np.float64) for n in names}
+    return per_cycle(series)
+
+
+def per_cycle(series: dict[str, np.ndarray]) -> list[dict[str, np.ndarray]]:
+    """{name: per-cycle array} as one mapping per control cycle, cut to the shortest series."""
     cycles = min(len(v) for v in series.values())
     return [{n: v[i] for n, v in series.items()} for i in range(cycles)]
 

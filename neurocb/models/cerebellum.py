@@ -134,6 +134,7 @@ class Cerebellum:
         cfg = cfg.without_schedules(plasticity=True)
         self.cfg, self.window, self.gated = cfg, int(window_ms), list(gated)
         self.dcn_max_hz, self.v_max = dcn_max_hz, v_max
+        self.smoothing_cycles = float(smoothing_cycles)
         self._keep = 1.0 - 1.0 / max(smoothing_cycles, 1.0)
         self._dcn_hz: np.ndarray | None = None
         self.net = Network(cfg, seed=seed, backend=backend)
@@ -346,6 +347,12 @@ class Cerebellum:
             if data["w"].shape != self.net.w.shape:
                 raise ValueError(f"{path}: {data['w'].size} weights, this cerebellum has {self.net.w.size}")
             self.net.w[:] = data["w"]
+        self.load_coding(path)
+
+    def load_coding(self, path: str | Path) -> None:
+        """The mossy fibres' coding (each assembly's centres and widths) of a saved cerebellum, its
+        weights left as they are."""
+        with np.load(path) as data:
             for name in self.mossy.names:
                 self.mossy.set_coding(name, data[f"mossy/{name}/centres"], data[f"mossy/{name}/sigma"])
 
