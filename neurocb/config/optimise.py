@@ -166,6 +166,19 @@ class Overlay(Strict):
     frozen: list[str] = Field(default_factory=list)
 
 
+def lookup(values: Any, path: str) -> Any:
+    """The value at dotted `path` (list items by index) of a config's `model_dump`; None where
+    the path names nothing."""
+    node: Any = values
+    for part in path.split("."):
+        node = node.get(part) if isinstance(node, dict) else (
+            node[int(part)] if isinstance(node, list) and part.lstrip("-").isdigit()
+            and -len(node) <= int(part) < len(node) else None)
+        if node is None:
+            return None
+    return node
+
+
 def space_problems(experiment, layer: str) -> list[tuple[tuple[str, ...], str]]:
     """The search-space paths of stage `layer` of `experiment` (an `ExperimentConfig`) that do not
     name a number of it, each as ``(loc, message)`` (`locate_issues` places them): `neurocb
@@ -176,13 +189,7 @@ def space_problems(experiment, layer: str) -> list[tuple[tuple[str, ...], str]]:
     values = experiment.model_dump(mode="python")
     problems = []
     for path in stage.space:
-        node: Any = values
-        for part in path.split("."):
-            node = node.get(part) if isinstance(node, dict) else (
-                node[int(part)] if isinstance(node, list) and part.lstrip("-").isdigit()
-                and -len(node) <= int(part) < len(node) else None)
-            if node is None:
-                break
+        node = lookup(values, path)
         if isinstance(node, bool) or not isinstance(node, (int, float)):
             problems.append((("optimise", layer, "space", path), "does not name a number of the experiment"))
     return problems

@@ -56,7 +56,7 @@ from hyperopt.base import JOB_STATE_ERROR, Domain
 from ..config import ConfigError, ExperimentConfig, dump_yaml, load_config
 from ..config.update import with_values
 from ..config.load import ConfigIssue, locate_issues, read_yaml
-from ..config.optimise import LAYERS, space_problems
+from ..config.optimise import LAYERS, lookup, space_problems
 from ..runs import default_runs_root, find_completed, start_run
 from ..runs.jsonio import to_jsonable
 from . import layers, overlay, search
@@ -205,13 +205,7 @@ def _space_issues(experiment_path, layer: str, frozen: ExperimentConfig, overrid
 
 def _current_values(frozen: ExperimentConfig, space: Mapping[str, Any]) -> dict[str, float]:
     values = frozen.model_dump(mode="python")
-    out = {}
-    for path in space:
-        node: Any = values
-        for part in path.split("."):
-            node = node[int(part)] if isinstance(node, list) else node[part]
-        out[path] = float(node)
-    return out
+    return {path: float(lookup(values, path)) for path in space}
 
 
 def _unfinished_log(runs_dir, experiment: str, stage: str, digest: str) -> tuple[Path | None, list[dict]]:

@@ -25,12 +25,10 @@ def prerun_problems(cfg: BaseModel) -> Iterator[tuple[tuple[str | int, ...], str
     """What a run of `cfg` would refuse before starting, each as the field to change and why;
     nothing for kinds no run checks further (robot, overlay, a stage file on its own)."""
     if isinstance(cfg, (NetworkConfig, DMConfig)):
-        from ..snn.size import NetworkTooLarge, check_size
+        from ..snn.size import size_problem
 
         net, prefix = (cfg, ()) if isinstance(cfg, NetworkConfig) else (cfg.network, ("network",))
-        try:
-            check_size(net)
-        except NetworkTooLarge as exc:
+        if (exc := size_problem(net)) is not None:
             yield prefix + exc.field, str(exc)
     elif isinstance(cfg, ExperimentConfig):
         from .pipeline import task_problems

@@ -42,13 +42,11 @@ def task_problems(exp) -> Iterator[tuple[tuple[str | int, ...], Exception]]:
     `check_task` raises the first."""
     from ..models.smith import LoopDesignError
     from ..robot import UnreachableError
-    from ..snn.size import NetworkTooLarge, check_size
+    from ..snn.size import size_problem
     from .radial import star_problem
 
     for section, net in ((("dm", "network"), exp.dm.network), (("cerebellum",), exp.cerebellum)):
-        try:
-            check_size(net)
-        except NetworkTooLarge as exc:
+        if (exc := size_problem(net)) is not None:
             yield section + exc.field, exc
     try:
         law_gains(exp)

@@ -83,6 +83,16 @@ def _cgroup_limit() -> int | None:
     return None
 
 
+def size_problem(spec) -> "NetworkTooLarge | None":
+    """`check_size`'s refusal of `spec` as a value (None where the network fits), for the checks
+    that report every problem instead of stopping at the first (`neurocb validate`)."""
+    try:
+        check_size(spec)
+    except NetworkTooLarge as exc:
+        return exc
+    return None
+
+
 def check_size(spec: NetworkConfig) -> None:
     """Raise `NetworkTooLarge`, naming the largest parts, if `spec` (built at its `scale`) would
     not fit the limit. Its `field` is `scale` where the network as written would fit, else the
