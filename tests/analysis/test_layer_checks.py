@@ -203,10 +203,13 @@ def test_layer_checks_returns_the_five_and_leaves_its_source_alone():
     out = lc.layer_checks(cb, levels=levels, errors=np.tile([0.5, -0.5], (CYCLES, 1)), **RUN)
     assert set(out) == {"gc_active_fraction", "pc_gain_hz_per_mv_ms", "pc_gain_residual_hz", "io_rate_hz",
                         "dcn_modulation_by_pc", "pc_rate_monotonic"}
-    assert out["gc_active_fraction"] == lc.gc_active_fraction(cfg, **RUN)
+    weak = euler_spikes(RS, steps(6.0))
+    active = np.zeros(CYCLES, bool)
+    active[weak // WINDOW] = True
+    assert out["gc_active_fraction"] == pytest.approx(20 * active[WARMUP:].mean() / 100, abs=1e-12)   # the Euler share
+    assert out["io_rate_hz"] == pytest.approx(counted_rate_hz(euler_spikes(IO, steps(10.0))) / 2, abs=1e-9)
     assert out["pc_gain_hz_per_mv_ms"] == lc.pc_gain_hz_per_mv_ms(cfg, levels, **RUN)
     assert out["dcn_modulation_by_pc"] == lc.dcn_modulation_by_pc(cfg, levels, **RUN)
-    assert out["io_rate_hz"] == lc.io_rate_hz(cfg, np.tile([0.5, -0.5], (CYCLES, 1)), **RUN)
     assert out["pc_rate_monotonic"] is True
     np.testing.assert_array_equal(cb.net.w, w)
     np.testing.assert_array_equal(cb.net.neurons.v, v)
