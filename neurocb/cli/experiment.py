@@ -16,15 +16,16 @@ from .common import RunsDirOption, SetOption, config_errors, fail, interrupted_s
 
 DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
 DEFORMABLE_EXPERIMENT = Path("experiments/deformable.yaml")
+ADAPT_EXPERIMENT = Path("experiments/adapt.yaml")
 STAGES_HELP = ("babble (motor babbling), dm (DM training), cb (cerebellum training; cb-golgi, cb-basket, "
                "cb-pf-plasticity, cb-io-dcn-plasticity, cb-mf-dcn-plasticity: the lesioned cerebella of "
-               "experiments/radial_lesions.yaml), radial or deformable (the test)")
+               "experiments/radial_lesions.yaml), radial, deformable or adapt (the test)")
 """The stages `--force` takes, as `protocols.pipeline.stage_names` lists them (a test checks)."""
 
 
 def _experiment_path(path: Path) -> Path:
     """`path` as given; the default also resolves from a source checkout when run elsewhere."""
-    if path in (DEFAULT_EXPERIMENT, DEFORMABLE_EXPERIMENT) and not path.exists():
+    if path in (DEFAULT_EXPERIMENT, DEFORMABLE_EXPERIMENT, ADAPT_EXPERIMENT) and not path.exists():
         checkout = Path(__file__).resolve().parents[2] / path
         if checkout.exists():
             return checkout
@@ -143,6 +144,27 @@ def register(app: typer.Typer) -> None:
 
         p, run_dir, metrics = _stage(deformable_stage, experiment, overrides, runs_dir, force, overlay)
         _print_test(p, run_dir, tables.deformable_tables(metrics), write_deformable_figures(run_dir))
+
+    @evaluate.command("adapt")
+    def adapt(experiment: Path = typer.Argument(ADAPT_EXPERIMENT, help="An experiment config with task: adapt."),
+              overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
+              force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option) -> None:
+        """The adaptation experiment: stages babble, dm, cb, adapt (the test).
+
+        The radial star in blocks, baseline, perturbation, washout and re-exposure, the camera's
+        report rotated (adapt.perturbation) in the perturbed ones, learning on, by the intact
+        cerebellum, the same network with its parallel fibres or its MF→DCN synapses frozen at
+        the perturbation's onset, the cerebellum lesioned and an ideal model refitted online;
+        each stage is reused when a finished run of it matches."""
+        from ..analysis.adapt_report import write_adapt_figures
+        from ..protocols.adapt import adapt_stage
+
+        task = _experiment_config(experiment, overrides, overlay).task
+        if task != "adapt":
+            fail(f"{experiment}: task: {task}; eval adapt runs an experiment with task: adapt "
+                 f"(e.g. {ADAPT_EXPERIMENT}), eval {task} runs this one")
+        p, run_dir, metrics = _stage(adapt_stage, experiment, overrides, runs_dir, force, overlay)
+        _print_test(p, run_dir, tables.adapt_tables(metrics), write_adapt_figures(run_dir))
 
     @evaluate.command("radial")
     def radial(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),

@@ -189,6 +189,34 @@ def deformable_tables(metrics: Mapping[str, Any]) -> list[Table]:
     return [deformable_table(metrics), rates_vs_paper(metrics["rates"]["cerebellum_test"], "the test", over)]
 
 
+def adapt_table(metrics: Mapping[str, Any]) -> Table:
+    """One row per condition: the adaptation figures of `analysis.adaptation` (deviations in mm)."""
+    spec = metrics["perturbation"]
+    what = "no perturbation" if spec["kind"] == "none" else f"{spec['kind']} {spec['degrees']:g}°"
+    table = Table(title=f"adaptation ({what}): deviation of the reported path", caption=(
+        "excess: mean deviation of a block's first pass (8 reaches) over the baseline; recovery: share of the "
+        "perturbation's first excess gone by its second pass; aftereffect: washout's first pass bowing opposite "
+        "to the perturbation's first error; savings: re-exposure's excess ÷ the perturbation's"))
+    for col in ("condition", "baseline (mm)", "first excess (mm)", "recovery", "end (mm)", "aftereffect (mm)",
+                "savings"):
+        table.add_column(col, justify="right")
+    for label, c in metrics["conditions"].items():
+        s = c["summary"]
+        table.add_row(label, _num(s["baseline_m"], 1000, ".1f"), _num(s["first_excess_m"], 1000, ".1f"),
+                      _num(s["recovery"]), _num(s["end_m"], 1000, ".1f"), _num(s["aftereffect_m"], 1000, ".2f"),
+                      _num(s["savings_ratio"]))
+    return table
+
+
+def adapt_tables(metrics: Mapping[str, Any]) -> list[Table]:
+    """What `eval adapt` prints of its test: the adaptation figures, the test's rates."""
+    over = (metrics.get("rates_over") or {}).get("cerebellum_test")
+    tables = [adapt_table(metrics)]
+    if metrics["rates"].get("cerebellum_test"):
+        tables.append(rates_vs_paper(metrics["rates"]["cerebellum_test"], "the test", over))
+    return tables
+
+
 # ---------------------------------------------------------------------------------------------
 # The optimiser's stages
 

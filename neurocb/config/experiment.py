@@ -72,6 +72,40 @@ class DeformableProtocol(Controls):
                               "like the test's, each its own), each visited one after another")
 
 
+class Perturbation(Strict):
+    """What the adaptation experiment changes at the perturbation's onset (`robot.perturbation`):
+    the camera's report rotated about the star's centre, by `degrees` everywhere (`rotation`, the
+    prism experiment) or by an angle that runs from −`degrees` to +`degrees` over the elbow's range
+    on the star (`pose_rotation`), or nothing (`none`: the control in which nothing should
+    change)."""
+
+    kind: Literal["none", "rotation", "pose_rotation"] = "pose_rotation"
+    degrees: float = Field(40.0, ge=-90, le=90, description="the rotation (counter-clockwise positive), or "
+                           "its value at the elbow range's upper end for pose_rotation")
+
+
+class AdaptProtocol(Controls):
+    """The adaptation experiment (docs/adaptation.md): after the usual babbling, DM and CB
+    training, the radial star in blocks, each `passes` passes of the star's directions (each pass
+    every direction once, in an order drawn per pass and shared by every condition): baseline,
+    perturbation (the `perturbation` on), washout (off), re-exposure (on again). The cerebellum
+    learns throughout; its conditions freeze parts of it at the perturbation's onset."""
+
+    baseline_passes: int = Field(1, gt=0)
+    perturbation_passes: int = Field(3, ge=2, description="the recovery is judged on the block's second pass")
+    washout_passes: int = Field(1, gt=0)
+    reexposure_passes: int = Field(1, gt=0)
+    perturbation: Perturbation = Field(default_factory=Perturbation)
+    ideal_forgetting: float = Field(0.99, gt=0, le=1, description="the ideal adaptive model's forgetting "
+                                    "factor per cycle (recursive least squares; 1: it never forgets)")
+
+    @property
+    def blocks(self) -> list[tuple[str, int, bool]]:
+        """(name, passes, perturbed) of each block, in order."""
+        return [("baseline", self.baseline_passes, False), ("perturbation", self.perturbation_passes, True),
+                ("washout", self.washout_passes, False), ("reexposure", self.reexposure_passes, True)]
+
+
 class ExperimentConfig(Strict):
     """An experiment: `neurocb babble|train|optimise|eval EXPERIMENT` all read one of these."""
 
@@ -84,10 +118,12 @@ class ExperimentConfig(Strict):
     cb: CBConfig = Field(default_factory=CBConfig)
     babble: BabbleProtocol = Field(default_factory=BabbleProtocol)
     reach: ReachProtocol = Field(default_factory=ReachProtocol)
-    task: Literal["radial", "deformable"] = Field("radial", description="which task CB trains on and "
-                                                  "`neurocb eval` tests: the radial star or the deformable object")
+    task: Literal["radial", "deformable", "adapt"] = Field(
+        "radial", description="which task CB trains on and `neurocb eval` tests: the radial star, the deformable "
+        "object, or adaptation to a perturbation of the radial star (trained like radial)")
     radial: RadialProtocol = Field(default_factory=RadialProtocol)
     deformable: DeformableProtocol = Field(default_factory=DeformableProtocol)
+    adapt: AdaptProtocol = Field(default_factory=AdaptProtocol)
     optimise: OptimiseConfig = Field(default_factory=OptimiseConfig)
 
     def reference_issues(self):
@@ -103,7 +139,7 @@ class ExperimentConfig(Strict):
                 yield ("cb", "gated", i), f"unknown projection '{name}' of the cerebellum"
             elif self.cerebellum.projections[name].plasticity is None:
                 yield ("cb", "gated", i), f"projection '{name}' of the cerebellum is not plastic: nothing to gate"
-        for section in ("radial", "deformable"):
+        for section in ("radial", "deformable", "adapt"):
             lesions = getattr(self, section).cell_lesions
             if len(set(lesions)) != len(lesions):
                 yield (section, "cell_lesions"), "a lesion is listed twice"
@@ -116,4 +152,10 @@ class ExperimentConfig(Strict):
     @property
     def n_targets(self) -> int:
         """How many targets the task reaches for: the star's directions, or the deformable ones."""
-        return self.radial.directions if self.task == "radial" else self.deformable.targets
+        return self.radial.directions if self.star else self.deformable.targets
+
+    @property
+    def star(self) -> bool:
+        """Whether the task's reaches are the radial star's (radial, and adapt, which trains and
+        reaches like it): the star's targets, centre start and training plan."""
+        return self.task in ("radial", "adapt")

@@ -157,6 +157,8 @@ class Cerebellum:
                           for n in self.gated}
         posts = {cfg.projections[n].post for n in gated} | ({"PC"} if self.climbing else set())
         self._partner = {pop: self._partners(pop) for pop in posts}
+        self.frozen: frozenset[str] = frozenset()
+        """Plastic projections whose weights `freeze` has fixed (each learns nothing from then on)."""
 
     @staticmethod
     def _check(cfg: NetworkConfig) -> None:
@@ -247,12 +249,28 @@ class Cerebellum:
             self.net.apply_plasticity(0.0)
         return self.decode()
 
+    def freeze(self, *projections: str) -> None:
+        """Fix the weights of these plastic projections from now on, the rest learning as before:
+        a lesion of one site of plasticity made mid-experiment (the adaptation experiment's "PF
+        frozen at onset"), where `models.lesions` freezes it from the start."""
+        plastic = set(self.gated) | set(self._ungated) | set(self.climbing)
+        unknown = [n for n in projections if n not in plastic]
+        if unknown:
+            raise ValueError(f"cannot freeze {', '.join(unknown)}: not a plastic projection of this cerebellum "
+                             f"(plastic: {', '.join(sorted(plastic)) or 'none'})")
+        self.frozen = self.frozen | frozenset(projections)
+
     def _learn(self) -> None:
         """Apply the cycle's STDP: each gated cell's changes × +1 if its climbing fibre (IO partner)
         fired this cycle, × −1 if its opponent's did (push-pull: the opponent's PF depress), else
-        discarded; ungated plastic projections with no schedule of their own × 1."""
+        discarded; ungated plastic projections with no schedule of their own × 1. A frozen
+        projection's pairings are discarded (× 0)."""
         cum = np.concatenate(([0], np.cumsum(self.counter.counts)))
+        if self.frozen:
+            self.net.apply_plasticity(0.0, sorted(self.frozen))
         for name in self.gated:
+            if name in self.frozen:
+                continue
             lo, hi, olo, ohi = self._partner[self.cfg.projections[name].post].T
             reward = (cum[hi] - cum[lo] > 0).astype(float) - (cum[ohi] - cum[olo] > 0).astype(float)
             if self.eligibility_cycles:
@@ -260,12 +278,14 @@ class Cerebellum:
                 waiting.append(acc.copy())
                 acc[:] = waiting.popleft()
             self.net.apply_plasticity(reward, [name])
-        if self._ungated:
-            self.net.apply_plasticity(1.0, self._ungated)
+        ungated = [n for n in self._ungated if n not in self.frozen]
+        if ungated:
+            self.net.apply_plasticity(1.0, ungated)
         if self.climbing:
             signal = self._climbing_signal()
             for name, cf in self.climbing.items():
-                cf.apply(self.net.weights(name), signal)
+                if name not in self.frozen:
+                    cf.apply(self.net.weights(name), signal)
 
     def decode(self) -> np.ndarray:
         """ṽ_j = (Σ Θ_DCN+,j − Σ Θ_DCN−,j) / (Θ_max · n_DCN) · v_max (docs/model.md §7).

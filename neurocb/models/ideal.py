@@ -73,6 +73,65 @@ class LeastSquaresModel:
             self.weights = data["weights"]
 
 
+class AdaptiveModel:
+    """The ideal model refitted online: least squares on the quadratic features, updated every
+    cycle by recursive least squares with forgetting factor λ as each prediction matures (the
+    reference of the adaptation experiment, docs/adaptation.md).
+
+    Every cycle the prediction made `tau` cycles ago meets its error e = v − ṽ, so the pair it
+    completes is (φ then, ṽ then + e); RLS with forgetting minimises Σ_k λ^(n−k)·‖y_k − W·φ_k‖²,
+    the same fit as `LeastSquaresModel` weighted towards the newest cycles (λ = 1: all alike). It
+    starts from `LeastSquaresModel.fit` on the training data, whose information counts as
+    1/(1 − λ) cycles' worth (the memory the forgetting keeps), so a perturbation is followed within
+    about that many cycles.
+    """
+
+    def __init__(self, encode: Callable[[Mapping[str, np.ndarray]], np.ndarray], signals: frozenset[str], tau: int,
+                 forgetting: float = 0.99):
+        if not 0 < forgetting <= 1:
+            raise ValueError(f"the forgetting factor must lie in (0, 1], got {forgetting}")
+        self.encode, self.signals, self.tau, self.forgetting = encode, frozenset(signals), int(tau), float(forgetting)
+        self.weights: np.ndarray | None = None
+        self._pending: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def fit(self, inputs: np.ndarray, sensed: np.ndarray, ridge: float = 1e-3) -> dict:
+        """Start from the batch least-squares fit to (inputs, sensed), its precision scaled to the
+        forgetting's memory."""
+        phi = quadratic_features(inputs)
+        if len(phi) == 0:
+            raise ValueError("no training samples to fit the ideal forward model to")
+        gram = phi.T @ phi / len(phi) + ridge * np.eye(phi.shape[1])
+        self.weights = np.linalg.solve(gram, phi.T @ np.asarray(sensed, float) / len(phi))
+        memory = 1.0 / (1.0 - self.forgetting) if self.forgetting < 1 else float(len(phi))
+        self.P = np.linalg.inv(gram) / memory
+        return {"samples": len(phi), "memory_cycles": memory}
+
+    def update(self, phi: np.ndarray, y: np.ndarray) -> None:
+        """One RLS step with forgetting on the pair (features φ, target y)."""
+        lam = self.forgetting
+        Pphi = self.P @ phi
+        gain = Pphi / (lam + phi @ Pphi)
+        self.weights = self.weights + np.outer(gain, y - phi @ self.weights)
+        self.P = (self.P - np.outer(gain, Pphi)) / lam
+
+    def step(self, signals, error=None, *, learn: bool = True) -> np.ndarray:
+        if self.weights is None:
+            raise RuntimeError("the adaptive ideal model has not been fitted")
+        if learn and error is not None and len(self._pending) == self.tau:
+            phi, made = self._pending.pop(0)
+            self.update(phi, made + np.asarray(error, float))
+        phi = quadratic_features(self.encode(signals))[0]
+        predicted = phi @ self.weights
+        self._pending.append((phi, predicted))
+        if len(self._pending) > self.tau:
+            self._pending.pop(0)
+        return predicted
+
+    def reset_state(self) -> None:
+        """A new reach from rest: no prediction waits for its error (the weights are kept)."""
+        self._pending.clear()
+
+
 class LookupModel:
     """ṽ = the mean velocity of the `k` training cycles nearest to the inputs (each input scaled by
     its spread in the training data, so joint angles and command weigh alike; fewer when there

@@ -52,7 +52,7 @@ def task_problems(exp) -> Iterator[tuple[tuple[str | int, ...], Exception]]:
         law_gains(exp)
     except LoopDesignError as exc:
         yield ("cb", "control_law"), exc
-    if exp.task != "radial":
+    if not exp.star:
         return
     robot = exp.robot.model_copy(update={"camera": exp.robot.camera.model_copy(update={"mode": "ideal"})})
     world = World.from_config(robot)
@@ -178,7 +178,7 @@ def task_parts(p: Pipeline) -> tuple:
     """What the CB training reaches depend on, besides the networks: the radial star's geometry
     and repetitions, or the deformable task's section and the babbling its targets come from."""
     exp = p.experiment
-    if exp.task == "radial":
+    if exp.star:
         return exp.radial.train_repetitions, exp.radial.radius_m, exp.radial.directions, exp.reach
     return "deformable", exp.deformable, exp.reach
 
@@ -223,7 +223,7 @@ def training_plan(p: Pipeline) -> list[tuple[int, int, np.ndarray, bool]]:
     at the centre; deformable: `train_passes` sets of targets of their own, each visited one
     after another from rest at the config pose."""
     exp = p.experiment
-    if exp.task == "radial":
+    if exp.star:
         return [(k, r, target, True) for k, target in enumerate(task_targets(p, "training"))
                 for r in range(exp.radial.train_repetitions)]
     return [(k, r, target, k == 0) for r in range(exp.deformable.train_passes)
@@ -234,7 +234,7 @@ def task_targets(p: Pipeline, use: str) -> np.ndarray:
     """The task's targets (m) for one use: the radial star (the same for every use), or a set of
     deformable targets of that use's own (`deformable_targets`)."""
     exp = p.experiment
-    if exp.task == "radial":
+    if exp.star:
         from .radial import star
 
         return star(np.asarray(exp.robot.workspace.centre_m, float), exp.radial.radius_m, exp.radial.directions)
@@ -245,7 +245,7 @@ def start_pose(p: Pipeline, world: World) -> np.ndarray:
     """Where the task's reaches start from rest: the radial star's centre, or the deformable
     task's config pose."""
     exp = p.experiment
-    if exp.task == "radial":
+    if exp.star:
         return world.ik(np.asarray(exp.robot.workspace.centre_m, float))
     return world.planar.q_ref.copy()
 
@@ -375,7 +375,7 @@ def stage_names() -> tuple[str, ...]:
     """Every stage an experiment command may run (what `--force` accepts)."""
     from ..models.lesions import CELL_LESIONS
 
-    return ("babble", "dm", cb_stage_name(), *(cb_stage_name(k) for k in CELL_LESIONS), "radial", "deformable")
+    return ("babble", "dm", cb_stage_name(), *(cb_stage_name(k) for k in CELL_LESIONS), "radial", "deformable", "adapt")
 
 
 def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:

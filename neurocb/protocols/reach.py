@@ -97,14 +97,25 @@ class Reach:
         """Execution time: until the target was (seen to be) reached; NaN if it never was."""
         return float(self.t_s[-1]) if self.reached else float("nan")
 
-    def deviation_m(self) -> np.ndarray:
-        """Perpendicular distance of each true point from the straight start → target line (m)."""
+    def signed_deviation_m(self) -> np.ndarray:
+        """Signed perpendicular distance of each true point from the straight start → target line
+        (m), positive to the left of the direction of travel."""
         d = self.target - self.start
         rel = self.x_true - self.start
-        return np.abs(d[0] * rel[:, 1] - d[1] * rel[:, 0]) / np.linalg.norm(d)
+        return (d[0] * rel[:, 1] - d[1] * rel[:, 0]) / np.linalg.norm(d)
+
+    def deviation_m(self) -> np.ndarray:
+        """Perpendicular distance of each true point from the straight start → target line (m)."""
+        return np.abs(self.signed_deviation_m())
 
     def max_deviation_m(self) -> float:
         return float(self.deviation_m().max())
+
+    def signed_max_deviation_m(self) -> float:
+        """The signed deviation (`signed_deviation_m`) where its magnitude is largest: which side
+        of the path the reach bowed to, and how far."""
+        signed = self.signed_deviation_m()
+        return float(signed[int(np.argmax(np.abs(signed)))])
 
     def where_max_deviation(self) -> float:
         """How far along the path (0 at the start, 1 at the target) the largest deviation lies."""

@@ -107,6 +107,9 @@ class World:
     def __init__(self, cfg: RobotConfig, rng: np.random.Generator | None = None) -> None:
         self.cfg = cfg
         self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.perturbation = None
+        """A map (true point, joint angles) → reported point applied at every capture before the
+        noise (`robot.perturbation`), or None: the camera reports what is there."""
         dt = cfg.physics.timestep_ms / 1000.0
         self.model = load_model(cfg.scene, dt)
         self.data = mujoco.MjData(self.model)
@@ -328,7 +331,8 @@ class World:
         except MarkerNotSeen as err:
             self._last_capture = _Frame(t, None, None, err)
             return self._last_capture
-        x = p[:2] + self.rng.normal(0.0, self.cfg.sensors.noise_std_m, 2)
+        x = p[:2] if self.perturbation is None else self.perturbation(p[:2], self.arm.q(self.data))
+        x = x + self.rng.normal(0.0, self.cfg.sensors.noise_std_m, 2)
         if self._last_capture is None or self._last_capture.x is None:
             self._seen_frames.clear()
         self._seen_frames.append((t, x))

@@ -16,7 +16,7 @@ Units: time in s, rates in Hz, positions given in m and drawn in cm, membrane va
 
 from ..reference import PAPER_RATES
 from .activity import moving_average, phase_portrait, population_rates, raster, rasters_compared
-from .curves import optimiser_progress, series, sweep
+from .curves import learning_curves, optimiser_progress, series, sweep
 from .deformable import centroid_distances, centroid_paths
 from .rates import RateRow, rate_table_vs_paper, rates_over_training, rates_vs_paper
 from .reaching import direction_colour, distance_to_target, predictions, radial_star, radial_stars, trajectory
@@ -32,6 +32,7 @@ __all__ = [
     "centroid_paths",
     "direction_colour",
     "distance_to_target",
+    "learning_curves",
     "moving_average",
     "optimiser_progress",
     "phase_portrait",

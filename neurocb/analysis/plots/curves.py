@@ -140,3 +140,28 @@ def optimiser_progress(stages: Mapping[str, tuple[Sequence[int], Sequence[float 
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
     fig.suptitle("Optimiser progress per stage")
     return fig
+
+
+def learning_curves(curves: Mapping[str, np.ndarray], blocks: Sequence[Mapping[str, Any]], *,
+                    title: str | None = None, ylabel: str = "max deviation (mm)") -> Figure:
+    """Deviation reach by reach across an adaptation experiment's blocks, one curve per condition
+    (`curves`: ``{label: (R,) values}``, drawn as given), the perturbed blocks shaded and every
+    block named above the axes (`blocks`: each ``name``, ``first``, ``last`` reach index)."""
+    fig = new_figure(9.0, 4.2)
+    ax = fig.add_subplot()
+    for b in blocks:
+        if b["name"] in ("perturbation", "reexposure"):
+            ax.axvspan(b["first"] - 0.5, b["last"] + 0.5, color="0.9", zorder=0)
+        ax.text((b["first"] + b["last"]) / 2, 1.01, b["name"], transform=ax.get_xaxis_transform(),
+                ha="center", va="bottom", fontsize=8)
+    palette = dict(REACH_COLOURS)
+    extra = iter(("tab:blue", "tab:orange", "tab:purple", *EXTRA_COLOURS))
+    for label, y in curves.items():
+        colour = palette.get(label) or next(extra)
+        ax.plot(np.arange(len(y)), y, marker=".", markersize=3, linewidth=1.0, color=colour, label=label)
+    ax.set_xlabel("reach")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8, frameon=False, ncol=3)
+    if title:
+        ax.set_title(title, pad=18)
+    return fig
