@@ -286,10 +286,26 @@ class ErrorDOF(Strict):
     negative: str
 
 
+class GradedOlive(Strict):
+    """The olive as a rare, error-graded teacher (docs/cerebellum.md, "The climbing-fibre rule"): each
+    time the error is set (once a control cycle), every IO neuron of DOF j's positive assembly
+    receives `i_max` with probability p+ = clip(`rest` + `gain`·e_j, 0, `max`), each of its
+    negative one with p− = clip(`rest` − `gain`·e_j, 0, `max`), independently: at zero error both
+    fire at the resting rate, and the error moves them apart, as the olive's 1–5 Hz climbing
+    fibres fire more often with a larger error."""
+
+    rest: float = Field(0.03, ge=0, le=1, description="probability per setting at zero error (0.03 a 33 ms cycle "
+                        "≈ 1 Hz with one spike per current pulse)")
+    gain: float = Field(0.1, ge=0, description="change of the probability per unit error")
+    max: float = Field(0.15, gt=0, le=1, description="the probability's ceiling (0.15 a 33 ms cycle ≈ 4.5 Hz)")
+
+
 class ErrorInput(Strict):
     """Inferior-olive teaching current (docs/model.md §7): per DOF j, IO+_j receives `i_max` while the signed
-    error e_j > `threshold` (Υ), IO−_j while e_j < −Υ, nothing otherwise. Standalone, e follows
-    `schedule` over `range`; in the cerebellar model the protocol sets it every control cycle.
+    error e_j > `threshold` (Υ), IO−_j while e_j < −Υ, nothing otherwise; or, with `graded`, each
+    IO neuron receives it with a probability that rises with the error (`GradedOlive`; the
+    threshold is then unused). Standalone, e follows `schedule` over `range`; in the cerebellar
+    model the protocol sets it every control cycle.
     """
 
     kind: Literal["error"]
@@ -299,6 +315,7 @@ class ErrorInput(Strict):
     i_max: float = Field(ge=0)
     range: tuple[float, float] = (-1.0, 1.0)
     schedule: Schedule | None = None
+    graded: GradedOlive | None = None
 
 
 Input = Annotated[Union[GaussianInput, TonicInput, ErrorInput], Field(discriminator="kind")]

@@ -210,6 +210,7 @@ class ErrorDrive(Drive):
         self.positive = [slices[d.positive] for d in spec.dofs]
         self.negative = [slices[d.negative] for d in spec.dofs]
         self.threshold, self.i_max = spec.threshold, spec.i_max
+        self.graded, self.rng = spec.graded, rng
         self._pos, self._neg = (np.array([(s.start, s.stop) for s in sides], dtype=np.int64).reshape(-1, 2)
                                 for sides in (self.positive, self.negative))
         n = self.n_values = len(spec.dofs)
@@ -227,6 +228,9 @@ class ErrorDrive(Drive):
     def set(self, value) -> None:
         """Set the signed error of every DOF."""
         self.value = np.asarray(value, dtype=float).reshape(len(self.positive))
+        if self.graded is not None:
+            self.current[:] = self._graded(self.value[None])[0]
+            return
         if self.bound:  # the same rule, compiled: one call instead of a few per DOF
             compiled.error_current(self.value, self.threshold, self.i_max, self._pos, self._neg, self.current)
             return
@@ -236,11 +240,29 @@ class ErrorDrive(Drive):
         """The docs/model.md §7 rule for each row of `values` (steps × DOFs): no current, then i_max into
         the positive assembly of every DOF whose error is above `threshold`, else into the
         negative one if it is below −`threshold` (a NaN error drives neither)."""
+        if self.graded is not None:
+            return self._graded(values)
         block = np.zeros((len(values), self.current.size))
         for e, pos, neg in zip(values.T, self.positive, self.negative):
             up = e > self.threshold
             block[up, pos] = self.i_max
             block[~up & (e < -self.threshold), neg] = self.i_max
+        return block
+
+
+    def _graded(self, values: np.ndarray) -> np.ndarray:
+        """`GradedOlive`'s rule for each row of `values`: every neuron of DOF j's positive
+        assembly gets i_max with probability clip(rest + gain·e_j, 0, max), of its negative one
+        with clip(rest − gain·e_j, 0, max), drawn from the drive's own stream (a NaN error drives
+        neither)."""
+        g = self.graded
+        block = np.zeros((len(values), self.current.size))
+        draws = self.rng.random(block.shape)
+        for e, pos, neg in zip(values.T, self.positive, self.negative):
+            e = np.where(np.isfinite(e), e, np.nan)
+            for sl, sign in ((pos, 1.0), (neg, -1.0)):
+                p = np.nan_to_num(np.clip(g.rest + sign * g.gain * e, 0.0, g.max), nan=0.0)
+                block[:, sl] = np.where(draws[:, sl] < p[:, None], self.i_max, 0.0)
         return block
 
 

@@ -246,3 +246,42 @@ def test_noise_rate_rises_with_sigma():
         st, _ = _spikes(_noisy_net(sigma, 123), 2000)
         rates.append(st.size)
     assert rates[0] < rates[1] < rates[2]
+
+
+def _graded_olive(rest=0.05, gain=0.2, cap=0.3, seed=0):
+    pops = {"IO": pop(CEREBELLUM["IO"], N=400, assemblies={"x+": 100, "x-": 100, "y+": 100, "y-": 100})}
+    inputs = {"olive": {"kind": "error", "target": "IO", "i_max": 8.0, "graded": {"rest": rest, "gain": gain, "max": cap},
+                        "dofs": [{"positive": "x+", "negative": "x-"}, {"positive": "y+", "negative": "y-"}]}}
+    return Network(spec(pops, inputs=inputs, seed=seed), backend="numpy")
+
+
+@pytest.mark.parametrize("e", [(0.0, 0.0), (0.5, -0.5), (2.0, -0.1), (-1.0, float("nan"))])
+def test_graded_olive_probabilities(e):
+    """Each IO neuron gets i_max or nothing, with the probability clip(rest ± gain·e, 0, max) of
+    `GradedOlive`, written out here: over 200 settings of 100 neurons per assembly the share lies
+    within 5 binomial standard deviations of it (a NaN error drives neither assembly)."""
+    rest, gain, cap, settings = 0.05, 0.2, 0.3, 200
+    drive = _graded_olive(rest, gain, cap).drives["olive"]
+    share = np.zeros(4)
+    for _ in range(settings):
+        drive.set(e)
+        assert set(np.unique(drive.current)) <= {0.0, 8.0}
+        share += (drive.current.reshape(4, 100) == 8.0).mean(axis=1) / settings
+    for k, (j, sign) in enumerate(((0, 1), (0, -1), (1, 1), (1, -1))):
+        p = 0.0 if np.isnan(e[j]) else min(max(rest + sign * gain * e[j], 0.0), cap)
+        sd = np.sqrt(p * (1 - p) / (100 * settings))
+        assert abs(share[k] - p) <= 5 * sd + 1e-12, f"assembly {k}: share {share[k]:.4f}, expected {p:.4f}"
+
+
+def test_graded_olive_is_seeded():
+    """The same network seed draws the same olive, another seed another one."""
+    runs = []
+    for seed in (3, 3, 4):
+        drive = _graded_olive(seed=seed).drives["olive"]
+        draws = []
+        for e in ((0.2, -0.3), (0.0, 0.0), (1.0, 1.0)):
+            drive.set(e)
+            draws.append(drive.current.copy())
+        runs.append(np.concatenate(draws))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert not np.array_equal(runs[0], runs[2])
