@@ -196,10 +196,12 @@ class Cerebellum:
                              self.net.pops["GC"].N, self.window, proj.w_max)
 
     def _climbing_signal(self) -> np.ndarray:
-        """Each Purkinje cell's climbing-fibre signal this cycle: the mean spikes per cell of the
-        olive assembly that teaches it, the opponent of its olivary partner (`_partners`; the
-        sign chain in `models.climbing`)."""
-        cum = np.concatenate(([0], np.cumsum(self.counter.counts)))
+        """Each Purkinje cell's climbing-fibre signal this cycle: the share of the cells of the
+        olive assembly that teaches it (the opponent of its olivary partner, `_partners`; the
+        sign chain in `models.climbing`) that fired in the cycle. A complex spike is one event
+        however many spikes the olive's burst holds, so the signal counts cells that fired, not
+        spikes."""
+        cum = np.concatenate(([0], np.cumsum(self.counter.counts > 0)))
         lo, hi = self._partner["PC"][:, 2:].T
         return (cum[hi] - cum[lo]) / np.maximum(hi - lo, 1)
 

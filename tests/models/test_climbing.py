@@ -3,7 +3,7 @@
 A tiny cerebellum is run through `Cerebellum.step`: granule cells driven by known tonic currents,
 the olive by a known error. The weight change each cycle is then computed here from the spike
 counts the network produced and the rule's formula written out again (Δw_ij = ltp·n_i −
-ltd·c_j·Σ_k κ(kT)·n_i(t−k), κ(s) = (s/s_peak)·e^(1 − s/s_peak)), and compared with what the model
+ltd·c_j·Σ_k κ(kT)·n_i(t−k), c_j the share of the cells of PC j's teaching olive assembly that fired, κ(s) = (s/s_peak)·e^(1 − s/s_peak)), and compared with what the model
 did. The sign chain is checked end to end: a positive x error depresses only the parallel fibres
 of PC x−, and a PC x− that fires less raises the prediction ṽ_x.
 """
@@ -87,7 +87,7 @@ def test_weight_change_is_the_hand_computed_pairing_of_each_cycle():
         cf = np.zeros(pc.N)
         for name, sl in pc.assemblies.items():
             teach = io.assemblies[TEACHER[name]]
-            cf[sl.start - pc.start:sl.stop - pc.start] = counts[teach].sum() / (teach.stop - teach.start)
+            cf[sl.start - pc.start:sl.stop - pc.start] = (counts[teach] > 0).sum() / (teach.stop - teach.start)
         expected = np.clip(w_before + 0.001 * history[0][pre] - 0.01 * cf[post] * trace[pre], 0.0, 4.0)
         np.testing.assert_allclose(net.weights("GC_PC"), expected, rtol=0, atol=1e-12)
         depressed_somewhere |= bool((expected < w_before).any())
