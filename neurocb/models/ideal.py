@@ -86,10 +86,14 @@ class AdaptiveModel:
     about that many cycles.
     """
 
+    TRACE_LIMIT = 10.0
+
     def __init__(self, encode: Callable[[Mapping[str, np.ndarray]], np.ndarray], signals: frozenset[str], tau: int,
                  forgetting: float = 0.99):
         if not 0 < forgetting <= 1:
             raise ValueError(f"the forgetting factor must lie in (0, 1], got {forgetting}")
+        if int(tau) < 1:
+            raise ValueError(f"the prediction delay must be ≥ 1 cycle (a prediction meets its error later), got {tau}")
         self.encode, self.signals, self.tau, self.forgetting = encode, frozenset(signals), int(tau), float(forgetting)
         self.weights: np.ndarray | None = None
         self._pending: list[tuple[np.ndarray, np.ndarray]] = []
@@ -104,11 +108,16 @@ class AdaptiveModel:
         self.weights = np.linalg.solve(gram, phi.T @ np.asarray(sensed, float) / len(phi))
         memory = 1.0 / (1.0 - self.forgetting) if self.forgetting < 1 else float(len(phi))
         self.P = np.linalg.inv(gram) / memory
+        self._trace0 = float(np.trace(self.P))
         return {"samples": len(phi), "memory_cycles": memory}
 
     def update(self, phi: np.ndarray, y: np.ndarray) -> None:
-        """One RLS step with forgetting on the pair (features φ, target y)."""
-        lam = self.forgetting
+        """One RLS step with forgetting on the pair (features φ, target y). Forgetting is suspended
+        while the covariance's trace exceeds `TRACE_LIMIT` × its start: in the directions of
+        feature space a reach does not excite, dividing by λ every cycle would grow P without
+        bound (estimator windup) and the next reach that excites them would be fitted to a
+        single cycle."""
+        lam = self.forgetting if np.trace(self.P) < self.TRACE_LIMIT * self._trace0 else 1.0
         Pphi = self.P @ phi
         gain = Pphi / (lam + phi @ Pphi)
         self.weights = self.weights + np.outer(gain, y - phi @ self.weights)
