@@ -193,8 +193,9 @@ def adapt_table(metrics: Mapping[str, Any]) -> Table:
     """One row per condition: the adaptation figures of `analysis.adaptation` (deviations in mm)."""
     spec = metrics["perturbation"]
     what = "no perturbation" if spec["kind"] == "none" else f"{spec['kind']} {spec['degrees']:g}°"
+    n = len(metrics["targets_m"])
     table = Table(title=f"adaptation ({what}): deviation of the reported path", caption=(
-        "excess: mean deviation of a block's first pass (8 reaches) over the baseline; recovery: share of the "
+        f"excess: mean deviation of a block's first pass ({n} reaches) over the baseline; recovery: share of the "
         "perturbation's first excess gone by its second pass; aftereffect: washout's first pass bowing opposite "
         "to the perturbation's first error; savings: re-exposure's excess ÷ the perturbation's"))
     for col in ("condition", "baseline (mm)", "first excess (mm)", "recovery", "end (mm)", "aftereffect (mm)",
@@ -290,6 +291,8 @@ def stage_report(stage: str | None, metrics: Mapping[str, Any]) -> list[Table | 
         return radial_tables(metrics)
     if stage == "deformable" and "conditions" in metrics:
         return deformable_tables(metrics)
+    if stage == "adapt" and "conditions" in metrics:
+        return adapt_tables(metrics)
     if stage.startswith("optimise-") and "best" in metrics:
         return [*study_tables(metrics), *([start_comparison(metrics)] if "best_trial" in metrics else [])]
     if metrics:

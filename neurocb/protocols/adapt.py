@@ -112,6 +112,7 @@ def adaptive_ideal(p: Pipeline):
     """The ideal adaptive reference: `AdaptiveModel` started from least squares on the intact CB
     stage's training cycles (each cycle's mossy inputs paired with the velocity sensed when its
     prediction matured), the data the ideal model is fitted to."""
+    from ..analysis.replay import per_cycle
     from ..models.cerebellum import MossyReader
     from ..models.ideal import AdaptiveModel, matured_pairs
 
@@ -120,9 +121,7 @@ def adaptive_ideal(p: Pipeline):
     tau = pl.prediction_delay(exp)
     xs, ys = [], []
     for reach in pl.training_reaches(pl.cb_stage(p) / pl.CB_TRAINING_FILE):
-        signals = reach["signals"]
-        cycles = len(next(iter(signals.values())))
-        x, y = matured_pairs([reader({k: v[t] for k, v in signals.items()}) for t in range(cycles)], reach["sensed"], tau)
+        x, y = matured_pairs([reader(s) for s in per_cycle(reach["signals"])], reach["sensed"], tau)
         xs.append(x)
         ys.append(y)
     model = AdaptiveModel(reader, reader.signals, tau, exp.adapt.ideal_forgetting)
@@ -199,6 +198,20 @@ def reach_rows(plan: list[dict], seen: list[Reach]) -> list[dict]:
              "execution_time_s": rec.duration_s, "reached": rec.reached} for row, rec in zip(plan, seen)]
 
 
+LAYER_CHECK_REACHES = 8
+
+
+def trained_layer_checks(p: Pipeline, cb_dir) -> dict:
+    """`analysis.layer_checks` of the trained intact cerebellum the test starts from, fed its
+    first `LAYER_CHECK_REACHES` training reaches (the olive on the network's own error)."""
+    from ..analysis.layer_checks import layer_checks, run_inputs
+
+    signals, sensed, delay = run_inputs(cb_dir, reaches=LAYER_CHECK_REACHES)
+    checks = layer_checks(pl.trained_cerebellum(p), signals, sensed=sensed, delay_cycles=delay)
+    return {**checks, "over": f"the trained network, fed its first {LAYER_CHECK_REACHES} training reaches "
+                              f"({len(signals)} cycles), learning off"}
+
+
 def adapt_stage(p: Pipeline):
     """Run (or reuse) the adaptation test of every condition (module docstring)."""
     from ..analysis import adaptation
@@ -208,7 +221,7 @@ def adapt_stage(p: Pipeline):
     if exp.task != "adapt":
         raise ValueError(f"eval adapt runs an experiment with task: adapt; this one's task is {exp.task!r} "
                          "(experiments/adapt.yaml is one)")
-    pl.prepare_test(p)
+    cb_dir = pl.prepare_test(p)
 
     def compute(run) -> dict:
         centre = np.asarray(exp.robot.workspace.centre_m, float)
@@ -249,6 +262,7 @@ def adapt_stage(p: Pipeline):
             "conditions": {label: {"reaches": results[label], "summary": summaries[label]} for label in results},
             "comparison": adaptation.compare(summaries, INTACT, PF_FROZEN, IDEAL_ADAPTIVE),
             "control_law": pl.law_gains(exp), "prediction_delay_cycles": pl.prediction_delay(exp),
+            "layer_checks": trained_layer_checks(p, cb_dir),
             "rates": {"cerebellum_test": rates},
             "rates_over": {"cerebellum_test": pl.rates_over("every DM+CB adaptation reach", rates)},
         }
