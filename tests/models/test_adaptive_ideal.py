@@ -98,13 +98,18 @@ def test_each_error_is_credited_to_the_prediction_made_tau_calls_earlier():
     assert np.abs(model.weights - before).max() > 1e-3
 
 
-def test_learn_false_keeps_the_weights_and_the_alignment():
-    rng = np.random.default_rng(3)
+def _fitted(seed: int):
+    """A τ = 2 model fitted (no ridge) to 40 pairs of the plant: the generator, data and weights."""
+    rng = np.random.default_rng(seed)
     x0 = rng.uniform(-1, 1, (40, 2))
     y0 = _plant(x0)
     model = _model(2)
     model.fit(x0, y0, ridge=0.0)
-    w0 = model.weights.copy()
+    return rng, x0, y0, model, model.weights.copy()
+
+
+def test_learn_false_keeps_the_weights_and_the_alignment():
+    rng, x0, y0, model, w0 = _fitted(3)
     calls = rng.uniform(-1, 1, (5, 2))
     made = [model.step({"x": c}, np.ones(2), learn=False) for c in calls[:4]]
     np.testing.assert_array_equal(model.weights, w0)
@@ -115,12 +120,7 @@ def test_learn_false_keeps_the_weights_and_the_alignment():
 
 
 def test_reset_state_drops_the_predictions_waiting_for_their_error():
-    rng = np.random.default_rng(4)
-    x0 = rng.uniform(-1, 1, (40, 2))
-    y0 = _plant(x0)
-    model = _model(2)
-    model.fit(x0, y0, ridge=0.0)
-    w0 = model.weights.copy()
+    rng, x0, y0, model, w0 = _fitted(4)
     for c in rng.uniform(-1, 1, (2, 2)):
         model.step({"x": c}, None)
     model.reset_state()
