@@ -395,6 +395,7 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
 
     def compute(run) -> dict:
         cb = new_cerebellum(p, lesion)
+        untrained = cb.net.w.copy()
         predictor = smith(p, cb, learn=True)
         controller = Controller(dm, predictor)
         world = make_world(p, "cb-training")
@@ -436,7 +437,8 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
         metrics = {"trials": trials, "e_pred_by_repetition_deg": np.nanmean(e, axis=1).tolist(),
                    "rates": rates, "pc_dcn_correlation": cb.pc_dcn_correlation(),
                    "rates_over": rates_over("every training reach", rates),
-                   "control_law": law_gains(exp), "prediction_delay_cycles": predictor.tau}
+                   "control_law": law_gains(exp), "prediction_delay_cycles": predictor.tau,
+                   "learning_speed": learning_speed(cb, untrained)}
         if lesion is None:
             kept = [k for k, x in enumerate(inputs) if len(x)]
             ideal, metrics["ideal_fit"] = fit_ideal(cb.encode, cb.signals, [inputs[k] for k in kept],
@@ -445,6 +447,19 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
         return metrics
 
     return p.stage(name, cb_key(p, lesion), compute)
+
+
+def learning_speed(cb, before: np.ndarray) -> dict:
+    """How far each plastic projection's weights moved in training: the mean |w − w_before| as a
+    share of the weights' bound |w_max| (projections without a bound are left out). The ratio of
+    two projections' figures compares their learning speeds (docs/adaptation.md)."""
+    out = {}
+    for name, proj in cb.cfg.projections.items():
+        if proj.plasticity is None or proj.w_max is None or proj.w_max == 0:
+            continue
+        block = cb.net.projections[name].block
+        out[name] = float(np.mean(np.abs(cb.net.w[block] - before[block])) / abs(proj.w_max))
+    return out
 
 
 def tested_cerebella(p: Pipeline) -> list[Path]:
