@@ -102,10 +102,12 @@ def test_eval_adapt_end_to_end_on_the_tiny_budget(tmp_path):
             truth, q, seen = (arrays[f"DM+CB/{i}/{k}"] for k in ("x_true", "q", "x_perceived"))
             if r["block"] in ("perturbation", "reexposure"):
                 phi = np.deg2rad(40.0 * np.clip((2 * q[:, 1] - lo - hi) / (hi - lo), -1, 1))
-                d = truth - centre
-                rotated = centre + np.column_stack((np.cos(phi) * d[:, 0] - np.sin(phi) * d[:, 1],
-                                                    np.sin(phi) * d[:, 0] + np.cos(phi) * d[:, 1]))
+                d = np.diff(truth, axis=0)  # each step turned by the angle of the pose it ends in
+                steps = np.column_stack((np.cos(phi[1:]) * d[:, 0] - np.sin(phi[1:]) * d[:, 1],
+                                         np.sin(phi[1:]) * d[:, 0] + np.cos(phi[1:]) * d[:, 1]))
+                rotated = truth[0] + np.vstack((np.zeros(2), np.cumsum(steps, axis=0)))
                 np.testing.assert_allclose(seen, rotated, atol=1e-12)
+                np.testing.assert_allclose(truth[0], centre, atol=2e-3)
                 assert np.abs(seen - truth).max() > 1e-4, "the perturbation must show"
             else:
                 np.testing.assert_array_equal(seen, truth)

@@ -74,9 +74,9 @@ class DeformableProtocol(Controls):
 
 class Perturbation(Strict):
     """What the adaptation experiment changes at the perturbation's onset (`robot.perturbation`):
-    the camera's report rotated about the star's centre, by `degrees` everywhere (`rotation`, the
-    prism experiment) or by an angle that runs from −`degrees` to +`degrees` over the elbow's range
-    on the star (`pose_rotation`), or nothing (`none`: the control in which nothing should
+    the motion the camera reports rotated, by `degrees` everywhere (`rotation`, the prism
+    experiment) or by an angle that runs from −`degrees` to +`degrees` over the elbow's range on
+    the star (`pose_rotation`), or nothing (`none`: the control in which nothing should
     change)."""
 
     kind: Literal["none", "rotation", "pose_rotation"] = "pose_rotation"

@@ -54,8 +54,10 @@ class Controller:
 
     def trace(self) -> dict[str, np.ndarray]:
         """This reach's per-cycle prediction ṽ and sensed velocity v (units of s_ref), the pair
-        whose cross-correlation shows how far the prediction leads; empty without a predictor."""
+        whose cross-correlation shows how far the prediction leads, and the error the olive was
+        taught, v − ṽ(t − τ); empty without a predictor."""
         if self.smith is None:
             return {}
         return {"v_pred": np.asarray(self.smith.predictions, float).reshape(-1, 2),
-                "v_sensed": np.asarray(self.smith.sensed, float).reshape(-1, 2)}
+                "v_sensed": np.asarray(self.smith.sensed, float).reshape(-1, 2),
+                "v_error": np.asarray(self.smith.errors, float).reshape(-1, 2)}

@@ -79,12 +79,12 @@ def perturbation(exp, world):
     from ..robot.perturbation import PoseRotation, Rotation
 
     spec = exp.adapt.perturbation
-    centre = np.asarray(exp.robot.workspace.centre_m, float)
     if spec.kind == "none":
         return None
     if spec.kind == "rotation":
-        return Rotation(centre, spec.degrees)
-    return PoseRotation(centre, spec.degrees, elbow_range(world, centre, exp.radial.radius_m))
+        return Rotation(spec.degrees)
+    centre = np.asarray(exp.robot.workspace.centre_m, float)
+    return PoseRotation(spec.degrees, elbow_range(world, centre, exp.radial.radius_m))
 
 
 def reach_noise(seed: int, i: int) -> np.random.Generator:
@@ -93,11 +93,10 @@ def reach_noise(seed: int, i: int) -> np.random.Generator:
 
 
 def perceived(rec: Reach, perturb) -> Reach:
-    """The reach as the (perturbed, noise-free) camera reports it: each true point through the
-    perturbation at that cycle's joint angles."""
+    """The reach as the (perturbed, noise-free) camera reports it (`Rotation.path`)."""
     if perturb is None:
         return rec
-    path = np.array([perturb(x, q) for x, q in zip(rec.x_true, rec.q)])
+    path = perturb.path(rec.x_true, rec.q)
     return dataclasses.replace(rec, x_true=path, start=path[0])
 
 
@@ -192,10 +191,20 @@ def run_condition(world, controller, plan: list[dict], start_q: np.ndarray, targ
 
 
 def reach_rows(plan: list[dict], seen: list[Reach]) -> list[dict]:
-    """metrics.json's record of one condition's reaches (`analysis.adaptation`'s input)."""
+    """metrics.json's record of one condition's reaches (`analysis.adaptation`'s input), each with
+    its forward model's RMS prediction error (the error the olive is taught; for the lesion, whose
+    ṽ ≡ 0, the sensed speed itself)."""
     return [{"block": row["block"], "pass": row["pass"], "direction": row["direction"],
              "max_deviation_m": rec.max_deviation_m(), "signed_deviation_m": rec.signed_max_deviation_m(),
-             "execution_time_s": rec.duration_s, "reached": rec.reached} for row, rec in zip(plan, seen)]
+             "execution_time_s": rec.duration_s, "reached": rec.reached,
+             "prediction_error_rms": _rms(rec.trace.get("v_error"))} for row, rec in zip(plan, seen)]
+
+
+def _rms(errors) -> float | None:
+    """RMS of a reach's per-cycle prediction errors (norm over both DOFs, units of s_ref)."""
+    if errors is None or not len(errors):
+        return None
+    return float(np.sqrt(np.mean(np.sum(np.asarray(errors) ** 2, axis=1))))
 
 
 LAYER_CHECK_REACHES = 8

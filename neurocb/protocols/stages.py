@@ -25,10 +25,10 @@ from ..config import ExperimentConfig, dump_yaml
 from ..runs import Run, artefact_digest, default_runs_root, find_completed, start_run, verify_artefacts
 from ..runs.locks import stage_lock
 
-FORMAT = 9
+FORMAT = 10
 """Version of the stages' artefacts and metrics: bump it when their layout, or what a stage
 computes from the same config, changes, so runs cached by an older version are not reused
-(9: chained deformable reaches carry the predictor on)."""
+(10: reach traces carry the olive's error, the CB stage its learning speeds)."""
 
 Progress = Callable[[str, int], Callable[[int], None]]
 """`progress(description, total)` → `advance(n)`: how a stage reports progress to the CLI."""

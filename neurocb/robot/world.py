@@ -109,7 +109,8 @@ class World:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.perturbation = None
         """A map (true point, joint angles) → reported point applied at every capture before the
-        noise (`robot.perturbation`), or None: the camera reports what is there."""
+        noise (`robot.perturbation`; restarted at every reset), or None: the camera reports what
+        is there."""
         dt = cfg.physics.timestep_ms / 1000.0
         self.model = load_model(cfg.scene, dt)
         self.data = mujoco.MjData(self.model)
@@ -260,6 +261,8 @@ class World:
         self._seen_frames: deque = deque(maxlen=self.cfg.sensors.velocity_frames + 1)
         if self._camera is not None:
             self._camera.forget()
+        if self.perturbation is not None:
+            self.perturbation.restart()
         first = self._capture()
         if first.x is not None:
             first = _Frame(first.t_s, first.x, np.zeros(2))

@@ -85,13 +85,13 @@ def _reach(x_true, q, target):
                  x_true=x_true, q=np.asarray(q, float), u=np.zeros((n, 2)), reached=False)
 
 
-def test_perceived_is_each_true_point_through_the_perturbation_at_its_own_joint_angles():
+def test_perceived_is_the_reach_as_the_perturbed_camera_reports_it():
     centre = np.array([0.3, 0.0])
     up = centre + np.column_stack((np.zeros(6), np.linspace(0, 0.07, 6)))  # straight up from the centre
     q = np.column_stack((np.full(6, -2.6), np.linspace(-0.9, -0.3, 6)))
     rec = _reach(up, q, centre + [0.07, 0.0])  # ... while the target lies to the right
     assert rec.max_deviation_m() == pytest.approx(0.07)
-    seen = perceived(rec, Rotation(centre, -90.0))
+    seen = perceived(rec, Rotation(-90.0))
     np.testing.assert_allclose(seen.x_true, centre + np.column_stack((np.linspace(0, 0.07, 6), np.zeros(6))),
                                atol=1e-12)
     np.testing.assert_allclose(seen.start, centre, atol=1e-12)
@@ -99,9 +99,11 @@ def test_perceived_is_each_true_point_through_the_perturbation_at_its_own_joint_
     np.testing.assert_array_equal(seen.target, rec.target)
     np.testing.assert_array_equal(seen.q, rec.q)
     np.testing.assert_array_equal(rec.x_true, up)  # the reach as run is left as it was
-    pose = perceived(rec, PoseRotation(centre, 40.0, (-0.9, -0.3)))
-    for k, angle in enumerate(np.linspace(-40.0, 40.0, 6)):
-        np.testing.assert_allclose(pose.x_true[k], _rotated(up[k], centre, angle), atol=1e-12)
+    pose = perceived(rec, PoseRotation(40.0, (-0.9, -0.3)))
+    expected = [up[0]]
+    for k, angle in enumerate(np.linspace(-40.0, 40.0, 6)[1:], start=1):  # step k turned by the angle it ends at
+        expected.append(expected[-1] + _rotated(up[k], up[k - 1], angle) - up[k - 1])
+    np.testing.assert_allclose(pose.x_true, expected, atol=1e-12)
     assert perceived(rec, None) is rec
 
 
@@ -145,7 +147,6 @@ def test_the_experiments_perturbation_is_the_configured_kind(world):
     assert perturbation(_exp("adapt.perturbation.kind=none"), world) is None
     uniform = perturbation(_exp("adapt.perturbation.kind=rotation", "adapt.perturbation.degrees=-25"), world)
     assert type(uniform) is Rotation and uniform.degrees == -25.0
-    np.testing.assert_array_equal(uniform.centre, centre)
     pose = perturbation(_exp(), world)
     assert isinstance(pose, PoseRotation) and pose.degrees == 40.0 and pose.joint == 1
     assert (pose.lo, pose.hi) == elbow_range(world, centre, _exp().radial.radius_m)
