@@ -115,6 +115,11 @@ def test_eval_adapt_end_to_end_on_the_tiny_budget(tmp_path):
     for name in ("adapt_curves.png", "adapt_signed.png"):
         assert (run_dir / "figures" / name).stat().st_size > 10_000
     assert "adaptation (pose_rotation 40°)" in output
+    checks = metrics["layer_checks"]  # the trained network's, from its CB stage
+    for key in ("gc_active_fraction", "pc_gain_hz_per_mv_ms", "pc_gain_residual_hz", "io_rate_hz",
+                "dcn_modulation_by_pc"):
+        assert np.isfinite(checks[key]), key
+    assert 0 <= checks["gc_active_fraction"] <= 1 and checks["io_rate_hz"] >= 0
 
     # no perturbation: only the test reruns, and the reaches before the onset cannot tell
     output, quiet_dir = _run(tmp_path, "adapt.perturbation.kind=none")

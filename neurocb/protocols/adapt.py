@@ -24,6 +24,7 @@ reach of every condition and the figures of `analysis.adaptation`.
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import numpy as np
 
@@ -207,20 +208,6 @@ def _rms(errors) -> float | None:
     return float(np.sqrt(np.mean(np.sum(np.asarray(errors) ** 2, axis=1))))
 
 
-LAYER_CHECK_REACHES = 8
-
-
-def trained_layer_checks(p: Pipeline, cb_dir) -> dict:
-    """`analysis.layer_checks` of the trained intact cerebellum the test starts from, fed its
-    first `LAYER_CHECK_REACHES` training reaches (the olive on the network's own error)."""
-    from ..analysis.layer_checks import layer_checks, run_inputs
-
-    signals, sensed, delay = run_inputs(cb_dir, reaches=LAYER_CHECK_REACHES)
-    checks = layer_checks(pl.trained_cerebellum(p), signals, sensed=sensed, delay_cycles=delay)
-    return {**checks, "over": f"the trained network, fed its first {LAYER_CHECK_REACHES} training reaches "
-                              f"({len(signals)} cycles), learning off"}
-
-
 def adapt_stage(p: Pipeline):
     """Run (or reuse) the adaptation test of every condition (module docstring)."""
     from ..analysis import adaptation
@@ -271,7 +258,7 @@ def adapt_stage(p: Pipeline):
             "conditions": {label: {"reaches": results[label], "summary": summaries[label]} for label in results},
             "comparison": adaptation.compare(summaries, INTACT, PF_FROZEN, IDEAL_ADAPTIVE),
             "control_law": pl.law_gains(exp), "prediction_delay_cycles": pl.prediction_delay(exp),
-            "layer_checks": trained_layer_checks(p, cb_dir),
+            "layer_checks": json.loads((cb_dir / "metrics.json").read_text()).get("layer_checks"),
             "rates": {"cerebellum_test": rates},
             "rates_over": {"cerebellum_test": pl.rates_over("every DM+CB adaptation reach", rates)},
         }

@@ -406,6 +406,7 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
         inputs, matured = [], []
         recorder = spike_recorder(cb, run.log)
         done = None
+        probe_signals, probe_sensed = [], []
         for i, (k, r, target, from_rest) in enumerate(plan):
             log = Shifted(run.log, clock) if run.log is not None else None
             if recorder is not None:
@@ -421,6 +422,9 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
                 if predictor.inputs and signal in predictor.inputs[0]:
                     arrays[f"{k}/{r}/signal/{signal}"] = np.array([s[signal] for s in predictor.inputs])
             arrays[f"{k}/{r}/v_sensed"] = np.asarray(predictor.sensed, float).reshape(-1, 2)
+            if i < LAYER_CHECK_REACHES:
+                probe_signals += predictor.inputs
+                probe_sensed += predictor.sensed
             trials.append({"direction": k, "repetition": r, "reached": done.reached,
                            "e_pred_deg": float(np.nanmean(predictor.e_pred)) if predictor.e_pred else float("nan"),
                            "max_deviation_m": done.max_deviation_m(), "execution_time_s": done.duration_s})
@@ -438,7 +442,8 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
                    "rates": rates, "pc_dcn_correlation": cb.pc_dcn_correlation(),
                    "rates_over": rates_over("every training reach", rates),
                    "control_law": law_gains(exp), "prediction_delay_cycles": predictor.tau,
-                   "learning_speed": learning_speed(cb, untrained)}
+                   "learning_speed": learning_speed(cb, untrained),
+                   "layer_checks": trained_layer_checks(cb, probe_signals, probe_sensed, predictor.tau)}
         if lesion is None:
             kept = [k for k, x in enumerate(inputs) if len(x)]
             ideal, metrics["ideal_fit"] = fit_ideal(cb.encode, cb.signals, [inputs[k] for k in kept],
@@ -447,6 +452,23 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
         return metrics
 
     return p.stage(name, cb_key(p, lesion), compute)
+
+
+LAYER_CHECK_REACHES = 8
+"""How many of the first CB training reaches the trained network's layer checks are fed."""
+
+
+def trained_layer_checks(cb, signals: list, sensed: list, tau: int) -> dict:
+    """`analysis.layer_checks` of the trained network (on a copy, learning off), fed what it was
+    fed in its first `LAYER_CHECK_REACHES` training reaches, the olive on the network's own error:
+    the operating point of each layer (docs/cerebellum.md, "The climbing-fibre rule")."""
+    from ..analysis.layer_checks import layer_checks
+
+    if not signals:
+        return {"over": "no training cycle to feed the network"}
+    checks = layer_checks(cb, signals, sensed=np.asarray(sensed, float).reshape(-1, 2), delay_cycles=tau)
+    return {**checks, "over": f"the trained network fed its first {LAYER_CHECK_REACHES} training reaches "
+                              f"({len(signals)} cycles), learning off"}
 
 
 def learning_speed(cb, before: np.ndarray) -> dict:
