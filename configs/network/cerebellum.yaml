@@ -13,6 +13,9 @@ populations:
          assemblies: {q1: 10, q2: 10, vx: 10, vy: 10}}
   GC:   {a: 0.22, b: 0.25, c: -55, d: 7,  N: 1500}
   GgC:  {a: 0.16, b: 1.15, c: -66, d: 16, N: 7}
+  # The table's Purkinje cells rise as a staircase, not a graded curve: silent up to I ≈ −51.7,
+  # 25–91 Hz over the next 0.7 mV/ms, then steps locked to 1000/k Hz by the 1 ms step (167, 200,
+  # 250, 333 Hz); docs/cerebellum.md, "The Purkinje cells' f–I curve".
   PC:   {a: 1.74, b: 1.24, c: -59, d: 6,  N: 12,
          assemblies: {"x+": 3, "x-": 3, "y+": 3, "y-": 3}}
   BC:   {a: 0.95, b: 0.4,  c: -68, d: 16, N: 70}
