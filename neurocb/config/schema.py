@@ -186,15 +186,15 @@ class ClimbingFibreRule(_Rule):
     strongest spiking cerebellar controllers use it (EDLUT, CerebNEST), on a GC→PC projection.
 
     With n_i the spikes of parallel fibre i in the cycle just run, c_j the climbing-fibre signal of
-    Purkinje cell j (the mean spikes per cell of the olive assembly that teaches it), T the
-    cycle and κ(s) = (s/s_peak)·exp(1 − s/s_peak) a kernel over the lag s = k·T (κ(0) = 0):
+    Purkinje cell j (the share of the cells of the olive assembly that teaches it that fired in
+    the cycle: a complex spike is one event however many spikes its burst holds), T the cycle and κ(s) = (s/s_peak)·exp(1 − s/s_peak) a kernel over the lag s = k·T (κ(0) = 0):
 
         Δw_ij = ltp·n_i − ltd·c_j·Σ_{k=0..K} κ(k·T)·n_i(t − k)
 
     A fixed potentiation per PF spike, and depression at each climbing-fibre spike of the PFs
     that were active about `kernel_peak_ms` before it (the error the olive reports now is that of
-    a prediction made a loop latency earlier). The two balance where the olive fires at
-    ltp / (ltd·Σκ) spikes per cycle. Weights stay within [0, w_max]. Applied by the cerebellum
+    a prediction made a loop latency earlier). The two balance where the teaching olive cells
+    fire in a share ltp / (ltd·Σκ) of the cycles. Weights stay within [0, w_max]. Applied by the cerebellum
     model each cycle, never by the network's own schedule (`apply_every_ms` must be unset).
     """
 
