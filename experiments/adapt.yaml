@@ -2,8 +2,9 @@
 # training, then the star in blocks, baseline, perturbation, washout and re-exposure, with the
 # camera's report rotated by an angle that follows the elbow (−40° at one end of its range over
 # the star, +40° at the other) in the perturbed blocks, learning on throughout. Beside the intact
-# cerebellum: the same network with its parallel fibres, or its MF→DCN synapses, frozen at the
-# perturbation's onset, the cerebellum lesioned, and the ideal model refitted online.
+# cerebellum: the same network with its parallel fibres, its MF→DCN synapses, or all its
+# plasticity frozen at the perturbation's onset, the cerebellum lesioned, and the ideal model
+# refitted online.
 extends: radial.yaml
 name: adapt
 task: adapt

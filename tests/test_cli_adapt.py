@@ -65,10 +65,11 @@ def test_eval_adapt_end_to_end_on_the_tiny_budget(tmp_path):
 
     labels = list(metrics["conditions"])
     assert labels[0] == "DM+CB"
-    for part in ("PF frozen", "MF→DCN frozen", "lesioned", "ideal"):
+    for part in ("PF frozen", "MF→DCN frozen", "all plasticity frozen", "lesioned", "ideal"):
         assert sum(part in label for label in labels) == 1, (part, labels)
     pf = next(label for label in labels if "PF frozen" in label)
     mf = next(label for label in labels if "MF→DCN frozen" in label)
+    every = next(label for label in labels if "all plasticity frozen" in label)
 
     conditions = metrics["conditions"]
     directions = [r["direction"] for r in conditions["DM+CB"]["reaches"]]
@@ -87,7 +88,7 @@ def test_eval_adapt_end_to_end_on_the_tiny_budget(tmp_path):
 
     intact = conditions["DM+CB"]["reaches"]
     onset = expected_blocks[1]["first"]
-    for label in (pf, mf):
+    for label in (pf, mf, every):
         reaches = conditions[label]["reaches"]
         assert reaches[:onset] == intact[:onset], f"{label}: the same network as DM+CB until the onset"
         assert reaches[onset:] != intact[onset:], f"{label}: freezing at the onset must change what follows"

@@ -66,18 +66,22 @@ def summary(reaches: Sequence[Mapping], directions: int) -> dict:
     }
 
 
-def compare(summaries: Mapping[str, dict], intact: str, frozen: str | None, ideal: str | None) -> dict:
-    """The intact network against its parallel fibres frozen at onset and against the ideal
-    adaptive reference: how much straighter intact ends the perturbation block than PF-frozen
-    (share of PF-frozen's end deviation), and intact's recovery as a share of the ideal's."""
+def compare(summaries: Mapping[str, dict], intact: str, frozen: str | None, ideal: str | None,
+            all_frozen: str | None = None) -> dict:
+    """The intact network against its parallel fibres frozen at onset, against every site frozen
+    at onset and against the ideal adaptive reference: how much straighter intact ends the
+    perturbation block than each frozen network (share of the frozen one's end deviation), its
+    mean over the block against theirs, and intact's recovery as a share of the ideal's."""
     out: dict = {}
     a = summaries[intact]
-    if frozen is not None and frozen in summaries:
-        b = summaries[frozen]
-        out["end_straighter_than_pf_frozen"] = (None if a["end_m"] is None or not b["end_m"]
-                                                else float((b["end_m"] - a["end_m"]) / b["end_m"]))
-        out["perturbation_mean_vs_pf_frozen"] = (None if a["perturbation_mean_m"] is None or not b["perturbation_mean_m"]
-                                                 else float(a["perturbation_mean_m"] / b["perturbation_mean_m"] - 1.0))
+    for key, label in (("pf_frozen", frozen), ("all_frozen", all_frozen)):
+        if label is None or label not in summaries:
+            continue
+        b = summaries[label]
+        out[f"end_straighter_than_{key}"] = (None if a["end_m"] is None or not b["end_m"]
+                                             else float((b["end_m"] - a["end_m"]) / b["end_m"]))
+        out[f"perturbation_mean_vs_{key}"] = (None if a["perturbation_mean_m"] is None or not b["perturbation_mean_m"]
+                                              else float(a["perturbation_mean_m"] / b["perturbation_mean_m"] - 1.0))
     if ideal is not None and ideal in summaries:
         r = summaries[ideal]["recovery"]
         out["recovery_share_of_ideal"] = None if a["recovery"] is None or not r or r <= 0 else float(a["recovery"] / r)

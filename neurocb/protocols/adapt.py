@@ -8,6 +8,9 @@ each condition in turn, learning on throughout:
 - ``DM+CB``: the trained cerebellum, every site of plasticity learning;
 - ``PF frozen at onset``, ``MF→DCN frozen at onset``: the same network, one site frozen
   (`Cerebellum.freeze`) from the perturbation's first reach to the end;
+- ``all plasticity frozen at onset``: the same network with every site frozen then, which
+  learns nothing from the perturbation: what learning itself adds, or (kind ``none``) how far
+  learning on unperturbed reaches moves the network;
 - ``CB lesioned``: ṽ ≡ 0, the Smith predictor's error path alone;
 - ``ideal adaptive``: the ideal model (least squares on the same inputs, fitted to the same
   training cycles) refitted online by recursive least squares (`models.ideal.AdaptiveModel`);
@@ -37,6 +40,7 @@ ADAPT_FILE = "adapt.npz"
 INTACT = "DM+CB"
 PF_FROZEN = "PF frozen at onset"
 MF_FROZEN = "MF→DCN frozen at onset"
+ALL_FROZEN = "all plasticity frozen at onset"
 IDEAL_ADAPTIVE = "ideal adaptive"
 FREEZES = {PF_FROZEN: "GC_PC", MF_FROZEN: "MF_DCN"}
 """The conditions that freeze one site of plasticity at the perturbation's onset, and the site."""
@@ -102,10 +106,12 @@ def perceived(rec: Reach, perturb) -> Reach:
 
 
 def adapt_key(p: Pipeline) -> str:
-    """The test's key: its config and the trained networks it runs (config and content)."""
+    """The test's key: its config, the trained networks it runs (config and content) and the
+    conditions it sets them in (what each freezes at onset)."""
     exp = p.experiment
     trained = [p.digest(run) for run in pl.tested_cerebella(p)]
-    return stage_key("adapt", pl.cb_key(p), *trained, exp.seed, exp.radial, exp.adapt, exp.reach)
+    return stage_key("adapt", pl.cb_key(p), *trained, exp.seed, exp.radial, exp.adapt, exp.reach,
+                     [[label, list(sites)] for label, sites, _ in conditions(p)])
 
 
 def adaptive_ideal(p: Pipeline):
@@ -129,33 +135,36 @@ def adaptive_ideal(p: Pipeline):
     return model
 
 
-def conditions(p: Pipeline) -> list[tuple[str, str | None, str | None]]:
-    """(label, site frozen at onset, developmental lesion) of every spiking condition, in order:
-    intact, each site frozen that is plastic in this network, each `adapt.cell_lesions`."""
+def conditions(p: Pipeline) -> list[tuple[str, tuple[str, ...], str | None]]:
+    """(label, sites frozen at onset, developmental lesion) of every spiking condition, in order:
+    intact, each site frozen that is plastic in this network, every plastic site frozen where
+    there is more than one, each `adapt.cell_lesions`."""
     from ..models.lesions import LABELS
 
     exp = p.experiment
     plastic = {n for n, proj in exp.cerebellum.projections.items() if proj.plasticity is not None}
-    out = [(INTACT, None, None)]
-    out += [(label, site, None) for label, site in FREEZES.items() if site in plastic]
-    out += [(LABELS[name], None, name) for name in exp.adapt.cell_lesions]
+    out = [(INTACT, (), None)]
+    out += [(label, (site,), None) for label, site in FREEZES.items() if site in plastic]
+    if len(plastic) > 1:
+        out.append((ALL_FROZEN, tuple(sorted(plastic)), None))
+    out += [(LABELS[name], (), name) for name in exp.adapt.cell_lesions]
     return out
 
 
 def _controllers(p: Pipeline, dm):
-    """Each condition's label, controller and the site it freezes at onset (the cerebellum to
-    freeze it in), in the order they run."""
+    """Each condition's label, controller and the sites it freezes at onset (the cerebellum to
+    freeze them in), in the order they run."""
     from ..models.cerebellum import LesionedCerebellum
     from ..models.controller import Controller
 
     exp = p.experiment
-    for label, site, lesion in conditions(p):
+    for label, sites, lesion in conditions(p):
         cb = pl.trained_cerebellum(p, lesion)
-        yield label, Controller(dm, pl.smith(p, cb, learn=True), label=None if label == INTACT else label), site, cb
+        yield label, Controller(dm, pl.smith(p, cb, learn=True), label=None if label == INTACT else label), sites, cb
     if exp.adapt.lesion_control:
-        yield LESIONED, Controller(dm, pl.smith(p, LesionedCerebellum(), learn=False), label=LESIONED), None, None
+        yield LESIONED, Controller(dm, pl.smith(p, LesionedCerebellum(), learn=False), label=LESIONED), (), None
     if exp.adapt.ideal_control:
-        yield IDEAL_ADAPTIVE, Controller(dm, pl.smith(p, adaptive_ideal(p), learn=True), label=IDEAL_ADAPTIVE), None, None
+        yield IDEAL_ADAPTIVE, Controller(dm, pl.smith(p, adaptive_ideal(p), learn=True), label=IDEAL_ADAPTIVE), (), None
 
 
 def run_condition(world, controller, plan: list[dict], start_q: np.ndarray, target_of, perturb, *, seed: int,
@@ -229,14 +238,14 @@ def adapt_stage(p: Pipeline):
         start_q = world.ik(centre)
         results, arrays, clock = {}, {}, 0.0
         rates = None
-        for label, ctl, site, cb in _controllers(p, dm):
+        for label, ctl, sites, cb in _controllers(p, dm):
             recorder = pl.spike_recorder(cb, run.log) if label == INTACT else None
             if label == INTACT:
                 cb.clear_rates()
             done, seen, clock = run_condition(
                 world, ctl, plan, start_q, lambda k: targets[k], perturb, seed=exp.seed,
                 tolerance_m=exp.reach.tolerance_m, timeout_s=exp.reach.timeout_s,
-                at_onset=(lambda cb=cb, site=site: cb.freeze(site)) if site is not None else None,
+                at_onset=(lambda cb=cb, sites=sites: cb.freeze(*sites)) if sites else None,
                 logger=run.log, clock_s=clock, advance=p.progress(f"adaptation, {label}", len(plan)),
                 on_reach=recorder.align if recorder is not None else None)
             if recorder is not None:
@@ -256,7 +265,7 @@ def adapt_stage(p: Pipeline):
                              **({"elbow_range_rad": [perturb.lo, perturb.hi]} if spec.kind == "pose_rotation" else {})},
             "blocks": blocks(plan), "centre_m": centre.tolist(), "targets_m": targets.tolist(),
             "conditions": {label: {"reaches": results[label], "summary": summaries[label]} for label in results},
-            "comparison": adaptation.compare(summaries, INTACT, PF_FROZEN, IDEAL_ADAPTIVE),
+            "comparison": adaptation.compare(summaries, INTACT, PF_FROZEN, IDEAL_ADAPTIVE, all_frozen=ALL_FROZEN),
             "control_law": pl.law_gains(exp), "prediction_delay_cycles": pl.prediction_delay(exp),
             "layer_checks": json.loads((cb_dir / "metrics.json").read_text()).get("layer_checks"),
             "rates": {"cerebellum_test": rates},

@@ -122,6 +122,16 @@ def test_compare_sets_intact_against_pf_frozen_and_the_ideal():
                                                               "perturbation_mean_vs_pf_frozen"}
 
 
+def test_compare_sets_intact_against_every_site_frozen_by_the_same_figures():
+    summaries = {"intact": _s(end_m=4e-3, perturbation_mean_m=6e-3, recovery=0.4),
+                 "pf": _s(end_m=5e-3, perturbation_mean_m=8e-3), "all": _s(end_m=8e-3, perturbation_mean_m=4e-3)}
+    out = compare(summaries, "intact", "pf", None, all_frozen="all")
+    assert out["end_straighter_than_all_frozen"] == pytest.approx(0.5)
+    assert out["perturbation_mean_vs_all_frozen"] == pytest.approx(0.5)
+    assert out["end_straighter_than_pf_frozen"] == pytest.approx(0.2)
+    assert "end_straighter_than_all_frozen" not in compare(summaries, "intact", "pf", None, all_frozen="absent")
+
+
 @pytest.mark.parametrize(("intact", "pf", "ideal"), [
     (_s(end_m=4e-3, perturbation_mean_m=6e-3, recovery=0.4), _s(end_m=0.0, perturbation_mean_m=0.0), _s(recovery=0.0)),
     (_s(end_m=4e-3, perturbation_mean_m=6e-3, recovery=0.4), _s(), _s(recovery=-0.3)),
