@@ -92,6 +92,16 @@ def test_eval_adapt_end_to_end_on_the_tiny_budget(tmp_path):
         reaches = conditions[label]["reaches"]
         assert reaches[:onset] == intact[:onset], f"{label}: the same network as DM+CB until the onset"
         assert reaches[onset:] != intact[onset:], f"{label}: freezing at the onset must change what follows"
+    gains = metrics["comparison"]["gain_by_pass"]
+    assert set(gains) == {pf, every}
+    for label, rows in gains.items():
+        assert rows[0] == {"block": "baseline", "pass": 0, "gain_m": 0.0}, label
+        here = [r["max_deviation_m"] for r in conditions[label]["reaches"]]
+        perturbed = [i for i, r in enumerate(intact) if r["block"] == "perturbation"][:n]
+        assert rows[1]["gain_m"] == pytest.approx(np.mean([here[i] - intact[i]["max_deviation_m"] for i in perturbed]))
+    for label, c in conditions.items():
+        assert [r["block"] for r in c["by_pass"]][0] == "baseline", label
+        assert c["by_pass"][0]["max_deviation_m"] == pytest.approx(c["summary"]["baseline_m"]), label
 
     spec = metrics["perturbation"]
     assert spec["kind"] == "pose_rotation" and spec["degrees"] == 40.0

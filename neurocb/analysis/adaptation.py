@@ -14,6 +14,13 @@ Each condition's reaches are a list in the order they ran, each a mapping with i
   opposite to the side the perturbation's first reach in that direction bowed to, averaged (> 0:
   the arm bows the other way once the perturbation is gone, the sign of a learnt correction);
 - savings: excess(re-exposure's first n) / excess(perturbation's first n) (< 1: relearnt faster).
+
+Per pass (each block's reaches in runs of n, `by_pass`): the mean deviation and the forward
+model's RMS prediction error, one point per pass, the learning curve without the spread of single
+reaches; and (`gain_by_pass`) how much straighter one condition is than another reach by reach on
+the same plan, averaged per pass: against the same network frozen at onset, what its learning
+since then is worth, free of the differences between directions and noise streams that the
+blocks' means carry.
 """
 
 from __future__ import annotations
@@ -23,8 +30,42 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 
+BLOCKS = ("baseline", "perturbation", "washout", "reexposure")
+
+
 def _block(reaches: Sequence[Mapping], name: str) -> list[Mapping]:
     return [r for r in reaches if r["block"] == name]
+
+
+def _passes(reaches: Sequence[Mapping], n: int) -> list[tuple[str, int, list[Mapping]]]:
+    """Each block's reaches cut into passes of n, in the blocks' order: (block, pass, reaches)."""
+    out = []
+    for name in BLOCKS:
+        part = _block(reaches, name)
+        out += [(name, k, part[i:i + n]) for k, i in enumerate(range(0, len(part), n))]
+    return out
+
+
+def _mean_of(reaches: Sequence[Mapping], field: str) -> float | None:
+    values = [r[field] for r in reaches if r.get(field) is not None]
+    return float(np.mean(values)) if values else None
+
+
+def by_pass(reaches: Sequence[Mapping], directions: int) -> list[dict]:
+    """One row per pass of every block, in order: `block`, `pass`, the mean `max_deviation_m`
+    and the mean `prediction_error_rms` (None where the reaches do not record it)."""
+    return [{"block": name, "pass": k, "max_deviation_m": _mean_of(part, "max_deviation_m"),
+             "prediction_error_rms": _mean_of(part, "prediction_error_rms")}
+            for name, k, part in _passes(reaches, int(directions))]
+
+
+def gain_by_pass(intact: Sequence[Mapping], other: Sequence[Mapping], directions: int) -> list[dict]:
+    """Per pass of every block, the mean over its reaches of other's deviation minus intact's,
+    reach by reach (> 0: intact straighter). Both must have run the same plan."""
+    if [(r["block"], r["direction"]) for r in intact] != [(r["block"], r["direction"]) for r in other]:
+        raise ValueError("gain_by_pass: the two conditions did not run the same reaches")
+    paired = [{"block": a["block"], "gain_m": b["max_deviation_m"] - a["max_deviation_m"]} for a, b in zip(intact, other)]
+    return [{"block": name, "pass": k, "gain_m": _mean_of(part, "gain_m")} for name, k, part in _passes(paired, int(directions))]
 
 
 def _mean_deviation(reaches: Sequence[Mapping]) -> float | None:

@@ -264,8 +264,11 @@ def adapt_stage(p: Pipeline):
             "perturbation": {"kind": spec.kind, "degrees": spec.degrees,
                              **({"elbow_range_rad": [perturb.lo, perturb.hi]} if spec.kind == "pose_rotation" else {})},
             "blocks": blocks(plan), "centre_m": centre.tolist(), "targets_m": targets.tolist(),
-            "conditions": {label: {"reaches": results[label], "summary": summaries[label]} for label in results},
-            "comparison": adaptation.compare(summaries, INTACT, PF_FROZEN, IDEAL_ADAPTIVE, all_frozen=ALL_FROZEN),
+            "conditions": {label: {"reaches": results[label], "summary": summaries[label],
+                                   "by_pass": adaptation.by_pass(results[label], n)} for label in results},
+            "comparison": {**adaptation.compare(summaries, INTACT, PF_FROZEN, IDEAL_ADAPTIVE, all_frozen=ALL_FROZEN),
+                           "gain_by_pass": {label: adaptation.gain_by_pass(results[INTACT], results[label], n)
+                                            for label in (PF_FROZEN, ALL_FROZEN) if label in results}},
             "control_law": pl.law_gains(exp), "prediction_delay_cycles": pl.prediction_delay(exp),
             "layer_checks": json.loads((cb_dir / "metrics.json").read_text()).get("layer_checks"),
             "rates": {"cerebellum_test": rates},

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from neurocb.analysis import plots
-from neurocb.analysis.adaptation import compare, summary
+from neurocb.analysis.adaptation import by_pass, compare, gain_by_pass, summary
 
 
 def _r(block, direction, signed_mm):
@@ -102,6 +102,31 @@ def test_the_aftereffect_skips_directions_the_perturbation_never_visited():
     reaches = [_r("baseline", 0, 1.0), _r("baseline", 1, 1.0), _r("perturbation", 0, 4.0), _r("perturbation", 0, 4.0),
                _r("washout", 2, 9.0), _r("washout", 0, -2.0)]
     assert summary(reaches, 2)["aftereffect_m"] == pytest.approx(2e-3)
+
+
+def test_by_pass_cuts_each_block_into_runs_of_n_in_the_blocks_order():
+    reaches = _experiment()
+    for r, pe in zip(reaches, [1, 2, 4, 6, 1, 1, 0, 2, 3, 3, 3, 5, 7]):
+        r["prediction_error_rms"] = float(pe)
+    reaches[0]["prediction_error_rms"] = None
+    rows = by_pass(reaches, 2)
+    assert [(r["block"], r["pass"]) for r in rows] == [("baseline", 0), ("perturbation", 0), ("perturbation", 1),
+                                                      ("perturbation", 2), ("washout", 0), ("washout", 1),
+                                                      ("reexposure", 0)]
+    assert [r["max_deviation_m"] for r in rows] == pytest.approx(np.array([3, 12, 6, 4.5, 4, 40, 6]) * 1e-3)
+    assert [r["prediction_error_rms"] for r in rows] == pytest.approx([2, 5, 1, 1, 3, 3, 6])
+    assert all(r["prediction_error_rms"] is None for r in by_pass(_experiment(), 2))
+
+
+def test_gain_by_pass_pairs_the_same_reaches_and_refuses_different_plans():
+    intact = _experiment()
+    other = [{**r, "max_deviation_m": r["max_deviation_m"] + 1e-3 * i} for i, r in enumerate(intact)]
+    rows = gain_by_pass(intact, other, 2)
+    assert [(r["block"], r["pass"]) for r in rows][:2] == [("baseline", 0), ("perturbation", 0)]
+    assert [r["gain_m"] for r in rows] == pytest.approx(np.array([0.5, 2.5, 4.5, 6.5, 8.5, 10, 11.5]) * 1e-3)
+    assert [r["gain_m"] for r in gain_by_pass(intact, intact, 2)] == [0.0] * 7
+    with pytest.raises(ValueError, match="same reaches"):
+        gain_by_pass(intact, intact[::-1], 2)
 
 
 def _s(**kw):
