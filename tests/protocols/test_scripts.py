@@ -99,3 +99,48 @@ def test_the_radial_table_judges_the_ideal_model_by_the_same_bars(tmp_path, caps
     # 25 % faster in 2; against DM (4 mm / 3 s) 31 % straighter in 3, 50 % faster in 4; DM + CB's
     # 3 mm is 9 % above the ideal model's 2.75
     assert row == ("| 7 | 3 | 2.8 mm / 1.50 s | +66 % (4) / +25 % (2) | +31 % (3) / +50 % (4) | +9 % |"), row
+
+
+def test_the_adapt_table_reads_each_seed_s_newest_run_and_averages_the_curves_over_seeds(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    table = _script("adapt_table")
+    labels = ("DM+CB", "PF frozen at onset", "all plasticity frozen at onset", "ideal adaptive")
+    summary = {"recovery": 0.5, "aftereffect_m": 2e-3, "savings_ratio": 0.6}
+
+    def run(name, seed, kind, gain_mm, pe):
+        passes = [("baseline", 0), ("perturbation", 0)]
+        metrics = {
+            "perturbation": {"kind": kind},
+            "conditions": {label: {"summary": summary,
+                                   "by_pass": [{"block": b, "pass": k, "max_deviation_m": 5e-3, "prediction_error_rms": pe}
+                                               for b, k in passes]} for label in labels},
+            "comparison": {"end_straighter_than_pf_frozen": 0.25, "perturbation_mean_vs_pf_frozen": 0.03,
+                           "recovery_share_of_ideal": 0.8,
+                           "gain_by_pass": {label: [{"block": "baseline", "pass": 0, "gain_m": 0.0},
+                                                    {"block": "perturbation", "pass": 0, "gain_m": gain_mm / 1e3}]
+                                            for label in labels[1:3]}},
+            "layer_checks": {"gc_active_fraction": 0.06, "pc_gain_hz_per_mv_ms": 12.0, "pc_gain_residual_hz": 0.5,
+                             "pc_rate_monotonic": True, "io_rate_hz": 4.0, "dcn_modulation_by_pc": 0.6},
+        }
+        d = tmp_path / name
+        d.mkdir()
+        (d / "metrics.json").write_text(json.dumps(metrics))
+        (d / "config.yaml").write_text(yaml.safe_dump({"seed": seed}))
+
+    run("20260101-000000-adapt", 0, "pose_rotation", 9.0, 0.1)   # older: replaced by the next
+    run("20260101-000001-adapt", 0, "pose_rotation", 1.0, 1.0)
+    run("20260101-000002-adapt", 1, "pose_rotation", 3.0, 2.0)
+    run("20260101-000003-adapt", 0, "none", 0.0, 1.0)
+    runs = table.newest_runs(tmp_path)
+    assert sorted(runs) == [("none", 0), ("pose_rotation", 0), ("pose_rotation", 1)]
+    rows = table.bars(runs)
+    assert rows[2] == "| 0 | 0.50 / 0.50 / 0.50 / 0.50 | 25 % | 2.0 / 2.0 | 0.60 | 0.80 | 3 % |", rows[2]
+    assert rows[3].endswith("| 0.80 | – |"), rows[3]
+    curves = table.curves(runs, "pose_rotation")
+    # gains of 1 and 3 mm over the two seeds: mean 2, standard error sd/√2 = 1.41/1.41 = 1
+    assert "| intact's gain over PF frozen at onset (mm) | +0.00 ± 0.00 | +2.00 ± 1.00 |" in curves
+    assert "| prediction error, DM+CB | 1.50 ± 0.50 | 1.50 ± 0.50 |" in curves
+    assert table.layers(runs)[2] == "| 0 | 6.0 % | 12.00 | 0.50 | True | 4.00 | 0.60 |"
