@@ -189,11 +189,15 @@ class ClimbingFibreRule(_Rule):
     Purkinje cell j (the share of the cells of the olive assembly that teaches it that fired in
     the cycle: a complex spike is one event however many spikes its burst holds), T the cycle and κ(s) = (s/s_peak)·exp(1 − s/s_peak) a kernel over the lag s = k·T (κ(0) = 0):
 
-        Δw_ij = ltp·n_i − ltd·c_j·Σ_{k=0..K} κ(k·T)·n_i(t − k)
+        Δw_ij = ltp·f(t)·n_i − ltd·c_j·Σ_{k=0..K} κ(k·T)·n_i(t − k)
 
     A fixed potentiation per PF spike, and depression at each climbing-fibre spike of the PFs
     that were active about `kernel_peak_ms` before it (the error the olive reports now is that of
-    a prediction made a loop latency earlier). The two balance where the teaching olive cells
+    a prediction made a loop latency earlier). The PF history starts afresh with every reach, as
+    the network's state does, so in a reach's first cycles a CF spike finds little recorded to
+    depress; with `ltp_follows_history` the potentiation is scaled alike, by the share f(t) of
+    Σκ that the recorded history covers (0 in a reach's first cycle, 1 once K cycles are
+    recorded), and the rule is at its balance from the first cycle on (f ≡ 1 without it). The two balance where the teaching olive cells
     fire in a share ltp / (ltd·Σκ) of the cycles. Weights stay within [0, w_max]. Applied by the cerebellum
     model each cycle, never by the network's own schedule (`apply_every_ms` must be unset).
     """
@@ -204,6 +208,9 @@ class ClimbingFibreRule(_Rule):
     ltd: float = Field(ge=0, description="weight removed per climbing-fibre spike, per unit of the kernel-weighted PF spikes")
     kernel_peak_ms: float = Field(150.0, gt=0, description="lag (ms) at which a PF spike is most depressed by a CF spike")
     kernel_cycles: int = Field(16, ge=1, description="how many past control cycles the kernel reaches")
+    ltp_follows_history: bool = Field(False, description="scale the potentiation by the share of the kernel the "
+                                      "PF history recorded since the reach began covers, as depression is "
+                                      "limited to it (false: full potentiation from a reach's first cycle)")
 
     @model_validator(mode="after")
     def _applied_by_the_model(self):

@@ -58,13 +58,21 @@ class ClimbingFibre:
             out += self.kernel[k] * n
         return out
 
+    def coverage(self) -> float:
+        """f(t): the share of Σκ that the recorded history covers, or 1 where the rule's
+        potentiation does not follow the history (`ClimbingFibreRule.ltp_follows_history`)."""
+        if not self.rule.ltp_follows_history:
+            return 1.0
+        return float(self.kernel[:len(self.history)].sum() / self.kernel.sum())
+
     def apply(self, w: np.ndarray, cf: np.ndarray) -> None:
         """Change the projection's weights `w` (in place) by the cycle's rule, `cf` the
         climbing-fibre signal per Purkinje cell."""
         if not self.history:
             return
         now, trace = self.history[0], self.trace()
-        w += self.rule.ltp * now[self.pre] - self.rule.ltd * np.asarray(cf, float)[self.post] * trace[self.pre]
+        w += (self.rule.ltp * self.coverage()) * now[self.pre] \
+            - self.rule.ltd * np.asarray(cf, float)[self.post] * trace[self.pre]
         np.clip(w, *self.bounds, out=w)
 
     def reset(self) -> None:

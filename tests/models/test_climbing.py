@@ -66,8 +66,12 @@ def test_kernel_is_the_alpha_function_peaking_at_its_lag():
     assert k[1] == pytest.approx((1 / 3) * math.exp(2 / 3)) and np.argmax(k) == 3
 
 
-def test_weight_change_is_the_hand_computed_pairing_of_each_cycle():
-    cb = Cerebellum(tiny(), WINDOW, dcn_max_hz=100.0, v_max=1.0, gated=())
+@pytest.mark.parametrize("follows", [False, True])
+def test_weight_change_is_the_hand_computed_pairing_of_each_cycle(follows):
+    """With `ltp_follows_history` the potentiation of cycle t is scaled by the share of Σκ the
+    history recorded so far covers: 0 at the first cycle, κ(T)/Σκ at the second, … 1 from the
+    kernel's length on."""
+    cb = Cerebellum(tiny(rule={**RULE, "ltp_follows_history": follows}), WINDOW, dcn_max_hz=100.0, v_max=1.0, gated=())
     net = cb.net
     gc, pc, io = net.pops["GC"], net.pops["PC"], net.pops["IO"]
     view = net.projections["GC_PC"]
@@ -88,11 +92,36 @@ def test_weight_change_is_the_hand_computed_pairing_of_each_cycle():
         for name, sl in pc.assemblies.items():
             teach = io.assemblies[TEACHER[name]]
             cf[sl.start - pc.start:sl.stop - pc.start] = (counts[teach] > 0).sum() / (teach.stop - teach.start)
-        expected = np.clip(w_before + 0.001 * history[0][pre] - 0.01 * cf[post] * trace[pre], 0.0, 4.0)
+        cover = sum(kappa[:len(history[:7])]) / sum(kappa) if follows else 1.0
+        expected = np.clip(w_before + 0.001 * cover * history[0][pre] - 0.01 * cf[post] * trace[pre], 0.0, 4.0)
         np.testing.assert_allclose(net.weights("GC_PC"), expected, rtol=0, atol=1e-12)
         depressed_somewhere |= bool((expected < w_before).any())
     assert history[0].sum() > 0 and depressed_somewhere, "the case must exercise both LTP and LTD"
     assert len(history) > 7, "the case must run past the kernel's reach"
+
+
+@pytest.mark.parametrize("follows", [False, True])
+def test_at_the_balance_rate_the_rule_holds_from_a_reach_s_first_cycle_only_if_ltp_follows_history(follows):
+    """A parallel fibre firing once a cycle, its Purkinje cell's climbing-fibre signal at the
+    balance c* = ltp / (ltd·Σκ): then LTD at cycle t is ltp·f(t), f the share of Σκ the history
+    covers. Potentiation scaled by f cancels it from the first cycle; unscaled, the fibre gains
+    ltp·(1 − f(t)) in each of the first K cycles of every reach, ltp·Σ_t (1 − f(t)) in all."""
+    from neurocb.models.climbing import ClimbingFibre
+
+    rule = ClimbingFibreRule.model_validate({**RULE, "ltp_follows_history": follows})
+    cf = ClimbingFibre(rule, np.array([0]), np.array([0]), 1, WINDOW, w_max=None)
+    balance = rule.ltp / (rule.ltd * cf.kernel.sum())
+    w = np.array([1.0])
+    gains = []
+    for _ in range(3 * len(cf.kernel)):
+        before = w.copy()
+        cf.observe(np.array([1.0]))
+        cf.apply(w, np.array([balance]))
+        gains.append(float(w[0] - before[0]))
+    f = np.cumsum(cf.kernel) / cf.kernel.sum()
+    expected = np.zeros(len(gains)) if follows else rule.ltp * (1 - np.concatenate((f, np.ones(len(gains) - len(f)))))
+    np.testing.assert_allclose(gains, expected, atol=1e-15)
+    assert follows or sum(gains) == pytest.approx(rule.ltp * (1 - f).sum())
 
 
 def test_a_positive_x_error_depresses_pc_x_minus_only():
