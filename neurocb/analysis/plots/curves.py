@@ -154,7 +154,7 @@ def learning_curves(curves: Mapping[str, np.ndarray], blocks: Sequence[Mapping[s
             ax.axvspan(b["first"] - 0.5, b["last"] + 0.5, color="0.9", zorder=0)
         ax.text((b["first"] + b["last"]) / 2, 1.01, b["name"], transform=ax.get_xaxis_transform(),
                 ha="center", va="bottom", fontsize=8)
-    palette = dict(REACH_COLOURS)
+    palette = {**REACH_COLOURS, "ideal adaptive": REACH_COLOURS["ideal model"]}
     extra = iter(("tab:blue", "tab:orange", "tab:purple", *EXTRA_COLOURS))
     for label, y in curves.items():
         colour = palette.get(label) or next(extra)
