@@ -10,7 +10,7 @@ Prints, in Markdown:
    onset and the ideal adaptive model; how much straighter intact ends the perturbation than PF
    frozen; the aftereffects; savings; and, where a `kind: none` run of the same seed exists, its
    perturbation-block mean against PF frozen (the control: nothing to learn);
-2. per kind, the learning curves per pass, means over the seeds ± their standard error: the
+2. per kind (`pose_rotation` first, `none` last), the learning curves per pass, means over the seeds ± their standard error: the
    intact network's gain over each frozen network reach by reach (`gain_by_pass`, mm; > 0:
    intact straighter) and every condition's mean prediction error (`by_pass`, units of s_ref);
 3. the trained network's layer checks per seed.
@@ -117,7 +117,8 @@ def main() -> None:
     runs = newest_runs(args.root)
     if not runs:
         raise SystemExit(f"{args.root}: no finished adapt test (neurocb eval adapt --runs-dir …) with per-pass curves")
-    for block in (bars(runs), curves(runs, "pose_rotation"), curves(runs, "none"), layers(runs)):
+    kinds = sorted({kind for kind, _ in runs}, key=lambda k: (k != "pose_rotation", k == "none", k))
+    for block in (bars(runs), *(curves(runs, kind) for kind in kinds), layers(runs)):
         if block:
             print("\n".join(block) + "\n")
 
