@@ -440,3 +440,22 @@ def test_every_relative_import_of_the_cli_resolves():
                 for alias in node.names:
                     assert hasattr(module, alias.name) or importlib.util.find_spec(f"{name}.{alias.name}"), \
                         f"{path.name}:{node.lineno}: {name} has no {alias.name}"
+
+
+@pytest.mark.parametrize(("interruption", "status", "name"), [("ctrl-c", 130, "Ctrl-C"), ("sigterm", 143, "SIGTERM")])
+def test_a_command_without_handling_of_its_own_ends_an_interruption_in_one_line(interruption, status, name):
+    from neurocb.cli.common import Interruptible, Terminated
+
+    toy = Interruptible()
+
+    @toy.command()
+    def work(n: int = 1) -> None:
+        raise Terminated() if interruption == "sigterm" else KeyboardInterrupt()
+
+    @toy.command()
+    def other() -> None:
+        pass
+
+    done = CliRunner().invoke(toy, ["work", "--n", "2"])
+    assert done.exit_code == status
+    assert done.output.strip().splitlines() == [f"interrupted ({name}): a file it had not finished writing was left as it was"]

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..runs.atomic import save_figure
 from . import plots
 
 
@@ -29,6 +30,6 @@ def write_adapt_figures(run_dir: str | Path, out: str | Path | None = None) -> l
                               ("signed_deviation_m", "adapt_signed.png", "signed deviation, + left of the path (mm)")):
         curves = {label: 1000 * np.array([r[key] for r in c["reaches"]]) for label, c in metrics["conditions"].items()}
         fig = plots.learning_curves(curves, metrics["blocks"], title=f"adaptation to {what}", ylabel=ylabel)
-        fig.savefig(out / name)
+        save_figure(fig, out / name)
         written.append(out / name)
     return written

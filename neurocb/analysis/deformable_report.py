@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..runs.atomic import save_figure
 from . import plots
 from .rates import stated_window
 
@@ -32,11 +33,11 @@ def write_deformable_figures(run_dir: str | Path, out: str | Path | None = None)
         targets = np.asarray(metrics["targets_m"])
         panels = {label: [(data[f"{label}/{k}/t_s"], np.linalg.norm(data[f"{label}/{k}/x_seen"] - targets[k], axis=1))
                           for k in range(n)] for label in labels}
-        plots.centroid_distances(panels, metrics["success_tolerance_m"]).savefig(written[0])
+        save_figure(plots.centroid_distances(panels, metrics["success_tolerance_m"]), written[0])
         shown = [label for label in labels if label in ("DM", "DM+CB")] or labels[:1]
         paths = {label: [data[f"picture/{label}/{k}/px"] for k in range(n)] for label in shown}
         reachable = data["picture/reachable_px"] if "picture/reachable_px" in data.files else None
-        plots.centroid_paths(data["picture/rgb"], data["picture/targets_px"], paths, reachable).savefig(written[1])
+        save_figure(plots.centroid_paths(data["picture/rgb"], data["picture/targets_px"], paths, reachable), written[1])
     window = stated_window((metrics.get("rates_over") or {}).get("cerebellum_test"), "the DM + CB test", newline=True)
-    plots.rates_vs_paper(metrics["rates"]["cerebellum_test"], title=f"Cerebellar firing rates {window}").savefig(written[2])
+    save_figure(plots.rates_vs_paper(metrics["rates"]["cerebellum_test"], title=f"Cerebellar firing rates {window}"), written[2])
     return written

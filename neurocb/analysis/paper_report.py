@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..runs.atomic import atomic_write_text, save_figure
+
 INDEX = "index.md"
 REPLAYED_MS = 100
 """Span of the phase portrait (ms): a few Purkinje spikes, so that each loop can be followed."""
@@ -100,7 +102,7 @@ def optimiser_studies(folder: Path) -> dict[str, Path]:
 
 
 def _save(fig, path: Path, figures: list[Figure], heading: str, caption: str) -> None:
-    fig.savefig(path, dpi=130)
+    save_figure(fig, path, dpi=130)
     figures.append(Figure(path.name, heading, caption))
 
 
@@ -220,7 +222,7 @@ def write_report(target: str | Path, out: str | Path, runs_dir: str | Path | Non
                                   caption.format(run=f"{deformable.parent.name}/{deformable.name}")))
 
     index = out / INDEX
-    index.write_text(_index(radial, cb_dir, figures, measured, bool(studies), deformable is not None), encoding="utf-8")
+    atomic_write_text(index, _index(radial, cb_dir, figures, measured, bool(studies), deformable is not None))
     return index
 
 

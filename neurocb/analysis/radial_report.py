@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..runs.atomic import save_figure
 from . import plots
 from .rates import stated_window
 
@@ -61,17 +62,18 @@ def write_radial_figures(run_dir: str | Path, out: str | Path | None = None) -> 
         if panels:
             written.append(out / "predictions.png")
             cycle_s = float(np.median(np.diff(test["DM/0/0/t_s"]))) if len(test["DM/0/0/t_s"]) > 1 else 0.033
-            plots.predictions(panels, cycle_s, int(metrics["prediction_delay_cycles"])).savefig(written[-1])
-        plots.radial_stars(centre, targets, stages).savefig(written[0])
+            save_figure(plots.predictions(panels, cycle_s, int(metrics["prediction_delay_cycles"])), written[-1])
+        save_figure(plots.radial_stars(centre, targets, stages), written[0])
         tested = {plots.CONDITION_NAMES.get(label, label): {label: _paths(test, f"{label}/", n, 0)}
                   for label in metrics["conditions"]}
-        plots.radial_stars(centre, targets, tested, title="Radial test, first repetition of each direction, "
-                           "per condition").savefig(written[1])
+        save_figure(plots.radial_stars(centre, targets, tested,
+                                       title="Radial test, first repetition of each direction, per condition"),
+                    written[1])
     e = np.asarray(metrics["e_pred_by_training_repetition_deg"])
-    plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (one reach per direction)",
-                 "mean prediction error e_pred (deg)", marker="o",
-                 title="The cerebellum's prediction error over training").savefig(written[2])
+    save_figure(plots.series(np.arange(1, len(e) + 1), {"e_pred": e}, "training repetition (one reach per direction)",
+                             "mean prediction error e_pred (deg)", marker="o",
+                             title="The cerebellum's prediction error over training"), written[2])
     window = stated_window((metrics.get("rates_over") or {}).get("cerebellum_test"), "the DM + CB test", newline=True)
-    plots.rates_vs_paper(metrics["rates"]["cerebellum_test"],
-                         title=f"Cerebellar firing rates {window}").savefig(written[3])
+    save_figure(plots.rates_vs_paper(metrics["rates"]["cerebellum_test"], title=f"Cerebellar firing rates {window}"),
+                written[3])
     return written

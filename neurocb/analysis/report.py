@@ -38,6 +38,7 @@ import numpy as np
 import yaml
 
 from ..runs import described_populations, merged_spans, read_rates, read_topic, spike_raster, summarize
+from ..runs.atomic import save_figure
 from .phases import Reach, phase_order, radial_test_reaches, training_reaches
 from .rates import RunRates, clip_spans, rates_over, what_was_recorded
 
@@ -350,7 +351,7 @@ def figures_from_data(data: RunData, out_dir: str | Path) -> list[Path]:
 
     def save(fig, name: str) -> None:
         path = out_dir / name
-        fig.savefig(path, dpi=DPI)
+        save_figure(fig, path, dpi=DPI)
         written.append(path)
 
     raster_pops = [p for p in data.populations if p in data.spikes]
@@ -425,12 +426,12 @@ def _phase_figures(data: RunData, out_dir: Path) -> list[Path]:
             if fig is None:
                 continue
             path = out_dir / name
-            fig.savefig(path, dpi=DPI)
+            save_figure(fig, path, dpi=DPI)
             written.append(path)
     if any(panels.values()):
         path = out_dir / "distance_to_target.png"
-        plots.distance_to_target(panels, directions, title=f"Distance to target: {label}",
-                                 numbered=any(r.numbered for r in data.reaches)).savefig(path, dpi=DPI)
+        save_figure(plots.distance_to_target(panels, directions, title=f"Distance to target: {label}",
+                                             numbered=any(r.numbered for r in data.reaches)), path, dpi=DPI)
         written.append(path)
     return written
 

@@ -16,7 +16,7 @@ import sys
 import typer
 
 from . import experiment, export, inspect, optimise, plot, render, simulate, validate
-from .common import describe_os_error, terminate
+from .common import Interruptible, describe_os_error, terminate
 
 __all__ = ["app", "main"]
 
@@ -24,7 +24,7 @@ HELP = ("A spiking cerebellar controller for a camera-guided robot arm. An exper
         "each cached in the runs folder: babble (motor babbling), dm (DM training), cb (cerebellum "
         "training), radial (the test); `neurocb eval radial` runs them all.")
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, help=HELP)
+app = Interruptible(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, help=HELP)
 
 
 @app.callback()

@@ -13,6 +13,7 @@ and exit with status 2, never a traceback; an interrupted command exits 130 (Ctr
 from __future__ import annotations
 
 import errno
+import functools
 import re
 from contextlib import contextmanager
 from pathlib import Path
@@ -91,6 +92,28 @@ def terminate(signum, frame) -> None:
 def interrupted_status(exc: KeyboardInterrupt) -> int:
     """Exit status of an interrupted command: 143 after SIGTERM, 130 after Ctrl-C."""
     return 143 if isinstance(exc, Terminated) else 130
+
+
+class Interruptible(typer.Typer):
+    """A Typer app whose every command ends on Ctrl-C or SIGTERM as the README says: one line
+    and exit status 130 or 143, where a command has no handling of its own (an export, a plot, a
+    report). What such a command was writing is left as it was (`runs.atomic`)."""
+
+    def command(self, *args, **kwargs):
+        register = super().command(*args, **kwargs)
+
+        def wrap(callback):
+            @functools.wraps(callback)
+            def run(*a, **k):
+                try:
+                    return callback(*a, **k)
+                except KeyboardInterrupt as exc:
+                    signal_name = "SIGTERM" if isinstance(exc, Terminated) else "Ctrl-C"
+                    fail(f"interrupted ({signal_name}): a file it had not finished writing was left as it was",
+                         interrupted_status(exc))
+            return register(run)
+
+        return wrap
 
 
 _OS_HINTS = {

@@ -11,8 +11,10 @@ from pathlib import Path
 from typing import Optional
 
 import typer
+
+from ..runs.atomic import atomic_write_text, save_figure
 from . import tables
-from .common import RunsDirOption, SetOption, config_errors, fail, interrupted_status, narrate, out, progress
+from .common import Interruptible, RunsDirOption, SetOption, config_errors, fail, interrupted_status, narrate, out, progress
 
 DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
 DEFORMABLE_EXPERIMENT = Path("experiments/deformable.yaml")
@@ -125,7 +127,7 @@ def register(app: typer.Typer) -> None:
         for line in [f"{first} → {run_dir}", *rest]:
             out.print(line, markup=False, highlight=False)
 
-    evaluate = typer.Typer(help="Run an evaluation experiment end to end.", no_args_is_help=True)
+    evaluate = Interruptible(help="Run an evaluation experiment end to end.", no_args_is_help=True)
     app.add_typer(evaluate, name="eval")
     jobs_option = typer.Option(None, "--jobs", min=1, help="Worker processes for the test's conditions (default: "
                                "the cores available; 1: all in this process). The results do not depend on it.")
@@ -241,10 +243,10 @@ def _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep: str, j
     spec = {"field": field, "values": [yaml.safe_load(v) for v in values], "overrides": list(overrides or ())}
     with start_run(exp.name, "sweep", config_yaml=yaml.safe_dump(spec, sort_keys=False), config_hash="sweep",
                    seeds={"experiment": exp.seed}, root=runs_dir, mcap=False, metadata=spec) as run:
-        (run.path / "sweep.md").write_text(table)
+        atomic_write_text(run.path / "sweep.md", table)
         figures = run.path / "figures"
         figures.mkdir(exist_ok=True)
-        plots.sweep(field, rows).savefig(figures / "sweep.png")
+        save_figure(plots.sweep(field, rows), figures / "sweep.png")
         run.write_metrics({"field": field, "rows": rows})
     out.print(table, markup=False, highlight=False)
     out.print(f"sweep → {run.path}", markup=False, highlight=False)

@@ -46,6 +46,7 @@ import numpy as np
 
 from .. import __version__
 from ..config.schema import AntisymmetricSTDP, NetworkConfig
+from ..runs.atomic import atomic_write_text
 from ..snn.network import Network
 
 UNBOUNDED_W_MAX = 1.0e6
@@ -69,7 +70,7 @@ def write_pynn_script(cfg: NetworkConfig, path: str | Path, *, duration_ms: int,
     script's header."""
     text, synapses, notes = pynn_script(cfg, duration_ms=duration_ms, seed=seed, source=source)
     path = Path(path)
-    path.write_text(text, encoding="utf-8")
+    atomic_write_text(path, text)
     return PynnExport(path, synapses, notes)
 
 

@@ -27,6 +27,7 @@ import yaml
 
 from ..config import ExperimentConfig, load_config
 from ..config.optimise import Overlay
+from ..runs.atomic import atomic_write_text
 
 __all__ = ["format_value", "to_overrides", "write_overlay", "read_overlay", "overlay_overrides", "load_experiment"]
 
@@ -58,7 +59,7 @@ def write_overlay(path: str | os.PathLike, params: Mapping[str, float], note: st
     head = "# neurocb optimise: winning hyperparameters; apply with --overlay " + path.name + "\n"
     if note:
         head += f"# NOTE: {note}\n"
-    path.write_text(head + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    atomic_write_text(path, head + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True))
     return path
 
 

@@ -16,6 +16,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from .atomic import atomic_write_text
+
 import numpy as np
 
 
@@ -62,25 +64,6 @@ def to_jsonable(obj: Any) -> Any:
 def dumps_compact(obj: Any) -> bytes:
     """Serialise already-clean JSON data (see :func:`to_jsonable`) compactly as UTF-8."""
     return json.dumps(obj, allow_nan=False, separators=(",", ":")).encode()
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` so readers see either the old or the new file, never a part.
-
-    The text goes to a temporary file in the same directory, is fsynced, then ``os.replace``\\ d
-    over ``path`` (atomic on POSIX and Windows within one filesystem).
-    """
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def atomic_write_json(path: Path, obj: Any) -> None:

@@ -36,7 +36,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from .jsonio import atomic_write_json, atomic_write_text, to_jsonable
+from .atomic import atomic_write_text
+from .jsonio import atomic_write_json, to_jsonable
 from .mcaplog import McapLogger
 from .provenance import git_diff, git_state, host_info, package_versions
 

@@ -117,3 +117,23 @@ def test_without_pynwb_the_export_says_how_to_install_it(rendered_radial_run, mo
     monkeypatch.setitem(sys.modules, "pynwb", None)
     with pytest.raises(ImportError, match=r"neurocb\[nwb\]"):
         export_nwb(rendered_radial_run, tmp_path / "x.nwb")
+
+
+def test_an_interrupted_export_leaves_the_previous_one_byte_for_byte(rendered_radial_run, exported, monkeypatch,
+                                                                     tmp_path):
+    from neurocb.cli.common import Terminated
+
+    previous = tmp_path / "prev.nwb"
+    previous.write_bytes(exported.read_bytes())
+    before = previous.read_bytes()
+
+    def interrupted(self, *args, **kwargs):
+        self._file.create_dataset("half", data=np.zeros(1000))
+        raise Terminated()
+
+    monkeypatch.setattr(pynwb.NWBHDF5IO, "write", interrupted)
+    done = CliRunner().invoke(app, ["export", str(rendered_radial_run), "--to", "nwb", "--out", str(previous)])
+    assert done.exit_code == 143, done.output
+    assert done.output.strip().splitlines()[-1].startswith("interrupted (SIGTERM)")
+    assert previous.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["prev.nwb"]
