@@ -18,12 +18,16 @@ from snndrive import BACKENDS
 
 TUNED = Path(__file__).resolve().parents[2] / "configs" / "network" / "cerebellum_tuned.yaml"
 
-INSTANTANEOUS_FINGERPRINT = (13206, "6819fefb851a6278ec949bd85d0cc201c637b5f39e5f4ddd98e7011852314d7c")
+INSTANTANEOUS_FINGERPRINT = {
+    "znver3": (13206, "6819fefb851a6278ec949bd85d0cc201c637b5f39e5f4ddd98e7011852314d7c"),
+    "znver5": (13206, "f094042d248bbb42bd1a0537fe6e2c8b693652dbeacabe23070564d6476427c3"),
+}
 """(spikes, SHA-256 of `_fingerprint`) of cerebellum_tuned.yaml with noise σ = 2, 400 steps, made
 by the NumPy engine of commit 3dca2da, before synaptic currents could decay, under uv.lock's
-package set (NumPy 2.4.6). The floats depend on the package set: under the one before the lock
-the same engine gave f094042d…; a refresh of the lock that changes this is re-made by running
-that commit's engine on the new set (docs/reproducibility.md)."""
+package set (NumPy 2.4.6), per CPU as LLVM names it: NumPy picks SIMD kernels for the CPU it
+runs on, so the last bits, and the hash, differ between an AMD Zen 3 and a Zen 5. A CPU or a
+lock refresh not listed here is re-made by running that commit's engine on it (a `git
+worktree` on PYTHONPATH, docs/reproducibility.md); today's engine must then give the same."""
 
 
 class _Collect:
@@ -56,9 +60,15 @@ def _tuned_with_noise() -> NetworkConfig:
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_tau_zero_is_the_instantaneous_engine_bit_for_bit(backend):
+    from neurocb.runs.provenance import cpu_info
+
+    cpu = cpu_info()["llvm_name"]
+    if cpu not in INSTANTANEOUS_FINGERPRINT:
+        pytest.skip(f"no fingerprint of commit 3dca2da's engine on a {cpu} CPU (INSTANTANEOUS_FINGERPRINT says how "
+                    "to make one)")
     net = Network(_tuned_with_noise(), backend=backend)
     assert net.syn_taus == () and not net._syn.size
-    assert _fingerprint(net) == INSTANTANEOUS_FINGERPRINT
+    assert _fingerprint(net) == INSTANTANEOUS_FINGERPRINT[cpu]
 
 
 def _pair(tau: float, delay: int = 2, w: float = 1.5, tonic: float | None = None) -> NetworkConfig:
