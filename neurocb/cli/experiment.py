@@ -14,7 +14,8 @@ import typer
 
 from ..runs.atomic import atomic_write_text, save_figure
 from . import tables
-from .common import Interruptible, RunsDirOption, SetOption, config_errors, fail, interrupted_status, narrate, out, progress
+from .common import (Interruptible, RunsDirOption, SetOption, config_errors, err, fail, interrupted_status, narrate, out,
+                     progress)
 
 DEFAULT_EXPERIMENT = Path("experiments/radial.yaml")
 DEFORMABLE_EXPERIMENT = Path("experiments/deformable.yaml")
@@ -172,10 +173,10 @@ def register(app: typer.Typer) -> None:
     def radial(experiment: Path = typer.Argument(DEFAULT_EXPERIMENT, help="An experiment config."),
                overrides: Optional[list[str]] = SetOption, runs_dir: Optional[Path] = RunsDirOption,
                force: Optional[list[str]] = force_option, overlay: Optional[list[Path]] = overlay_option,
-               sweep: Optional[str] = typer.Option(
+               sweep: Optional[list[str]] = typer.Option(
                    None, "--sweep", help="FIELD=V1,V2,...: the whole experiment at each value (stages cached "
                    "per point), then a table and a figure of every condition against the value, e.g. "
-                   "robot.sensors.dead_time_cycles=1,2,4,6,8"),
+                   "robot.sensors.dead_time_cycles=1,2,4,6,8; one field at a time"),
                jobs: Optional[int] = jobs_option) -> None:
         """The radial (8-target star) experiment: stages babble, dm, cb, radial (the test).
 
@@ -183,13 +184,18 @@ def register(app: typer.Typer) -> None:
         reach by reach."""
         from ..analysis.radial_report import write_radial_figures
         from ..protocols.evaluate import radial_stage
-        from ..protocols.parallel import default_jobs
+        from ..protocols.parallel import usable_jobs
 
-        if sweep is not None:
-            _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep, jobs or default_jobs())
+        if sweep and len(sweep) > 1:
+            fail(f"--sweep: one field at a time, given {len(sweep)} ({'; '.join(sweep)}); sweep one, or set the "
+                 "others with --set")
+        workers, capped = usable_jobs(jobs)
+        if capped:
+            err.print(capped, markup=False, highlight=False)
+        if sweep:
+            _radial_sweep(experiment, overrides, runs_dir, force, overlay, sweep[0], workers)
             return
-        p, run_dir, metrics = _stage(radial_stage, experiment, overrides, runs_dir, force, overlay,
-                                     jobs or default_jobs())
+        p, run_dir, metrics = _stage(radial_stage, experiment, overrides, runs_dir, force, overlay, workers)
         _print_test(p, run_dir, tables.radial_tables(metrics), write_radial_figures(run_dir))
 
 

@@ -40,8 +40,11 @@ def register(app: typer.Typer) -> None:
         from ..config import ConfigError
         from ..config.optimise import LAYERS
         from ..optimise import StudyError, optimise_layer
-        from ..protocols.parallel import default_jobs
+        from ..protocols.parallel import usable_jobs
 
+        workers, capped = usable_jobs(jobs)
+        if capped:
+            err.print(capped, markup=False, highlight=False)
         if all_layers == (layer is not None):
             fail("give exactly one of --layer mf|gc|pc|dcn and --all")
         if layer is not None and layer not in LAYERS:
@@ -68,7 +71,7 @@ def register(app: typer.Typer) -> None:
                 try:
                     result = optimise_layer(experiment, name, overrides=overrides or (), n_trials=trials,
                                             runs_dir=runs_dir, spark=spark, fresh=fresh, backend=backend,
-                                            progress=advance, jobs=jobs or default_jobs())
+                                            progress=advance, jobs=workers)
                 except ConfigError as exc:
                     fail(str(exc))
                 except StudyError as exc:

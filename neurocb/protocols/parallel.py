@@ -35,6 +35,16 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def usable_jobs(requested: int | None) -> tuple[int, str | None]:
+    """`--jobs` as run: the cores this process may run on when not given, and never more than
+    them (more workers than cores only add memory and start-up); with a line saying so when the
+    request is capped."""
+    cores = default_jobs()
+    if requested is None or requested <= cores:
+        return (requested or cores), None
+    return cores, f"--jobs {requested}: capped at the {cores} cores this process may run on"
+
+
 class CallBuffer:
     """Method calls on named targets, recorded to be replayed elsewhere.
 

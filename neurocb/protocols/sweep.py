@@ -18,6 +18,9 @@ def parse_sweep(text: str) -> tuple[str, list[str]]:
     items = [v.strip() for v in values.split(",") if v.strip()]
     if not sep or not field.strip() or not items:
         raise ValueError(f"--sweep {text!r}: expected FIELD=V1,V2,... (e.g. robot.sensors.dead_time_cycles=1,2,4)")
+    twice = sorted({v for v in items if items.count(v) > 1})
+    if twice:
+        raise ValueError(f"--sweep {text!r}: {', '.join(twice)} given twice; each value is one point of the sweep")
     return field.strip(), items
 
 

@@ -152,3 +152,12 @@ def test_units_run_in_any_order_on_one_worker_give_the_in_process_reaches(tmp_pa
     assert sorted(got) == sorted(wanted) and len(got) == 4 * 3 * 2
     for name in wanted:
         np.testing.assert_array_equal(got[name], wanted[name], err_msg=name)
+
+
+def test_jobs_beyond_the_cores_are_capped_and_said_so(monkeypatch):
+    from neurocb.protocols import parallel
+
+    monkeypatch.setattr(parallel, "default_jobs", lambda: 2)
+    assert parallel.usable_jobs(None) == (2, None)
+    assert parallel.usable_jobs(1) == (1, None) and parallel.usable_jobs(2) == (2, None)
+    assert parallel.usable_jobs(1000) == (2, "--jobs 1000: capped at the 2 cores this process may run on")
