@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from .common import RunsDirLookupOption, SetOption, fail, find_run_dir, load, out, parse_duration_ms, with_seed
+from .common import RunsDirLookupOption, SetOption, err, fail, find_run_dir, load, out, parse_duration_ms, with_seed
 
 FORMATS = {"nwb": "a run directory as one NWB file (Neurodata Without Borders; extra 'nwb')",
            "pynn": "a network config as a PyNN script for NEST (extra 'nest' to run it)"}
@@ -30,6 +30,8 @@ def register(app: typer.Typer) -> None:
                                                 "RUN_DIR/<run>.nwb; pynn: required)."),
         duration: str = typer.Option("10s", "--duration", "-d", help="pynn: simulated time, e.g. 10s or 500ms."),
         seed: Optional[int] = typer.Option(None, help="pynn: override the network config's seed."),
+        allow_incomplete: bool = typer.Option(False, "--allow-incomplete", help="nwb: export a run that did not "
+                                              "complete, or whose log was cut short, with what its log holds."),
         overrides: Optional[list[str]] = SetOption,
         runs_dir: Optional[Path] = RunsDirLookupOption,
     ) -> None:
@@ -37,21 +39,24 @@ def register(app: typer.Typer) -> None:
         if to not in FORMATS:
             fail(f"--to {to!r}: expected one of {', '.join(FORMATS)}")
         if to == "nwb":
-            _nwb(find_run_dir(target, runs_dir), out_path, overrides)
+            _nwb(find_run_dir(target, runs_dir), out_path, overrides, allow_incomplete)
         else:
             _pynn(target, out_path, duration, seed, overrides)
 
 
-def _nwb(run_dir: Path, out_path: Path | None, overrides) -> None:
+def _nwb(run_dir: Path, out_path: Path | None, overrides, allow_incomplete: bool) -> None:
     from ..export import export_nwb
-    from ..export.nwb import ExportError
+    from ..export.nwb import ExportError, incompleteness
 
     if overrides:
         fail("--set: a run is exported as it ran; --set applies to --to pynn only")
     try:
-        path = export_nwb(run_dir, out_path)
+        path = export_nwb(run_dir, out_path, allow_incomplete=allow_incomplete)
+        missing = incompleteness(run_dir) if allow_incomplete else None
     except (ExportError, ImportError) as exc:
         fail(str(exc))
+    if missing:
+        err.print(f"exported what the log holds: {missing}", markup=False, highlight=False)
     out.print(str(path), markup=False, highlight=False)
 
 

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..runs import load_run, merged_spans, read_populations, read_segments, read_topic
+from ..runs import merged_spans, observed_status, read_populations, read_segments, read_topic, summarize
 from ..runs.atomic import atomic_path
 
 PAPER = ("A Neurorobotic Embodiment for Exploring the Dynamical Interactions of a Spiking Cerebellar Model and "
@@ -52,6 +52,55 @@ _TRIAL_FIELDS = {
 
 class ExportError(ValueError):
     """A run directory that cannot be exported, with the file and what is missing."""
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ExportError(f"{path}: not valid JSON ({exc}); the run's record is damaged") from None
+
+
+def _readable_run(run_dir: Path) -> dict[str, Any]:
+    """run.json, with metrics.json (if written) and the path added as `runs.load_run` adds them,
+    or an ExportError naming the file that is not a run's record."""
+    info = _read_json(run_dir / "run.json")
+    if not isinstance(info, dict) or not isinstance(info.get("start_time"), str):
+        raise ExportError(f"{run_dir / 'run.json'}: not a run's record (expected an object with a start_time)")
+    try:
+        _dt.datetime.fromisoformat(info["start_time"])
+    except ValueError:
+        raise ExportError(f"{run_dir / 'run.json'}: start_time {info['start_time']!r} is not an ISO time") from None
+    if (run_dir / "metrics.json").exists():
+        info["metrics"] = _read_json(run_dir / "metrics.json")
+        if not isinstance(info["metrics"], dict):
+            raise ExportError(f"{run_dir / 'metrics.json'}: expected an object of metrics")
+    info["path"] = str(run_dir)
+    return info
+
+
+def incompleteness(run_dir: str | Path, info: dict[str, Any] | None = None) -> str | None:
+    """What makes a run's export partial, in words, or None for a completed run with a whole log:
+    its status where it did not complete, and a log cut short (its count of messages).
+
+    Raises
+    ------
+    ExportError
+        If the log holds no message at all (not an MCAP file, or empty): nothing to export.
+    """
+    run_dir = Path(run_dir)
+    info = _readable_run(run_dir) if info is None else info
+    log = run_dir / "log.mcap"
+    summary = summarize(log)
+    if not summary["message_count"]:
+        raise ExportError(f"{log}: holds no messages (not an MCAP log, or empty); nothing to export")
+    parts = []
+    status = observed_status(info)
+    if status != "completed":
+        parts.append(f"the run is {status}, not completed")
+    if summary["truncated"]:
+        parts.append(f"its log is cut short after {summary['message_count']} messages")
+    return "; ".join(parts) or None
 
 
 def _require_pynwb():
@@ -97,20 +146,24 @@ def _trial_columns(segments: list[dict]) -> dict[str, tuple[str, str, list]]:
     return columns
 
 
-def export_nwb(run_dir: str | Path, out: str | Path | None = None) -> Path:
+def export_nwb(run_dir: str | Path, out: str | Path | None = None, *, allow_incomplete: bool = False) -> Path:
     """Write run `run_dir` as one NWB file; returns its path.
 
     Parameters
     ----------
     run_dir
-        A completed (or at least finished) run directory with ``run.json`` and ``log.mcap``.
+        A completed run directory with ``run.json`` and ``log.mcap``.
     out
         The file to write; default ``RUN_DIR/<run directory name>.nwb``.
+    allow_incomplete
+        Export a run that did not complete (failed, interrupted, crashed) or whose log was cut
+        short, with what its log holds (`incompleteness` says what that is).
 
     Raises
     ------
     ExportError
-        If `run_dir` is not a run directory or has no log.
+        If `run_dir` is not a run directory, its run.json or log is damaged, or it is incomplete
+        and `allow_incomplete` is not given.
     ImportError
         If pynwb is not installed.
     """
@@ -127,7 +180,10 @@ def export_nwb(run_dir: str | Path, out: str | Path | None = None) -> Path:
     log = run_dir / "log.mcap"
     if not log.is_file():
         raise ExportError(f"{log}: missing; only a run with a log can be exported")
-    info = load_run(run_dir)
+    info = _readable_run(run_dir)
+    missing = incompleteness(run_dir, info)
+    if missing and not allow_incomplete:
+        raise ExportError(f"{run_dir}: {missing}; --allow-incomplete exports what its log holds")
     out = Path(out) if out is not None else run_dir / f"{run_dir.name}.nwb"
     config = (run_dir / "config.yaml").read_text(encoding="utf-8") if (run_dir / "config.yaml").is_file() else ""
     provenance = {k: v for k, v in info.items() if k not in ("artefacts", "metrics", "path")}

@@ -6,6 +6,7 @@ from __future__ import annotations
 import datetime as dt
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -137,3 +138,54 @@ def test_an_interrupted_export_leaves_the_previous_one_byte_for_byte(rendered_ra
     assert done.output.strip().splitlines()[-1].startswith("interrupted (SIGTERM)")
     assert previous.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["prev.nwb"]
+
+
+def _copy(run, where):
+    import shutil
+
+    return Path(shutil.copytree(run, where / run.name))
+
+
+@pytest.mark.parametrize("damage, expected", [
+    (lambda d: (d / "log.mcap").write_bytes(bytes(range(256)) * 40), r"log\.mcap: holds no messages"),
+    (lambda d: (d / "run.json").write_text("{\"status\": "), r"run\.json: not valid JSON"),
+    (lambda d: (d / "run.json").write_text("[1, 2]"), r"run\.json: not a run's record"),
+    (lambda d: (d / "metrics.json").write_text("[]"), r"metrics\.json: expected an object"),
+])
+def test_a_damaged_run_is_refused_in_one_line_naming_the_file(rendered_radial_run, tmp_path, damage, expected):
+    import re
+
+    run = _copy(rendered_radial_run, tmp_path)
+    damage(run)
+    done = CliRunner().invoke(app, ["export", str(run), "--to", "nwb", "--out", str(tmp_path / "x.nwb")])
+    assert done.exit_code == 2, done.output
+    assert len(done.output.strip().splitlines()) == 1 and re.search(expected, done.output), done.output
+    assert not (tmp_path / "x.nwb").exists()
+
+
+def test_an_incomplete_run_is_exported_only_when_asked_and_says_what_it_holds(rendered_radial_run, tmp_path):
+    from neurocb.runs import summarize
+
+    failed = _copy(rendered_radial_run, tmp_path / "failed")
+    info = json.loads((failed / "run.json").read_text())
+    (failed / "run.json").write_text(json.dumps({**info, "status": "failed"}))
+    cut = _copy(rendered_radial_run, tmp_path / "cut")
+    data = (cut / "log.mcap").read_bytes()
+    for keep in (0.9, 0.8, 0.7, 0.6, 0.5):          # cut inside a late chunk: the earlier chunks survive
+        (cut / "log.mcap").write_bytes(data[:int(len(data) * keep)])
+        n = summarize(cut / "log.mcap")["message_count"]
+        if n:
+            break
+    assert summarize(cut / "log.mcap")["truncated"] and 0 < n < summarize(rendered_radial_run / "log.mcap")["message_count"]
+    runner = CliRunner()
+    for run, why in ((failed, "the run is failed, not completed"), (cut, f"its log is cut short after {n} messages")):
+        refused = runner.invoke(app, ["export", str(run), "--to", "nwb", "--out", str(tmp_path / "x.nwb")])
+        assert refused.exit_code == 2 and why in refused.output and "--allow-incomplete" in refused.output, refused.output
+        assert not (tmp_path / "x.nwb").exists()
+        asked = runner.invoke(app, ["export", str(run), "--to", "nwb", "--out", str(tmp_path / "x.nwb"),
+                                    "--allow-incomplete"])
+        assert asked.exit_code == 0, asked.output
+        assert f"exported what the log holds: {why}" in asked.output
+        with pynwb.NWBHDF5IO(str(tmp_path / "x.nwb"), "r") as io:
+            assert len(io.read().trials) > 0
+        (tmp_path / "x.nwb").unlink()
