@@ -459,3 +459,18 @@ def test_a_command_without_handling_of_its_own_ends_an_interruption_in_one_line(
     done = CliRunner().invoke(toy, ["work", "--n", "2"])
     assert done.exit_code == status
     assert done.output.strip().splitlines() == [f"interrupted ({name}): a file it had not finished writing was left as it was"]
+
+
+def test_repair_refuses_a_log_that_is_not_mcap_and_leaves_it_as_it_is(tmp_path):
+    """A completed run whose log.mcap was overwritten with other bytes: `inspect --repair` says
+    in one line that there is nothing to repair (it used to say "repaired, 0 messages")."""
+    done = runner.invoke(app, ["simulate", str(CEREBELLUM), "--duration", "50ms", "--runs-dir", str(tmp_path)])
+    assert done.exit_code == 0, done.output
+    (run_dir,) = (tmp_path / "cerebellum").iterdir()
+    junk = bytes(range(256)) * 8
+    (run_dir / "log.mcap").write_bytes(junk)
+    refused = runner.invoke(app, ["inspect", str(run_dir), "--repair"])
+    assert refused.exit_code == 2, refused.output
+    assert refused.output.strip().splitlines()[-1].endswith("not an MCAP file (it does not begin with MCAP's magic "
+                                                             "bytes); nothing to repair, the file is left as it is")
+    assert (run_dir / "log.mcap").read_bytes() == junk and not (run_dir / "log.mcap.truncated").exists()

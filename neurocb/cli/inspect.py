@@ -46,7 +46,10 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
         fail(f"{run_dir}: still running (process {info.get('pid')}): its log is being written; "
              "repair a run once it has crashed or ended")
     if repair and log.is_file():
-        fixed = repair_log(log)
+        try:
+            fixed = repair_log(log)
+        except ValueError as exc:
+            fail(str(exc))
         out.print(f"log.mcap: {'repaired, ' if fixed['repaired'] else 'complete, nothing to repair; '}"
                   f"{fixed['messages']} messages" + (f" (the cut file kept as {fixed['kept_as']})" if fixed["kept_as"] else ""),
                   markup=False, highlight=False)

@@ -318,6 +318,16 @@ def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:
         return {m.name: dict(m.metadata) for m in records}
 
 
+MAGIC = b"\x89MCAP0\r\n"
+"""The 8 bytes every MCAP file begins with."""
+
+
+def is_mcap(path: str | Path) -> bool:
+    """Whether the file at `path` begins as an MCAP file does (its magic bytes)."""
+    with open(path, "rb") as fh:
+        return fh.read(len(MAGIC)) == MAGIC
+
+
 def repair(path: str | Path) -> dict[str, Any]:
     """Rewrite an MCAP file cut short (its process killed) into a complete, indexed one.
 
@@ -330,10 +340,19 @@ def repair(path: str | Path) -> dict[str, Any]:
     dict
         ``repaired`` (whether anything was rewritten), ``messages`` (how many the file now
         holds), ``kept_as`` (the cut file's new path, or None).
+
+    Raises
+    ------
+    ValueError
+        If the file is not an MCAP file at all (its first bytes are not MCAP's magic): there is
+        nothing to recover, and the file is left as it is.
     """
     from mcap.writer import CompressionType, Writer
 
     path = Path(path)
+    if not is_mcap(path):
+        raise ValueError(f"{path}: not an MCAP file (it does not begin with MCAP's magic bytes); nothing to "
+                         "repair, the file is left as it is")
     with open(path, "rb") as fh:
         reader = _indexed_reader(fh)
         if reader is not None:
