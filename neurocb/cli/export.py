@@ -46,17 +46,16 @@ def register(app: typer.Typer) -> None:
 
 def _nwb(run_dir: Path, out_path: Path | None, overrides, allow_incomplete: bool) -> None:
     from ..export import export_nwb
-    from ..export.nwb import ExportError, incompleteness
+    from ..export.nwb import ExportError
 
     if overrides:
         fail("--set: a run is exported as it ran; --set applies to --to pynn only")
     try:
-        path = export_nwb(run_dir, out_path, allow_incomplete=allow_incomplete)
-        missing = incompleteness(run_dir) if allow_incomplete else None
+        path = export_nwb(run_dir, out_path, allow_incomplete=allow_incomplete,
+                          warn=lambda why: err.print(f"exported what the log holds: {why}", markup=False,
+                                                     highlight=False))
     except (ExportError, ImportError) as exc:
         fail(str(exc))
-    if missing:
-        err.print(f"exported what the log holds: {missing}", markup=False, highlight=False)
     out.print(str(path), markup=False, highlight=False)
 
 

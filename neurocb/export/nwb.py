@@ -26,12 +26,14 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..runs import merged_spans, observed_status, read_populations, read_segments, read_topic, summarize
+from ..runs import (RunRecordError, load_run, merged_spans, observed_status, read_populations, read_segments,
+                    read_topic, summarize)
 from ..runs.atomic import atomic_path
 
 PAPER = ("A Neurorobotic Embodiment for Exploring the Dynamical Interactions of a Spiking Cerebellar Model and "
@@ -54,29 +56,12 @@ class ExportError(ValueError):
     """A run directory that cannot be exported, with the file and what is missing."""
 
 
-def _read_json(path: Path) -> Any:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ExportError(f"{path}: not valid JSON ({exc}); the run's record is damaged") from None
-
-
 def _readable_run(run_dir: Path) -> dict[str, Any]:
-    """run.json, with metrics.json (if written) and the path added as `runs.load_run` adds them,
-    or an ExportError naming the file that is not a run's record."""
-    info = _read_json(run_dir / "run.json")
-    if not isinstance(info, dict) or not isinstance(info.get("start_time"), str):
-        raise ExportError(f"{run_dir / 'run.json'}: not a run's record (expected an object with a start_time)")
+    """`runs.load_run`, its complaint about a damaged record as an ExportError."""
     try:
-        _dt.datetime.fromisoformat(info["start_time"])
-    except ValueError:
-        raise ExportError(f"{run_dir / 'run.json'}: start_time {info['start_time']!r} is not an ISO time") from None
-    if (run_dir / "metrics.json").exists():
-        info["metrics"] = _read_json(run_dir / "metrics.json")
-        if not isinstance(info["metrics"], dict):
-            raise ExportError(f"{run_dir / 'metrics.json'}: expected an object of metrics")
-    info["path"] = str(run_dir)
-    return info
+        return load_run(run_dir)
+    except RunRecordError as exc:
+        raise ExportError(str(exc)) from None
 
 
 def incompleteness(run_dir: str | Path, info: dict[str, Any] | None = None) -> str | None:
@@ -146,7 +131,8 @@ def _trial_columns(segments: list[dict]) -> dict[str, tuple[str, str, list]]:
     return columns
 
 
-def export_nwb(run_dir: str | Path, out: str | Path | None = None, *, allow_incomplete: bool = False) -> Path:
+def export_nwb(run_dir: str | Path, out: str | Path | None = None, *, allow_incomplete: bool = False,
+               warn: Callable[[str], None] | None = None) -> Path:
     """Write run `run_dir` as one NWB file; returns its path.
 
     Parameters
@@ -158,6 +144,8 @@ def export_nwb(run_dir: str | Path, out: str | Path | None = None, *, allow_inco
     allow_incomplete
         Export a run that did not complete (failed, interrupted, crashed) or whose log was cut
         short, with what its log holds (`incompleteness` says what that is).
+    warn
+        Called, once the file is written, with what an incomplete run's export lacks.
 
     Raises
     ------
@@ -279,6 +267,8 @@ def export_nwb(run_dir: str | Path, out: str | Path | None = None, *, allow_inco
     out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(out) as tmp, NWBHDF5IO(str(tmp), "w") as io:
         io.write(nwb)
+    if missing and warn is not None:
+        warn(missing)
     return out
 
 

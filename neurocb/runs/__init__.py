@@ -7,8 +7,8 @@ no other neurocb subpackage.
 from .mcaplog import McapLogger, SpikeBatcher, sim_time_ns
 from .mcapread import (Population, channel_metadata, described_populations, merged_spans, read_attachment, read_metadata, read_population,
                        read_populations, read_rates, read_segments, read_topic, spike_raster, summarize, to_neo)
-from .rundir import (RUN_NAME, Run, artefact_digest, default_runs_root, find_completed, load_run, observed_status,
-                     start_run, verify_artefacts)
+from .rundir import (RUN_NAME, Run, RunRecordError, artefact_digest, default_runs_root, find_completed, load_run,
+                     observed_status, start_run, verify_artefacts)
 
 __all__ = [
     "McapLogger",
@@ -23,6 +23,7 @@ __all__ = [
     "to_neo",
     "RUN_NAME",
     "Run",
+    "RunRecordError",
     "artefact_digest",
     "SpikeBatcher",
     "default_runs_root",

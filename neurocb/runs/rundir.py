@@ -378,13 +378,40 @@ def artefact_digest(path: str | Path) -> str:
     return hashlib.sha256(json.dumps(produced, sort_keys=True).encode()).hexdigest()[:16]
 
 
+class RunRecordError(ValueError):
+    """A run's ``run.json`` or ``metrics.json`` that is not a run's record; the message names the
+    file and what is wrong."""
+
+
+def _read_record(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise RunRecordError(f"{path}: not valid JSON ({exc}); the run's record is damaged") from None
+
+
 def load_run(path: str | Path) -> dict[str, Any]:
-    """``run.json`` of the run at ``path``, with ``metrics`` (if written) and ``path`` added."""
+    """``run.json`` of the run at ``path``, with ``metrics`` (if written) and ``path`` added.
+
+    Raises
+    ------
+    RunRecordError
+        If run.json is not JSON, not an object or has no ISO ``start_time``, or metrics.json is
+        not a JSON object.
+    """
     path = Path(path)
-    info = json.loads((path / RUN_JSON).read_text(encoding="utf-8"))
+    info = _read_record(path / RUN_JSON)
+    if not isinstance(info, dict) or not isinstance(info.get("start_time"), str):
+        raise RunRecordError(f"{path / RUN_JSON}: not a run's record (expected an object with a start_time)")
+    try:
+        _dt.datetime.fromisoformat(info["start_time"])
+    except ValueError:
+        raise RunRecordError(f"{path / RUN_JSON}: start_time {info['start_time']!r} is not an ISO time") from None
     metrics = path / METRICS_JSON
     if metrics.exists():
-        info["metrics"] = json.loads(metrics.read_text(encoding="utf-8"))
+        info["metrics"] = _read_record(metrics)
+        if not isinstance(info["metrics"], dict):
+            raise RunRecordError(f"{metrics}: expected an object of metrics")
     info["path"] = str(path)
     return info
 
