@@ -157,8 +157,8 @@ def register(app: typer.Typer) -> None:
         The radial star in blocks, baseline, perturbation, washout and re-exposure, the camera's
         report rotated (adapt.perturbation) in the perturbed ones, learning on, by the intact
         cerebellum, the same network with its parallel fibres, its MF→DCN synapses or all its
-        plasticity frozen at the perturbation's onset, the cerebellum lesioned and an ideal model refitted online;
-        each stage is reused when a finished run of it matches."""
+        plasticity frozen at the perturbation's onset, the cerebellum lesioned and an ideal model
+        refitted online; each stage is reused when a finished run of it matches."""
         from ..analysis.adapt_report import write_adapt_figures
         from ..protocols.adapt import adapt_stage
 

@@ -186,20 +186,22 @@ class ClimbingFibreRule(_Rule):
     strongest spiking cerebellar controllers use it (EDLUT, CerebNEST), on a GC→PC projection.
 
     With n_i the spikes of parallel fibre i in the cycle just run, c_j the climbing-fibre signal of
-    Purkinje cell j (the share of the cells of the olive assembly that teaches it that fired in
-    the cycle: a complex spike is one event however many spikes its burst holds), T the cycle and κ(s) = (s/s_peak)·exp(1 − s/s_peak) a kernel over the lag s = k·T (κ(0) = 0):
+    Purkinje cell j (the share of the cells of the olive assembly that teaches it that fired in the
+    cycle: a complex spike is one event however many spikes its burst holds), T the cycle and κ(s) =
+    (s/s_peak)·exp(1 − s/s_peak) a kernel over the lag s = k·T (κ(0) = 0):
 
         Δw_ij = ltp·f(t)·n_i − ltd·c_j·Σ_{k=0..K} κ(k·T)·n_i(t − k)
 
-    A fixed potentiation per PF spike, and depression at each climbing-fibre spike of the PFs
-    that were active about `kernel_peak_ms` before it (the error the olive reports now is that of
-    a prediction made a loop latency earlier). The PF history starts afresh with every reach, as
-    the network's state does, so in a reach's first cycles a CF spike finds little recorded to
-    depress; with `ltp_follows_history` the potentiation is scaled alike, by the share f(t) of
-    Σκ that the recorded history covers (0 in a reach's first cycle, 1 once K cycles are
-    recorded), and the rule is at its balance from the first cycle on (f ≡ 1 without it). The two balance where the teaching olive cells
-    fire in a share ltp / (ltd·Σκ) of the cycles. Weights stay within [0, w_max]. Applied by the cerebellum
-    model each cycle, never by the network's own schedule (`apply_every_ms` must be unset).
+    A fixed potentiation per PF spike, and depression at each climbing-fibre spike of the PFs that
+    were active about `kernel_peak_ms` before it (the error the olive reports now is that of a
+    prediction made a loop latency earlier). The PF history starts afresh with every reach, as the
+    network's state does, so in a reach's first cycles a CF spike finds little recorded to depress;
+    with `ltp_follows_history` the potentiation is scaled alike, by the share f(t) of Σκ that the
+    recorded history covers (0 in a reach's first cycle, 1 once all K + 1 are recorded), and the rule
+    is at its balance from the first cycle on (f ≡ 1 without it). The two balance where the teaching
+    olive cells fire in a share ltp / (ltd·Σκ) of the cycles. Weights stay within [0, w_max].
+    Applied by the cerebellum model each cycle, never by the network's own schedule
+    (`apply_every_ms` must be unset).
     """
 
     rule: Literal["climbing"]

@@ -16,9 +16,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .atomic import atomic_write_text
-
 import numpy as np
+
+from .atomic import atomic_write_text
 
 
 def to_jsonable(obj: Any) -> Any:
