@@ -176,3 +176,19 @@ def test_the_fi_curve_is_a_lone_neurons_steady_rate_and_the_papers_purkinje_stai
     # -51.7, 24.5 Hz at -51.6, then locked to 1000/k Hz (here k = 3) by the 1 ms steps
     pc = fi.rates_hz(1.74, 1.24, -59.0, 6.0, -65.0, [-51.7, -51.6, -30.0])
     assert pc[0] == 0 and pc[1] == pytest.approx(24.5, abs=0.5) and pc[2] == pytest.approx(1000 / 3, abs=0.5)
+
+
+def test_climbing_balance_sums_the_rules_two_terms_by_the_cycle_of_the_reach(tmp_path):
+    """On the tiny budget: with ltd 0 nothing is depressed in any window and potentiation is not;
+    the totals row is the windows' sum."""
+    sets = [arg for kv in [*TINY, "cerebellum.plasticity.pf_climbing.ltd=0"] for arg in ("--set", kv)]
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "climbing_balance.py"),
+                           str(ROOT / "experiments" / "radial_cortex.yaml"), "--runs-dir", str(tmp_path), *sets],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    table = done.stdout[done.stdout.index("cycles of the reach"):].splitlines()[1:]
+    rows = [line.split() for line in table if line.strip()]
+    windows, total = rows[:-1], rows[-1]
+    assert len(windows) == 5 and total[0] == "all"
+    assert all(float(r[2]) == 0.0 for r in rows) and float(total[1]) > 0
+    assert sum(float(r[1]) for r in windows) == pytest.approx(float(total[1]), rel=1e-3)
