@@ -20,6 +20,8 @@ from neurocb.config import load_config
 from neurocb.config.schema import NetworkConfig
 from neurocb.models.cerebellum import Cerebellum
 
+from lone_neuron import euler_spikes
+
 ROOT = Path(__file__).resolve().parents[2]
 WINDOW = 33
 CYCLES, WARMUP = 32, 2
@@ -28,25 +30,6 @@ IO = dict(a=0.02, b=0.25, c=-65.0, d=6.0)         # the table's olive
 DCN = dict(a=0.45, b=0.08, c=-56.0, d=17.0)       # the table's deep nuclei
 FOUR = {"x+": 3, "x-": 3, "y+": 3, "y-": 3}
 CROSSED = {"x-": 3, "x+": 3, "y-": 3, "y+": 3}
-
-
-def euler_spikes(p: dict, current) -> np.ndarray:
-    """Spike steps of one Izhikevich neuron from v = −65, u = b·v, with input current[t] (mV/ms)
-    at step t: per 1 ms step four 0.25 ms Euler sub-steps of v then u (u from the new v), a
-    sub-step skipped once v ≥ 30, then the reset v ← c, u ← u + d if v ≥ 30."""
-    a, b, c, d = p["a"], p["b"], p["c"], p["d"]
-    v = -65.0
-    u = b * v
-    out = []
-    for t, i in enumerate(current):
-        for _ in range(4):
-            if v < 30.0:
-                v = v + 0.25 * (0.04 * v * v + 5.0 * v + 140.0 - u + i)
-                u = u + 0.25 * a * (b * v - u)
-        if v >= 30.0:
-            v, u = c, u + d
-            out.append(t)
-    return np.asarray(out, dtype=int)
 
 
 def counted_rate_hz(spikes: np.ndarray) -> float:

@@ -6,9 +6,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from budget import TINY
+from lone_neuron import euler_spikes
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -148,28 +150,14 @@ def test_the_adapt_table_reads_each_seed_s_newest_run_and_averages_the_curves_ov
     assert table.layers(runs)[2] == "| 0 | 6.0 % | 12.00 | 0.50 | True | 4.00 | 0.60 |"
 
 
-def _euler_rate_hz(a, b, c, d, v0, current, settle_ms=500, count_ms=2000) -> float:
-    """One Izhikevich neuron, written out here: per 1 ms four 0.25 ms Euler sub-steps of v then u
-    (u from the new v), a sub-step skipped once v ≥ 30, then the reset; spikes counted after
-    `settle_ms`."""
-    v, u, n = v0, b * v0, 0
-    for t in range(settle_ms + count_ms):
-        for _ in range(4):
-            if v < 30.0:
-                v = v + 0.25 * (0.04 * v * v + 5.0 * v + 140.0 - u + current)
-                u = u + 0.25 * a * (b * v - u)
-        if v >= 30.0:
-            v, u = c, u + d
-            n += t >= settle_ms
-    return n * 1000.0 / count_ms
-
-
 def test_the_fi_curve_is_a_lone_neurons_steady_rate_and_the_papers_purkinje_staircase():
     fi = _script("fi_curve")
     rs = dict(a=0.02, b=0.2, c=-65.0, d=8.0, v0=-65.0)
     currents = [0.0, 4.0, 10.0, 20.0]
     got = fi.rates_hz(rs["a"], rs["b"], rs["c"], rs["d"], rs["v0"], currents)
-    expected = [_euler_rate_hz(*rs.values(), i) for i in currents]
+    settle, count = 500, 2000                                # fi_curve's defaults
+    expected = [((euler_spikes(rs, np.full(settle + count, i), v0=rs["v0"]) >= settle).sum() * 1000.0 / count)
+                for i in currents]
     assert got == pytest.approx(expected, abs=1.0)          # within one spike of 2 s
     assert got[0] == 0 and got[1] < got[2] < got[3]
     # docs/cerebellum.md's table of the paper's PC (a 1.74, b 1.24, c -59, d 6): silent to
