@@ -474,3 +474,15 @@ def test_repair_refuses_a_log_that_is_not_mcap_and_leaves_it_as_it_is(tmp_path):
     assert refused.output.strip().splitlines()[-1].endswith("not an MCAP file (it does not begin with MCAP's magic "
                                                              "bytes); nothing to repair, the file is left as it is")
     assert (run_dir / "log.mcap").read_bytes() == junk and not (run_dir / "log.mcap.truncated").exists()
+
+
+@pytest.mark.parametrize("run_json, expected", [
+    ("{\"status\": ", r"run\.json: not valid JSON"),
+    ("[1, 2]", r"run\.json: not a run's record \(expected an object with a start_time\)"),
+    ("{\"start_time\": \"yesterday\"}", r"run\.json: start_time 'yesterday' is not an ISO time"),
+])
+def test_inspect_refuses_a_damaged_run_record_in_one_line(tmp_path, run_json, expected):
+    (tmp_path / "run.json").write_text(run_json)
+    done = runner.invoke(app, ["inspect", str(tmp_path)])
+    assert done.exit_code == 2, done.output
+    assert len(done.output.strip().splitlines()) == 1 and re.search(expected, done.output), done.output

@@ -22,13 +22,16 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
 
     What it measured: a simulation's firing rates; a babble, dm, cb or radial stage's results, as
     the command that ran it printed them; an optimise stage's tables."""
-    from ..runs import load_run, observed_status, summarize
+    from ..runs import RunRecordError, load_run, observed_status, summarize
     from ..runs.mcapread import repair as repair_log
 
     run_dir = find_run_dir(run_dir, runs_dir)
     if not (run_dir / "run.json").is_file():
         fail(f"{run_dir}: not a run directory (no run.json)")
-    info = load_run(run_dir)
+    try:
+        info = load_run(run_dir)
+    except RunRecordError as exc:
+        fail(str(exc))
     git = info.get("git") or {}
     status = observed_status(info)
     note = (f" (recorded as running, but its process {info.get('pid')} on {info.get('host')} is gone)"
