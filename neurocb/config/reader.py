@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import stat
 import typing
 from collections.abc import Sequence
 from pathlib import Path
@@ -18,7 +19,7 @@ import yaml
 
 from .issues import SET_FILE, ConfigError, ConfigIssue, DataPath, SourceMap, display, dotted, show
 
-__all__ = ["MAX_VALUES", "read_yaml"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_FILES", "MAX_VALUES", "read_yaml"]
 
 _YAML_TAG = "tag:yaml.org,2002:"
 _INCLUDE_TAG = "!include"
@@ -48,6 +49,20 @@ billions of values) with one error instead of a hang and a MemoryError; the ship
 no aliases at all."""
 
 
+MAX_FILES = 256
+"""Most files one document may read through ``!include`` and ``extends``, counting a file each
+time it is read. A chain of files each including the next twice doubles the reads per link: 24
+links would read 16 million files and never finish; the shipped experiments read fewer than 20."""
+
+MAX_BYTES = 16 * 2**20
+"""Most bytes one document may read over all its files (16 MiB; the shipped experiments read about
+50 kB). Only regular files are read at all: ``!include /dev/zero`` would never end."""
+
+MAX_DEPTH = 64
+"""Deepest nesting of mappings and lists (the shipped configs nest 6 deep). Deeper data would
+exhaust Python's recursion limit somewhere between reading it and running it."""
+
+
 class _Reader:
     """Builds :class:`_Node` trees from YAML files, collecting issues instead of stopping."""
 
@@ -58,6 +73,10 @@ class _Reader:
         self._constructor = yaml.SafeLoader("")
         self._seen: set[int] = set()
         self._repeated = 0
+        self._files = 0
+        self._bytes = 0
+        self._exhausted = False
+        self._too_deep = False
 
     def issue(self, file: str, line: int | None, path: DataPath, message: str) -> None:
         self.issues.append(ConfigIssue(file, line, dotted(path), message))
@@ -87,8 +106,12 @@ class _Reader:
             chain = self._open[self._open.index(resolved):] + [resolved]
             self.issue(*site, "include cycle: " + " -> ".join(display(p) for p in chain))
             return None
+        if self._exhausted:
+            return None
         try:
-            text = path.read_bytes().decode("utf-8")
+            text = self._read(path, shown, site)
+            if text is None:
+                return None
         except FileNotFoundError:
             if site is None:
                 self.issue(shown, None, (), "file not found")
@@ -101,27 +124,62 @@ class _Reader:
         except OSError as exc:
             self.issue(shown, None, (), f"cannot read file: {exc.strerror}")
             return None
-        try:
-            root = yaml.compose(text, Loader=yaml.SafeLoader)
-        except yaml.YAMLError as exc:
-            self._syntax_issue(exc, shown)
-            return None
+        before = len(self.issues)
+        root = self._compose(text, shown, None, ())
+        if root is None:
+            return None if len(self.issues) > before else _Node(None, shown, None)
         self._open.append(resolved)
         try:
-            if root is None:
-                return _Node(None, shown, None)
             node = self.node(root, shown, path.parent, prefix)
             return self._extends(node, path, prefix)
         finally:
             self._open.pop()
 
+    def _read(self, path: Path, shown: str, site: tuple[str, int | None, DataPath] | None) -> str | None:
+        """The text of `path` if it is a regular file within the document's budgets
+        (`MAX_FILES`, `MAX_BYTES`), else ``None`` with an issue."""
+        where = site if site is not None else (shown, None, ())
+        self._files += 1
+        if self._files > MAX_FILES:
+            self._exhausted = True
+            self.issue(*where, f"more than {MAX_FILES} files read through !include and extends "
+                       "(does a file include another more than once, over and over?)")
+            return None
+        mode = path.stat().st_mode
+        if not stat.S_ISREG(mode):
+            kind = "a folder" if stat.S_ISDIR(mode) else "a device, pipe or socket"
+            self.issue(*where, f"{shown} is {kind}, not a regular file")
+            return None
+        with open(path, "rb") as f:
+            data = f.read(MAX_BYTES - self._bytes + 1)
+        self._bytes += len(data)
+        if self._bytes > MAX_BYTES:
+            self._exhausted = True
+            self.issue(*where, f"more than {MAX_BYTES // 2**20} MiB read through !include and extends "
+                       f"(reading {shown})")
+            return None
+        return data.decode("utf-8")
+
+    def _compose(self, text: str, file: str, raw: str | None, path: DataPath) -> yaml.Node | None:
+        """Compose `text` (a file's, or the override `raw`'s value); ``None`` for an empty
+        document, or with an issue recorded."""
+        try:
+            return yaml.compose(text, Loader=yaml.SafeLoader)
+        except RecursionError:
+            self.issue(file, None, path, f"nested more than {MAX_DEPTH} levels deep")
+        except yaml.YAMLError as exc:
+            if raw is None:
+                self._syntax_issue(exc, file)
+            else:
+                problem = getattr(exc, "problem", None) or str(exc)
+                self.issue(file, None, path, f"invalid value {raw!r}: {problem}")
+        return None
+
     def text(self, text: str, path: DataPath) -> _Node | None:
         """Parse an override value; its nodes have no line."""
-        try:
-            root = yaml.compose(text, Loader=yaml.SafeLoader)
-        except yaml.YAMLError as exc:
-            problem = getattr(exc, "problem", None) or str(exc)
-            self.issue(SET_FILE, None, path, f"invalid value {text!r}: {problem}")
+        before = len(self.issues)
+        root = self._compose(text, SET_FILE, text, path)
+        if len(self.issues) > before:
             return None
         if root is None:
             return _Node(None, SET_FILE, None)
@@ -153,6 +211,11 @@ class _Reader:
              line: int | None = None) -> _Node:
         """Convert a composed YAML node; `line` overrides its own (a mapping key's line)."""
         line = line if line is not None else ynode.start_mark.line + 1
+        if len(path) > MAX_DEPTH:
+            if not self._too_deep:
+                self._too_deep = True
+                self.issue(file, line, path[:2], f"nested more than {MAX_DEPTH} levels deep")
+            return _Node(None, file, line)
         if id(ynode) in self._seen:
             self._repeated += 1
             if self._repeated > MAX_VALUES:
