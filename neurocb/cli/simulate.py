@@ -22,14 +22,14 @@ def simulate(config: Path = typer.Argument(..., help="A network config (kind: ne
              mcap: bool = typer.Option(True, help="Write spikes and rates to log.mcap.")) -> None:
     """Run a network on its own inputs; print per-population firing rates; write a run directory."""
     from ..protocols.simulate import simulate as run_simulation
-    from ..runs import RUN_NAME, start_run
+    from ..config.names import RUN_NAME, name_rule
+    from ..runs import start_run
     from ..snn import NetworkTooLarge, SimulationError
     from ..snn.size import check_size
 
     duration_ms = parse_duration_ms(duration)
     if not RUN_NAME.fullmatch(name):
-        fail(f"--name {name!r}: expected one path component of letters, digits, '.', '_' or '-' "
-             "(not starting with '.', '_' or '-')")
+        fail(f"--name {name!r}: expected {name_rule(RUN_NAME.pattern)}")
     cfg: NetworkConfig = load(config, with_seed(overrides, seed), expect=NetworkConfig)
     try:
         check_size(cfg)

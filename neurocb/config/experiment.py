@@ -15,6 +15,7 @@ from .cerebellum import CBConfig
 from .dm import DMConfig
 from .optimise import OptimiseConfig
 from .robot import RobotConfig
+from .names import RunName
 from .schema import NetworkConfig, Strict
 
 
@@ -110,7 +111,7 @@ class ExperimentConfig(Strict):
     """An experiment: `neurocb babble|train|optimise|eval EXPERIMENT` all read one of these."""
 
     kind: Literal["experiment"] = "experiment"
-    name: str = Field(pattern=r"^[A-Za-z0-9._-]+$")
+    name: RunName
     seed: int = Field(0, ge=0)
     robot: RobotConfig
     dm: DMConfig

@@ -16,6 +16,8 @@ from typing import Annotated, Iterator, Literal, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from .names import ElementName, RunName
+
 Loc = tuple[Union[str, int], ...]
 
 
@@ -40,7 +42,7 @@ class Population(Strict):
     c: float
     d: float
     N: int = Field(gt=0, description="number of neurons")
-    assemblies: dict[str, Annotated[int, Field(gt=0)]] = Field(default_factory=dict)
+    assemblies: dict[ElementName, Annotated[int, Field(gt=0)]] = Field(default_factory=dict)
     noise_sigma: Union[Annotated[float, Field(ge=0)], list[Annotated[float, Field(ge=0)]]] = 0.0
     v_init: float = Field(-65.0, description="initial membrane potential (mV); u starts at b·v")
 
@@ -275,7 +277,7 @@ class GaussianInput(Strict):
     kind: Literal["gaussian"]
     target: str
     i_max: float = Field(ge=0)
-    variables: dict[str, EncodedVariable] = Field(min_length=1)
+    variables: dict[ElementName, EncodedVariable] = Field(min_length=1)
     saturate: bool = Field(False, description="encode a value beyond an assembly's outermost centre as that "
                            "centre, so the two ends of a range stay distinguishable instead of both falling silent")
     schedule: Schedule | None = Field(None, description="standalone value changes; null: set by a protocol")
@@ -349,15 +351,15 @@ class NetworkConfig(Strict):
     """
 
     kind: Literal["network"] = "network"
-    name: str = "network"
+    name: RunName = "network"
     seed: int = Field(0, ge=0)
     scale: float = Field(1.0, gt=0, description="multiplies every population and assembly size, keeping each "
                          "neuron's fan-in (prob p ÷ the pre population's growth, rnd unchanged, a2a weights ÷ it)")
     numerics: Literal["nemo", "izhikevich2003"] = "nemo"
-    populations: dict[str, Population] = Field(min_length=1)
-    projections: dict[str, Projection] = Field(default_factory=dict)
-    plasticity: dict[str, PlasticityRule] = Field(default_factory=dict)
-    inputs: dict[str, Input] = Field(default_factory=dict)
+    populations: dict[ElementName, Population] = Field(min_length=1)
+    projections: dict[ElementName, Projection] = Field(default_factory=dict)
+    plasticity: dict[ElementName, PlasticityRule] = Field(default_factory=dict)
+    inputs: dict[ElementName, Input] = Field(default_factory=dict)
     monitor: Monitor = Field(default_factory=Monitor)
 
     def without_schedules(self, *, plasticity: bool = False) -> "NetworkConfig":

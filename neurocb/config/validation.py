@@ -12,6 +12,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
+from .names import name_rule
 from .issues import ConfigError, ConfigIssue, DataPath, SourceMap, dotted, show
 
 __all__ = ["validate_data", "locate_issues", "locate", "data_path", "expected_message", "suggestion"]
@@ -152,6 +153,8 @@ def expected_message(err: Mapping[str, Any]) -> str:
     if kind in ("value_error", "assertion_error"):
         prefix = "Value error, " if kind == "value_error" else "Assertion failed, "
         return str(ctx.get("error") or msg.removeprefix(prefix))
+    if kind == "string_pattern_mismatch" and (rule := name_rule(str(ctx.get("pattern", "")))):
+        return f"expected {rule}{got}"
     if kind in _EXPECTED:
         return f"expected {_EXPECTED[kind]}{got}"
     if kind in _BOUNDS:

@@ -25,7 +25,6 @@ import datetime as _dt
 import hashlib
 import json
 import os
-import re
 import socket
 import sys
 import time
@@ -36,6 +35,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from ..config.names import RUN_NAME, name_rule
 from .atomic import atomic_write_text
 from .jsonio import atomic_write_json, to_jsonable
 from .mcaplog import McapLogger
@@ -55,7 +55,6 @@ RESERVED_FIELDS = frozenset(
         "metadata", "path", "log_error", "pid", "artefacts", "run_id", "artefact_format", "cpu",
     }
 )
-RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 
 
 def default_runs_root() -> Path:
@@ -74,7 +73,7 @@ def _iso(moment: _dt.datetime) -> str:
 
 def _check_component(value: str, what: str) -> str:
     if not RUN_NAME.fullmatch(value):
-        raise ValueError(f"{what} {value!r} must match {RUN_NAME.pattern} (a path component)")
+        raise ValueError(f"{what} {value!r}: expected {name_rule(RUN_NAME.pattern)}")
     return value
 
 
