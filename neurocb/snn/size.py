@@ -48,11 +48,20 @@ def synapse_count(spec: NetworkConfig) -> dict[str, int]:
     return counts
 
 
+def spike_history_bytes(spec: NetworkConfig) -> int:
+    """The spike history the longest delay keeps: (delay + 1) steps of every neuron's index
+    (`snn.network.Network`'s ring), for `spec` as built."""
+    neurons = sum(p.N for p in spec.populations.values())
+    longest = max((proj.delay_ms for proj in spec.projections.values()), default=1)
+    return (longest + 1) * neurons * 8
+
+
 def memory_bytes(spec: NetworkConfig) -> int:
     """Estimated peak memory of building and running `spec` (as built: its `scale` applied)."""
     spec = spec.scaled()
     neurons = sum(p.N for p in spec.populations.values())
-    return neurons * BYTES_PER_NEURON + sum(synapse_count(spec).values()) * BYTES_PER_SYNAPSE
+    return (neurons * BYTES_PER_NEURON + sum(synapse_count(spec).values()) * BYTES_PER_SYNAPSE
+            + spike_history_bytes(spec))
 
 
 def memory_limit_bytes() -> int:
@@ -106,6 +115,11 @@ def check_size(spec: NetworkConfig) -> None:
     pops = sorted(spec.populations.items(), key=lambda kv: -kv[1].N)[:2]
     projs = sorted(synapse_count(spec).items(), key=lambda kv: -kv[1])[:2]
     parts = ", ".join([f"{name}: N = {p.N:,}" for name, p in pops] + [f"{name}: {n:,} synapses" for name, n in projs])
+    if (history := spike_history_bytes(spec)) > need / 2:
+        slowest = max(spec.projections, key=lambda name: spec.projections[name].delay_ms)
+        parts = (f"{slowest}: a delay of {spec.projections[slowest].delay_ms:,} ms keeps {_size(history)} "
+                 "of spike history")
+        field = field or ("projections", slowest, "delay_ms")
     source = f"${LIMIT_ENV}" if os.environ.get(LIMIT_ENV) else f"80 % of the memory this process may use; ${LIMIT_ENV} sets another"
     raise NetworkTooLarge(f"network {spec.name!r} would need ≈ {_size(need)} ({parts}), more than the "
                           f"{_size(limit)} allowed ({source})", field=field or ("populations", pops[0][0], "N"))
