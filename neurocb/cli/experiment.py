@@ -72,6 +72,7 @@ def _guard(body):
     from ..models.ideal import IdealFitError
     from ..models.smith import LoopDesignError
     from ..protocols.deformable import TargetSpacingError
+    from ..protocols.pipeline import ReachError
     from ..robot import MarkerNotSeen, UnreachableError
     from ..robot import SimulationError as PhysicsError
     from ..snn import NetworkTooLarge, SimulationError
@@ -83,6 +84,8 @@ def _guard(body):
               "the next run resumes from them", interrupted_status(exc))
     except NetworkTooLarge as exc:
         fail(str(exc))
+    except ReachError as exc:
+        fail(f"{'.'.join(exc.field)}: {exc}")
     except (SimulationError, PhysicsError, MarkerNotSeen, UnreachableError, TargetSpacingError, LoopDesignError,
             IdealFitError) as exc:
         fail(f"failed: {type(exc).__name__}: {exc}", 1)

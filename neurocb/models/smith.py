@@ -54,6 +54,21 @@ class ForwardModel(Protocol):
 class LoopDesignError(ValueError):
     """No gain satisfies a control law's design rule at this latency (set the gains by hand)."""
 
+    field: tuple[str, ...] = ("cb", "control_law")
+    """The experiment field to change."""
+
+
+MAX_LATENCY_CYCLES = 30
+"""Longest loop latency the laws are designed for: 1 s at 30 fps, longer than any reach takes to
+start moving. The design's companion matrices grow with the latency (L × L; 3 s to search at 30
+cycles, hours at 1000), and no gain settles the lesioned loop beyond about 9 cycles anyway."""
+
+
+class LatencyTooLong(LoopDesignError):
+    """The loop latency is beyond `MAX_LATENCY_CYCLES`: a robot setting, not a gain, to change."""
+
+    field = ("robot", "sensors", "dead_time_cycles")
+
 
 def e_pred_deg(predicted: np.ndarray, sensed: np.ndarray) -> float:
     """e_pred = |arccos(ṽ·v / (‖ṽ‖‖v‖))| in degrees (docs/model.md §8); NaN if either is zero."""

@@ -48,10 +48,11 @@ def task_problems(exp) -> Iterator[tuple[tuple[str | int, ...], Exception]]:
     for section, net in ((("dm", "network"), exp.dm.network), (("cerebellum",), exp.cerebellum)):
         if (exc := size_problem(net)) is not None:
             yield section + exc.field, exc
+    yield from reach_problems(exp)
     try:
         law_gains(exp)
     except LoopDesignError as exc:
-        yield ("cb", "control_law"), exc
+        yield exc.field, exc
     if not exp.star:
         return
     robot = exp.robot.model_copy(update={"camera": exp.robot.camera.model_copy(update={"mode": "ideal"})})
@@ -63,6 +64,34 @@ def task_problems(exp) -> Iterator[tuple[tuple[str | int, ...], Exception]]:
         world.close()
     if problem is not None:
         yield problem[0], UnreachableError(problem[1])
+
+
+class ReachError(ValueError):
+    """A reach's tolerance or timeout with which no reach can be judged (`reach_problems`);
+    `field` is the experiment field to change."""
+
+    def __init__(self, message: str, field: tuple[str, ...]):
+        super().__init__(message)
+        self.field = field
+
+
+def reach_problems(exp) -> Iterator[tuple[tuple[str, ...], Exception]]:
+    """A reach must last long enough for a command's effect to be seen and corrected (its timeout
+    at least two loop latencies), and its tolerance must not count a reach done before it moves
+    (under half the star's radius, or half the deformable targets' spacing)."""
+    latency, cycle_ms = loop_latency_cycles(exp.robot), exp.robot.cycle_ms
+    if exp.reach.timeout_s * 1000.0 < 2 * latency * cycle_ms:
+        field = ("reach", "timeout_s")
+        yield field, ReachError(
+            f"a reach of {exp.reach.timeout_s:g} s ends before a command's effect is seen and corrected: "
+            f"expected at least two loop latencies, {2 * latency} cycles = {2 * latency * cycle_ms / 1000:g} s", field)
+    distance, what = ((exp.radial.radius_m, "radial.radius_m") if exp.star
+                      else (exp.deformable.min_spacing_m, "deformable.min_spacing_m"))
+    if exp.reach.tolerance_m >= distance / 2:
+        field = ("reach", "tolerance_m")
+        yield field, ReachError(
+            f"a tolerance of {exp.reach.tolerance_m:g} m counts a reach as done before it moves: expected less "
+            f"than half the distance to a target ({what} = {distance:g} m)", field)
 
 
 def check_task(p: Pipeline) -> None:
@@ -318,10 +347,15 @@ def eligibility(exp) -> int:
 def law_gains(exp) -> dict:
     """The control law's gains: the config's where it sets them, else from the linearised loop at
     the experiment's latency (docs/cerebellum.md, "Control laws"), with the worst poles they give."""
-    from ..models.smith import (DESIGN_GAINS, choose_classical_gains, choose_paper_filter, classical_worst_poles,
-                                error_loop_pole_radius)
+    from ..models.smith import (DESIGN_GAINS, MAX_LATENCY_CYCLES, LatencyTooLong, choose_classical_gains,
+                                choose_paper_filter, classical_worst_poles, error_loop_pole_radius)
 
     latency = loop_latency_cycles(exp.robot)
+    if latency > MAX_LATENCY_CYCLES:
+        s = exp.robot.sensors
+        raise LatencyTooLong(f"the loop's latency is {latency} cycles (dead time {s.dead_time_cycles} + command "
+                             f"delay {s.command_delay_cycles} + 1 + half the {s.velocity_frames}-frame velocity "
+                             f"smoothing); the control laws are designed for at most {MAX_LATENCY_CYCLES}")
     cb = exp.cb
     if cb.control_law == "paper":
         n = cb.error_filter_cycles if cb.error_filter_cycles is not None else choose_paper_filter(latency)
