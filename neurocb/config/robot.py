@@ -49,11 +49,12 @@ class PhysicsConfig(_Strict):
         Physics step; must divide the control cycle (:attr:`RobotConfig.cycle_ms`).
     settle_ms : float
         Simulated time the scene runs with the arm held after a reset, before the first
-        observation (lets a deformable object come to rest).  0 for a rigid scene.
+        observation (lets a deformable object come to rest).  0 for a rigid scene; at most
+        60 s (the cord settles in 3.3 s), since every reset runs it again.
     """
 
     timestep_ms: float = Field(1.0, gt=0.0, le=10.0)
-    settle_ms: float = Field(0.0, ge=0.0)
+    settle_ms: float = Field(0.0, ge=0.0, le=60_000.0)
 
 
 class JointsConfig(_Strict):

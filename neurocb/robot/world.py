@@ -41,7 +41,7 @@ __all__ = ["Observation", "SimulationError", "World"]
 
 
 class SimulationError(RuntimeError):
-    """MuJoCo raised a warning or the state became non-finite."""
+    """MuJoCo raised a warning, the state became non-finite, or a command did (a diverging loop)."""
 
 
 @dataclass(frozen=True)
@@ -74,6 +74,12 @@ class Observation:
     seen: bool
     x_age_s: float
     u_applied: np.ndarray
+
+
+SETTLE_CHUNK_STEPS = 1000
+"""Physics steps per MuJoCo call while a scene settles: Python runs a pending signal's handler
+only between calls, so a long settle in one call would hold off Ctrl-C and SIGTERM until it ends
+(the cord's 3 s settle is 3 calls; the steps and so the state are the same as in one)."""
 
 
 @dataclass(frozen=True)
@@ -158,7 +164,8 @@ class World:
         cord's depth below the camera is where it settles, not where it was laid)."""
         if self._settle_steps:
             self.arm.command(self.data, np.zeros(2))
-            mujoco.mj_step(self.model, self.data, nstep=self._settle_steps)
+            for start in range(0, self._settle_steps, SETTLE_CHUNK_STEPS):
+                mujoco.mj_step(self.model, self.data, nstep=min(SETTLE_CHUNK_STEPS, self._settle_steps - start))
 
     def _measure_planar(self) -> PlanarPair:
         if self.cable is None:
@@ -283,8 +290,11 @@ class World:
             MuJoCo warned (instability, constraint overflow) or the state became non-finite.
         """
         u = np.asarray(u, float)
-        if u.shape != (2,) or not np.all(np.isfinite(u)):
-            raise ValueError(f"u must be 2 finite joint velocities (rad/s), got {u!r}")
+        if u.shape != (2,):
+            raise ValueError(f"u must be 2 joint velocities (rad/s), got {u!r}")
+        if not np.all(np.isfinite(u)):
+            raise SimulationError(f"the command is not finite ({u[0]}, {u[1]} rad/s): the controller's loop "
+                                  "diverged")
         applied = self.arm.command(self.data, self._commands.push(u.copy()))
         mujoco.mj_step(self.model, self.data, nstep=self.steps_per_cycle)
         self._check_health()
