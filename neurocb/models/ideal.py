@@ -57,7 +57,8 @@ class LeastSquaresModel:
         """ṽ for each row of inputs."""
         if self.weights is None:
             raise RuntimeError("the ideal forward model has not been fitted")
-        return quadratic_features(inputs) @ self.weights
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverging loop's inputs: the world refuses its command
+            return quadratic_features(inputs) @ self.weights
 
     def step(self, signals, error=None, *, learn: bool = True) -> np.ndarray:
         return self.predict(self.encode(signals))[0]
@@ -222,6 +223,12 @@ def fit_ideal(encode, signals, inputs: list[np.ndarray], sensed: list[np.ndarray
                                np.concatenate([sensed[i] for i in test])))
         scores[kind] = float(np.mean(errors))
     best = min(scores, key=scores.get)
+    silent = _rms(0.0, np.concatenate(sensed))
+    if scores[best] >= silent:
+        raise IdealFitError(f"the ideal forward model predicts held-out training reaches worse than predicting "
+                            f"nothing (RMS {scores[best]:.3g} against {silent:.3g}), so the training data do not "
+                            f"pose the fit: train on more reaches ({n} reaches; radial.train_repetitions or "
+                            "deformable.train_passes)")
     model = makers[best]()
     model.fit(np.concatenate(inputs), np.concatenate(sensed))
     return model, {"kind": best, "held_out_rms": scores, "samples": int(sum(len(x) for x in inputs))}

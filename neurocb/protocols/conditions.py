@@ -7,6 +7,7 @@ the same controllers in the same order.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -101,6 +102,18 @@ def history_free_cerebellum(exp) -> bool:
     return not exp.cb.learn_in_test and _quiet(exp.cerebellum)
 
 
+@contextmanager
+def named(label: str):
+    """Inside: a simulation that fails (a diverging loop's non-finite command, a MuJoCo warning)
+    is said with the condition whose controller it ran, so that the one line names it."""
+    from ..robot import SimulationError
+
+    try:
+        yield
+    except SimulationError as exc:
+        raise SimulationError(f"{label}: {exc}") from None
+
+
 def run_in_process(p: Pipeline, logger, world_name: str, task, reaches: int, what: str) -> tuple[dict, dict, dict]:
     """Every condition of the test on one world (`make_world(p, world_name)`), one after another
     on one log clock: `task(world, controller, clock_s=…, progress=…, on_reach=…)` runs one
@@ -119,8 +132,9 @@ def run_in_process(p: Pipeline, logger, world_name: str, task, reaches: int, wha
     recorder = pl.spike_recorder(cb, logger)
     for c in conditions(exp):
         ctl = controller(p, dm, c, networks.get(c.lesion))
-        results[ctl.label], clock = task(world, ctl, clock_s=clock, progress=p.progress(f"{what}, {ctl.label}", reaches),
-                                         on_reach=recorder.align if recorder is not None and c.intact else None)
+        with named(ctl.label):
+            results[ctl.label], clock = task(world, ctl, clock_s=clock, progress=p.progress(f"{what}, {ctl.label}", reaches),
+                                             on_reach=recorder.align if recorder is not None and c.intact else None)
     if recorder is not None:
         recorder.close()
     world.close()

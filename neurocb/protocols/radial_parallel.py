@@ -114,9 +114,9 @@ def run_unit(unit: Unit, report: Callable[[int], None]) -> UnitResult:
                 calls.proxy("reach").start(k, r)
             if recording:
                 calls.proxy("reach").align(network.net.t)
-            reaches.append(star_reach(world, controller, start_q, targets[k], k, r, tolerance_m=exp.reach.tolerance_m,
-                                      timeout_s=exp.reach.timeout_s, logger=log,
-                                      noise=noise))
+            with cond.named(c.label):
+                reaches.append(star_reach(world, controller, start_q, targets[k], k, r, tolerance_m=exp.reach.tolerance_m,
+                                          timeout_s=exp.reach.timeout_s, logger=log, noise=noise))
             report(1)
         out.append(reaches)
     if c.intact:

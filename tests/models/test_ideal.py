@@ -87,6 +87,20 @@ def test_the_ideal_is_the_kind_that_predicts_held_out_reaches_better(tmp_path):
     np.testing.assert_array_equal(again.step(probe), model.step(probe))
 
 
+def test_a_fit_that_predicts_held_out_reaches_worse_than_nothing_is_refused():
+    """Velocities unrelated to the inputs: every held-out prediction is noise added to noise, so
+    the fit is worse than ṽ ≡ 0 and is refused rather than used as the reference."""
+    from neurocb.models.ideal import IdealFitError, fit_ideal
+
+    rng = np.random.default_rng(3)
+    reader = MossyReader(["q1", "v_hat_x", "v_hat_y"])
+    reaches = [np.column_stack((rng.uniform(-1, 1, 30), rng.uniform(-1.4, 1.4, (30, 2)))) for _ in range(4)]
+    noise = [rng.normal(0.0, 1.0, (30, 2)) for _ in reaches]
+    with pytest.raises(IdealFitError, match=r"worse than predicting nothing \(RMS .* against .*\).*4 reaches"):
+        fit_ideal(reader, reader.signals, reaches, noise)
+    fit_ideal(reader, reader.signals, reaches, [0.8 * x[:, 1:] + n * 0.1 for x, n in zip(reaches, noise)])
+
+
 def test_freezing_a_projection_that_does_not_learn_is_refused():
     cfg = load_config(TUNED)
     assert cfg.projections["MF_DCN"].plasticity is None
