@@ -159,6 +159,12 @@ def load(path: Path, overrides: list[str] | None, expect=None):
         return load_config(path, overrides or (), expect=expect)
 
 
+MAX_DURATION_MS = 86_400_000
+"""Longest `--duration`: a day of model time, about a day of wall time for the cerebellum on one
+core and a log of tens of GB; a longer run is a typo (99999999999999999999s was accepted and ran
+until killed)."""
+
+
 def parse_duration_ms(text: str) -> int:
     """'10s', '250ms', '1.5s' or a bare number of seconds → whole milliseconds (> 0)."""
     m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+)\s*(ms|s)?\s*", text)
@@ -167,6 +173,8 @@ def parse_duration_ms(text: str) -> int:
     value = float(m.group(1)) * (1.0 if m.group(2) == "ms" else 1000.0)
     if value < 1 or value != int(value):
         raise typer.BadParameter(f"duration must be a whole number of milliseconds ≥ 1, got {text!r}")
+    if value > MAX_DURATION_MS:
+        raise typer.BadParameter(f"at most {MAX_DURATION_MS // 1000}s (24 h of model time) per run, got {text!r}")
     return int(value)
 
 

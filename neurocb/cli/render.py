@@ -8,13 +8,20 @@ from typing import Optional
 import typer
 
 from ..config import RobotConfig
-from .common import SetOption, load, out
+from .common import SetOption, fail, load, out
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
 
 
 def render(config: Path = typer.Argument(..., help="A robot config (kind: robot)."),
            out_path: Path = typer.Option(Path("snapshot.png"), "--out", "-o", help="PNG to write."),
            overrides: Optional[list[str]] = SetOption) -> None:
     """Write what the camera sees, with the detected centroid drawn."""
+    if out_path.is_dir():
+        fail(f"--out {out_path}: a folder; give a file name, e.g. {out_path / 'snapshot.png'}")
+    if out_path.suffix.lower() not in IMAGE_SUFFIXES:
+        fail(f"--out {out_path}: expected a picture's file name ending in {', '.join(IMAGE_SUFFIXES)} "
+             "(the format is chosen by it)")
     cfg: RobotConfig = load(config, overrides, expect=RobotConfig)
     from ..robot.snapshot import render_snapshot
 

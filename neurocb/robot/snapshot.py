@@ -11,6 +11,7 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from neurocb.config.robot import RobotConfig  # noqa: E402
+from neurocb.runs.atomic import atomic_path  # noqa: E402
 
 __all__ = ["render_snapshot"]
 
@@ -64,8 +65,9 @@ def render_snapshot(cfg: RobotConfig, out_path: str | os.PathLike[str], scale: i
                            not_seen_reason=err.reason)
         out = Path(out_path)
         out.parent.mkdir(parents=True, exist_ok=True)
-        if not cv2.imwrite(str(out), bgr):
-            raise OSError(f"could not write {out}")
+        with atomic_path(out) as tmp:
+            if not cv2.imwrite(str(tmp), bgr):
+                raise OSError(f"could not write {out}")
         return summary
     finally:
         world.close()
