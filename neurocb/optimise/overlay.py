@@ -25,7 +25,9 @@ from typing import Any
 
 import yaml
 
-from ..config import ExperimentConfig, load_config
+from ..config import ConfigError, ConfigIssue, ExperimentConfig, load_config
+from ..config.issues import SET_FILE, display
+from ..config.reader import read_yaml
 from ..config.optimise import Overlay
 from ..runs.atomic import atomic_write_text
 
@@ -83,5 +85,33 @@ def overlay_overrides(paths: Sequence[str | os.PathLike]) -> list[str]:
 
 def load_experiment(path: str | os.PathLike, overlays: Sequence[str | os.PathLike] = (),
                     overrides: Sequence[str] = ()) -> ExperimentConfig:
-    """Load an experiment with overlay files, then ``--set`` overrides, applied."""
-    return load_config(path, [*overlay_overrides(overlays), *overrides], expect=ExperimentConfig)
+    """Load an experiment with overlay files, then ``--set`` overrides, applied.
+
+    Each overlay is applied on the ones before it and checked there: a value the experiment
+    refuses is reported at the overlay's file (not at ``<--set>``, where its lines travel), and an
+    overlay that names another experiment than the one it is applied to is refused."""
+    applied: list[str] = []
+    written_for = {}
+    for overlay in overlays:
+        cfg = load_config(overlay, expect=Overlay)
+        written_for[overlay] = cfg.experiment
+        applied += to_overrides({k: float(v) for k, v in cfg.values.items()})
+        try:
+            load_config(path, applied, expect=ExperimentConfig)
+        except ConfigError as exc:
+            raise ConfigError([issue._replace(file=display(Path(overlay)), line=_set_line(overlay, issue.field))
+                               if issue.file == SET_FILE else issue for issue in exc.issues]) from None
+    exp = load_config(path, [*applied, *overrides], expect=ExperimentConfig)
+    for overlay, name in written_for.items():
+        if name is not None and name != exp.name:
+            raise ConfigError([ConfigIssue(display(Path(overlay)), _set_line(overlay, "experiment", top=True),
+                                           "experiment", f"written for experiment {name!r}, applied to {exp.name!r} "
+                                           f"({display(Path(path))}); its values tune another experiment")])
+    return exp
+
+
+def _set_line(overlay: str | os.PathLike, field: str, top: bool = False) -> int | None:
+    """The line of `field` in an overlay file: an entry of its ``set`` mapping, or (`top`) of the
+    file itself; ``None`` where it cannot be found."""
+    _, smap = read_yaml(overlay)
+    return smap.get((field,) if top else ("set", field), (None, None))[1]
