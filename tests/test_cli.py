@@ -93,7 +93,7 @@ RADIAL = ROOT / "experiments" / "radial.yaml"
 REFUSED_BY_THE_RUN = {
     # what `eval radial` refuses before any stage runs (tests/test_bad_inputs.py), which validate used to pass
     "10^9 granule cells": ("cerebellum: {populations: {GC: {N: 1000000000}}}", "cerebellum.populations.GC.N",
-                           r"network 'cerebellum_efference' would need ≈ 5349\.\d GiB \(GC: N = 1,000,000,000"),
+                           r"network 'cerebellum_efference' would need ≈ 5364\.\d GiB \(GC: N = 1,000,000,000"),
     "centre at 5, 5 m": ("robot: {workspace: {centre_m: [5.0, 5.0]}}", "robot.workspace.centre_m",
                          r"the centre \(robot\.workspace\.centre_m\) at \[5\.0, 5\.0\] m is out of the arm's reach"),
     "5 m star": ("radial: {radius_m: 5.0}", "radial.radius_m",

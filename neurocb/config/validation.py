@@ -5,6 +5,7 @@ was written at and said as "expected X, got Y" (with a did-you-mean for a misspe
 from __future__ import annotations
 
 import difflib
+import json
 import types
 import typing
 from collections.abc import Mapping, Sequence
@@ -20,7 +21,8 @@ __all__ = ["validate_data", "locate_issues", "locate", "data_path", "expected_me
 
 def validate_data(data: Any, smap: SourceMap, model: type[BaseModel], *, root_file: str,
                   prefix: DataPath = ()) -> BaseModel:
-    """Validate already-read data as `model`, locating each pydantic error in the files.
+    """Validate already-read data as `model` (strictly: no value of another type is converted,
+    see `_integral`), locating each pydantic error in the files.
 
     Parameters
     ----------
@@ -41,9 +43,25 @@ def validate_data(data: Any, smap: SourceMap, model: type[BaseModel], *, root_fi
         One issue per failing field, messages rewritten to say what was expected.
     """
     try:
-        return model.model_validate(data)
+        return model.model_validate_json(json.dumps(_integral(data)), strict=True)
     except ValidationError as exc:
         raise ConfigError(_issues(exc, data, smap, model, str(root_file), tuple(prefix))) from None
+
+
+def _integral(data: Any) -> Any:
+    """`data` with every float that is a whole number as an int, for validation in strict mode.
+
+    Strict mode refuses what a value of the wrong type would silently become (``true`` or ``"5"``
+    for a number, ``1`` or ``"yes"`` for a flag), and validating the data as JSON lets a list be a
+    tuple and a mapping a model, as YAML writes them. A whole float stays an integer's value, as
+    overlays write every hyperparameter (``delay_ms: 2.0``); a float field takes the int back."""
+    if isinstance(data, dict):
+        return {k: _integral(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_integral(v) for v in data]
+    if isinstance(data, float) and data.is_integer():
+        return int(data)
+    return data
 
 
 def locate_issues(problems: typing.Iterable[tuple[Sequence[str | int], str]], data: Any,
