@@ -15,7 +15,6 @@ over time and its paths over the camera image (`deformable_report`).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,10 +41,9 @@ class Figure:
 
 
 def _info(run: Path) -> dict:
-    try:
-        return json.loads((run / "run.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return {}
+    from ..runs import peek_run
+
+    return peek_run(run)
 
 
 def newest_radial(folder: Path, stage: str = "radial") -> Path | None:
@@ -120,11 +118,14 @@ def write_report(target: str | Path, out: str | Path, runs_dir: str | Path | Non
     from .replay import replay
     from .report import figures_from_data, load_run_data, measured_rates
 
+    from ..runs import readable_run
+
     radial = find_radial_run(target, runs_dir)
+    metrics = readable_run(radial, completed=True)["metrics"]
+    cb_dir = upstream_run(radial, "cb", metrics["cb_key"])
+    readable_run(cb_dir, completed=True)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    metrics = json.loads((radial / "metrics.json").read_text())
-    cb_dir = upstream_run(radial, "cb", metrics["cb_key"])
     experiment = load_config(cb_dir / "config.yaml")
     figures: list[Figure] = []
     reps = len(metrics["e_pred_by_training_repetition_deg"])
@@ -202,15 +203,22 @@ def write_report(target: str | Path, out: str | Path, runs_dir: str | Path | Non
 
     studies = optimiser_studies(radial.parent)
     if studies:
-        from ..optimise.study import TRIALS_LOG, read_log
+        from ..optimise.study import TRIALS_LOG, StudyError, read_log
 
-        progress = {}
+        progress, damaged = {}, []
         for stage, run in studies.items():
-            records = read_log(run / TRIALS_LOG)
+            try:
+                records = read_log(run / TRIALS_LOG)
+            except StudyError:
+                damaged.append(run.name)
+                continue
             progress[stage] = ([r["tid"] for r in records], [r.get("loss") for r in records])
-        _save(plots.optimiser_progress(progress), out / "optimiser_progress.png", figures,
-              "The optimiser's progress", "Each trial's loss and the best so far, per stage, from the newest study "
-              f"of each stage in {radial.parent.name}/ ({', '.join(r.name for r in studies.values())}).")
+        left_out = f" Left out, their trial logs damaged: {', '.join(damaged)}." if damaged else ""
+        if progress:
+            _save(plots.optimiser_progress(progress), out / "optimiser_progress.png", figures,
+                  "The optimiser's progress", "Each trial's loss and the best so far, per stage, from the newest "
+                  f"study of each stage in {radial.parent.name}/ ({', '.join(r.name for r in studies.values() if r.name not in damaged)})."
+                  + left_out)
 
     deformable = newest_radial(radial.parent.parent / DEFORMABLE_EXPERIMENT, "deformable")
     if deformable is not None:

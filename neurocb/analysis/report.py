@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..runs import described_populations, merged_spans, read_rates, read_topic, spike_raster, summarize
+from ..runs import described_populations, merged_spans, peek_run, read_rates, read_topic, spike_raster, summarize
 from ..runs.atomic import save_figure
 from .phases import Reach, phase_order, radial_test_reaches, training_reaches
 from .rates import RunRates, clip_spans, rates_over, what_was_recorded
@@ -257,9 +257,7 @@ def load_run_data(
         if pop not in sizes and series["n"] is not None:
             sizes[pop] = series["n"]
 
-    info: dict[str, Any] = {}
-    if (run_dir / "run.json").is_file():
-        info = json.loads((run_dir / "run.json").read_text(encoding="utf-8"))
+    info = peek_run(run_dir)
     recorded = next((p for p in logged_rates if p in logged), None)
     if recorded is None:
         all_spans = np.empty((0, 2))

@@ -21,8 +21,9 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
     """Summarise a run: status, provenance, MCAP topics with message counts, what it measured.
 
     What it measured: a simulation's firing rates; a babble, dm, cb or radial stage's results, as
-    the command that ran it printed them; an optimise stage's tables."""
-    from ..runs import RunRecordError, load_run, observed_status, summarize
+    the command that ran it printed them; an optimise stage's tables. A completed run whose files
+    have changed since (their SHA-256 against run.json's) is said to be damaged, exit status 1."""
+    from ..runs import RunRecordError, load_run, observed_status, summarize, verify_artefacts
     from ..runs.mcapread import repair as repair_log
 
     run_dir = find_run_dir(run_dir, runs_dir)
@@ -44,6 +45,11 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
               f"git {git.get('commit') or '-'}{' (dirty)' if git.get('dirty') else ''}", highlight=False)
     if info.get("error"):
         out.print(f"[red]error:[/] {info['error'].get('type')}: {info['error'].get('message')}")
+    damaged = verify_artefacts(run_dir) if status == "completed" and isinstance(info.get("artefacts"), dict) else []
+    if damaged:
+        out.print(f"[red]damaged:[/] {'; '.join(damaged)} since the run completed (its SHA-256 differs from the one "
+                  "run.json recorded); plot, report and export refuse it, and the stage cache redoes it",
+                  highlight=False)
     log = run_dir / "log.mcap"
     if repair and status == "running":
         fail(f"{run_dir}: still running (process {info.get('pid')}): its log is being written; "
@@ -70,6 +76,8 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
                                                   for a in summary["attachments"]), highlight=False)
     for item in tables.stage_report(info.get("stage"), info.get("metrics") or {}):
         out.print(item, **({"markup": False, "highlight": False} if isinstance(item, str) else {}))
+    if damaged:
+        raise typer.Exit(1)
 
 
 def register(app: typer.Typer) -> None:

@@ -35,7 +35,15 @@ def plot(
     windows as metrics.json's (stated above the table)."""
     from ..analysis.report import FIGURES_DIR, figures_from_data, load_run_data, measured_rates
 
+    from ..runs import RunRecordError, observed_status, readable_run
+
     run_dir = find_run_dir(run_dir, runs_dir)
+    try:
+        status = observed_status(readable_run(run_dir)) if (run_dir / "run.json").is_file() else "completed"
+    except RunRecordError as exc:
+        fail(f"error: {exc}")
+    if status != "completed":
+        typer.echo(f"plotting what the log holds: the run is {status}, not completed", err=True)
     try:
         data = load_run_data(run_dir, populations, t0, t1)
     except ValueError as exc:
@@ -69,14 +77,15 @@ def report(
     neurocb report runs/radial --out docs/img"""
     from ..analysis.paper_report import ReportError, find_radial_run, write_report
     from ..config import ConfigError
+    from ..runs import RunRecordError
 
     try:
         radial = find_radial_run(find_run_dir(target, runs_dir), runs_dir)
+        index = write_report(radial, out if out is not None else radial / "report")
     except ConfigError as exc:
         fail(str(exc))
-    except (ReportError, ValueError) as exc:
+    except (ReportError, RunRecordError, FileNotFoundError) as exc:
         fail(f"error: {exc}")
-    index = write_report(radial, out if out is not None else radial / "report")
     typer.echo(str(index))
 
 

@@ -22,7 +22,7 @@ def simulate(config: Path = typer.Argument(..., help="A network config (kind: ne
              mcap: bool = typer.Option(True, help="Write spikes and rates to log.mcap.")) -> None:
     """Run a network on its own inputs; print per-population firing rates; write a run directory."""
     from ..protocols.simulate import simulate as run_simulation
-    from ..config.names import RUN_NAME, name_rule
+    from ..names import RUN_NAME, name_rule
     from ..runs import start_run
     from ..snn import NetworkTooLarge, SimulationError
     from ..snn.size import check_size

@@ -15,8 +15,7 @@ from .cerebellum import CBConfig
 from .dm import DMConfig
 from .optimise import OptimiseConfig
 from .robot import RobotConfig
-from .names import RunName
-from .schema import NetworkConfig, Strict
+from .schema import NetworkConfig, RunName, Strict
 
 
 class BabbleProtocol(Strict):

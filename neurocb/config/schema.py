@@ -14,11 +14,15 @@ from __future__ import annotations
 from typing import Annotated, Iterator, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints, field_validator, model_validator
 
-from .names import ElementName, RunName
+from ..names import ELEMENT_NAME, RUN_NAME
 
 Loc = tuple[Union[str, int], ...]
+RunName = Annotated[str, StringConstraints(pattern=f"^{RUN_NAME.pattern}$")]
+"""An experiment's or network's name: one path component (`neurocb.names`)."""
+ElementName = Annotated[str, StringConstraints(pattern=f"^{ELEMENT_NAME.pattern}$")]
+"""A population's, assembly's, projection's, rule's or input's name (`neurocb.names`)."""
 
 
 class Strict(BaseModel):

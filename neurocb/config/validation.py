@@ -13,7 +13,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from .names import name_rule
+from ..names import name_rule
 from .issues import ConfigError, ConfigIssue, DataPath, SourceMap, dotted, show
 
 __all__ = ["validate_data", "locate_issues", "locate", "data_path", "expected_message", "suggestion"]

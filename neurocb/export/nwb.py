@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from ..runs import (RunRecordError, load_run, merged_spans, observed_status, read_populations, read_segments,
+from ..runs import (RunRecordError, merged_spans, observed_status, read_populations, read_segments, readable_run,
                     read_topic, summarize)
 from ..runs.atomic import atomic_path
 
@@ -57,9 +57,10 @@ class ExportError(ValueError):
 
 
 def _readable_run(run_dir: Path) -> dict[str, Any]:
-    """`runs.load_run`, its complaint about a damaged record as an ExportError."""
+    """`runs.readable_run` (a damaged record, a completed run's file changed since, a config that
+    is not YAML), its complaint as an ExportError; the log is checked by `incompleteness`."""
     try:
-        return load_run(run_dir)
+        return readable_run(run_dir, unchecked=("log.mcap",))
     except RunRecordError as exc:
         raise ExportError(str(exc)) from None
 

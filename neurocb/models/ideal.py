@@ -224,14 +224,22 @@ def fit_ideal(encode, signals, inputs: list[np.ndarray], sensed: list[np.ndarray
         scores[kind] = float(np.mean(errors))
     best = min(scores, key=scores.get)
     silent = _rms(0.0, np.concatenate(sensed))
-    if scores[best] >= silent:
-        raise IdealFitError(f"the ideal forward model predicts held-out training reaches worse than predicting "
-                            f"nothing (RMS {scores[best]:.3g} against {silent:.3g}), so the training data do not "
-                            f"pose the fit: train on more reaches ({n} reaches; radial.train_repetitions or "
-                            "deformable.train_passes)")
     model = makers[best]()
     model.fit(np.concatenate(inputs), np.concatenate(sensed))
-    return model, {"kind": best, "held_out_rms": scores, "samples": int(sum(len(x) for x in inputs))}
+    return model, {"kind": best, "held_out_rms": scores, "samples": int(sum(len(x) for x in inputs)),
+                   "silent_rms": silent, "well_posed": bool(scores[best] < silent)}
+
+
+def ill_posed_warning(fit: Mapping) -> str | None:
+    """A warning for a fit (`fit_ideal`'s record) that predicts held-out training reaches worse
+    than predicting nothing, ṽ ≡ 0: the training data do not pose it, and the ideal condition
+    is then no reference (nor the share of its gain a measure); None for a well-posed fit."""
+    if fit.get("well_posed", True):
+        return None
+    return (f"warning: the ideal forward model predicts held-out training reaches worse than predicting nothing "
+            f"(RMS {min(v for v in fit['held_out_rms'].values() if v is not None):.3g} against "
+            f"{fit['silent_rms']:.3g}): it is no reference; train on more reaches (radial.train_repetitions, "
+            "deformable.train_passes)")
 
 
 def matured_pairs(inputs: np.ndarray, sensed: np.ndarray, tau: int) -> tuple[np.ndarray, np.ndarray]:

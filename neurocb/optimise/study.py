@@ -57,7 +57,7 @@ from ..config import ConfigError, ExperimentConfig, dump_yaml, load_config
 from ..config.update import with_values
 from ..config.load import ConfigIssue, locate_issues, read_yaml
 from ..config.optimise import LAYERS, lookup, space_problems
-from ..runs import default_runs_root, find_completed, start_run
+from ..runs import default_runs_root, find_completed, peek_run, start_run
 from ..runs.jsonio import to_jsonable
 from . import layers, overlay, search
 from .objectives import Objective
@@ -214,10 +214,7 @@ def _unfinished_log(runs_dir, experiment: str, stage: str, digest: str) -> tuple
     best: tuple[str, Path] | None = None
     if base.is_dir():
         for run in base.iterdir():
-            try:
-                info = json.loads((run / "run.json").read_text(encoding="utf-8"))
-            except (OSError, ValueError):
-                continue
+            info = peek_run(run)
             if info.get("stage") == stage and info.get("config_hash") == digest and (run / TRIALS_LOG).is_file():
                 key = (info.get("start_time") or "", run.name)
                 if best is None or key > best[0]:
@@ -228,14 +225,55 @@ def _unfinished_log(runs_dir, experiment: str, stage: str, digest: str) -> tuple
 
 
 def read_log(path: Path) -> list[dict]:
-    """Trial records of a ``trials.jsonl``; a last line cut off by a crash is dropped."""
+    """Trial records of a ``trials.jsonl``, checked before a study resumes from them; a last line
+    cut off by a crash is dropped.
+
+    Raises
+    ------
+    StudyError
+        Naming the file and line of a record that is not a trial's (an object with a whole
+        ``tid``, ``params`` of numbers, a ``status``, and a finite ``loss`` where it is ok), or
+        trials that do not run 0, 1, 2, … without a gap: a damaged log, from which no study resumes.
+    """
+    lines = path.read_bytes().split(b"\n")
+    if lines and not lines[-1]:
+        lines.pop()
     records = []
-    for line in path.read_text(encoding="utf-8").splitlines():
+    for number, line in enumerate(lines, start=1):
         try:
-            records.append(json.loads(line))
+            record = json.loads(line.decode("utf-8"))
+            problem = _record_problem(record)
         except ValueError:
-            break
-    return sorted({r["tid"]: r for r in records}.values(), key=lambda r: r["tid"])
+            record, problem = None, "not a JSON line"
+        if problem is not None:
+            if number == len(lines) and record is None:
+                break                                     # the line a crash cut off
+            raise StudyError(f"{path}:{number}: {problem}; the study's log is damaged (--fresh starts the "
+                             "study again)")
+        records.append(record)
+    records = sorted({r["tid"]: r for r in records}.values(), key=lambda r: r["tid"])
+    if [r["tid"] for r in records] != list(range(len(records))):
+        raise StudyError(f"{path}: its trials are {', '.join(str(r['tid']) for r in records[:8])}…, not 0, 1, 2, … "
+                         "without a gap; the study's log is damaged (--fresh starts the study again)")
+    return records
+
+
+def _record_problem(record: Any) -> str | None:
+    """What keeps `record` from being a trial's record, or None."""
+    if not isinstance(record, dict):
+        return "not a trial's record (an object)"
+    tid, params = record.get("tid"), record.get("params")
+    if type(tid) is not int or tid < 0:
+        return f"tid {tid!r}: expected a whole number ≥ 0"
+    if not isinstance(params, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                for v in params.values()):
+        return "params: expected a mapping of numbers"
+    if not isinstance(record.get("status"), str):
+        return "status: expected a string"
+    loss = record.get("loss")
+    if record["status"] == STATUS_OK and not (isinstance(loss, (int, float)) and math.isfinite(loss)):
+        return f"loss {loss!r}: expected a finite number for a trial whose status is ok"
+    return None
 
 
 def _append(path: Path, record: Mapping[str, Any]) -> None:
@@ -423,10 +461,7 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
 
 
 def _status(run: Path) -> str | None:
-    try:
-        return json.loads((run / "run.json").read_text(encoding="utf-8")).get("status")
-    except (OSError, ValueError):
-        return None
+    return peek_run(run).get("status")
 
 
 def _mean(xs) -> float:

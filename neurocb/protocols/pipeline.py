@@ -418,7 +418,7 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
     sensed velocity, what the forward model learnt from), and (intact network only) the ideal
     forward model fitted to the same cycles (`models.ideal`)."""
     from ..models.controller import Controller
-    from ..models.ideal import fit_ideal, matured_pairs
+    from ..models.ideal import fit_ideal, ill_posed_warning, matured_pairs
     from ..models.smith import SIGNALS
     from .reach import Shifted, task_reach
 
@@ -482,6 +482,8 @@ def cb_stage(p: Pipeline, lesion: str | None = None) -> Path:
             kept = [k for k, x in enumerate(inputs) if len(x)]
             ideal, metrics["ideal_fit"] = fit_ideal(cb.encode, cb.signals, [inputs[k] for k in kept],
                                                     [matured[k] for k in kept])
+            if (warning := ill_posed_warning(metrics["ideal_fit"])) is not None:
+                p.log(warning)
             ideal.save(run.artefact(IDEAL_FILE))
         return metrics
 

@@ -35,7 +35,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from ..config.names import RUN_NAME, name_rule
+from ..names import RUN_NAME, name_rule
 from .atomic import atomic_write_text
 from .jsonio import atomic_write_json, to_jsonable
 from .mcaplog import McapLogger
@@ -351,10 +351,10 @@ def verify_artefacts(path: str | Path) -> list[str]:
     A run that recorded no hashes (an older version's) cannot be vouched for and says so.
     """
     path = Path(path)
-    try:
-        recorded = json.loads((path / RUN_JSON).read_text(encoding="utf-8")).get("artefacts")
-    except (OSError, ValueError) as exc:
-        return [f"{RUN_JSON} unreadable ({exc})"]
+    info = peek_run(path)
+    if not info:
+        return [f"{RUN_JSON} is unreadable or not a run's record"]
+    recorded = info.get("artefacts")
     if not isinstance(recorded, dict):
         return ["it recorded no content hashes"]
     problems = []
@@ -372,7 +372,7 @@ def artefact_digest(path: str | Path) -> str:
     config, which the stage key covers, nor its log, which holds wall-clock times, nor the diff
     of the checkout that ran it): what a
     downstream stage's key includes, so that it is redone when its input changes."""
-    recorded = json.loads((Path(path) / RUN_JSON).read_text(encoding="utf-8")).get("artefacts") or {}
+    recorded = peek_run(path).get("artefacts") or {}
     produced = {k: v for k, v in recorded.items() if k not in (CONFIG_YAML, LOG_MCAP, GIT_DIFF)}
     return hashlib.sha256(json.dumps(produced, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -380,6 +380,17 @@ def artefact_digest(path: str | Path) -> str:
 class RunRecordError(ValueError):
     """A run's ``run.json`` or ``metrics.json`` that is not a run's record; the message names the
     file and what is wrong."""
+
+
+def peek_run(path: str | Path) -> dict[str, Any]:
+    """``run.json`` of the directory at `path` as it stands, for scans over a runs folder: ``{}``
+    where there is none, or it is unreadable or not an object (a scan skips such a folder; a
+    command reading one run checks it with `readable_run`)."""
+    try:
+        info = json.loads((Path(path) / RUN_JSON).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return info if isinstance(info, dict) else {}
 
 
 def _read_record(path: Path) -> Any:
@@ -412,6 +423,48 @@ def load_run(path: str | Path) -> dict[str, Any]:
         if not isinstance(info["metrics"], dict):
             raise RunRecordError(f"{metrics}: expected an object of metrics")
     info["path"] = str(path)
+    return info
+
+
+def readable_run(path: str | Path, *, completed: bool = False, unchecked: tuple[str, ...] = ()) -> dict[str, Any]:
+    """`load_run`'s record of a run that a command is about to read, refused where it is damaged,
+    before anything reads it: run.json and metrics.json as `load_run` checks them; in a run that
+    completed, every file it recorded (config, metrics, artefacts, log) unchanged since
+    (`verify_artefacts`); in one that did not, a config.yaml that is a YAML mapping and a log that
+    is MCAP. With `completed`, a run that did not complete is refused too. Files named in
+    `unchecked` are left to the caller (export reads what a cut log still holds).
+
+    Raises
+    ------
+    RunRecordError
+        One line naming the run, the file and what is wrong with it.
+    """
+    import yaml
+
+    from .mcapread import is_mcap
+
+    path = Path(path)
+    info = load_run(path)
+    status = observed_status(info)
+    if completed and status != "completed":
+        raise RunRecordError(f"{path}: the run is {status}, not completed (run its stage again)")
+    if isinstance(info.get("artefacts"), dict):
+        problems = [p for p in verify_artefacts(path) if p.split(" ")[0] not in unchecked]
+        if problems:
+            raise RunRecordError(f"{path}: {'; '.join(problems)} since the run completed (its SHA-256 differs from "
+                                 f"the one {RUN_JSON} recorded): run its stage again, or restore the file")
+        return info
+    config = path / CONFIG_YAML
+    if config.is_file():
+        try:
+            parsed = yaml.safe_load(config.read_text(encoding="utf-8"))
+        except (yaml.YAMLError, UnicodeDecodeError) as exc:
+            raise RunRecordError(f"{config}: not YAML ({type(exc).__name__}); the run's config is damaged") from None
+        if not isinstance(parsed, dict):
+            raise RunRecordError(f"{config}: expected a config (a mapping); the run's config is damaged")
+    log = path / LOG_MCAP
+    if LOG_MCAP not in unchecked and log.is_file() and not is_mcap(log):
+        raise RunRecordError(f"{log}: not an MCAP file (its first bytes are not MCAP's); the run's log is damaged")
     return info
 
 
@@ -487,10 +540,7 @@ def find_completed(
         return None
     best: tuple[tuple[_dt.datetime, str], Path] | None = None
     for candidate in base.iterdir():
-        try:
-            info = json.loads((candidate / RUN_JSON).read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            continue
+        info = peek_run(candidate)
         if (
             info.get("status") != "completed"
             or info.get("stage") != stage

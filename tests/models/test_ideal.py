@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -87,18 +88,20 @@ def test_the_ideal_is_the_kind_that_predicts_held_out_reaches_better(tmp_path):
     np.testing.assert_array_equal(again.step(probe), model.step(probe))
 
 
-def test_a_fit_that_predicts_held_out_reaches_worse_than_nothing_is_refused():
+def test_a_fit_that_predicts_held_out_reaches_worse_than_nothing_is_flagged():
     """Velocities unrelated to the inputs: every held-out prediction is noise added to noise, so
-    the fit is worse than ṽ ≡ 0 and is refused rather than used as the reference."""
-    from neurocb.models.ideal import IdealFitError, fit_ideal
+    the fit is worse than ṽ ≡ 0, and is said to be no reference; a learnable map is not."""
+    from neurocb.models.ideal import fit_ideal, ill_posed_warning
 
     rng = np.random.default_rng(3)
     reader = MossyReader(["q1", "v_hat_x", "v_hat_y"])
     reaches = [np.column_stack((rng.uniform(-1, 1, 30), rng.uniform(-1.4, 1.4, (30, 2)))) for _ in range(4)]
     noise = [rng.normal(0.0, 1.0, (30, 2)) for _ in reaches]
-    with pytest.raises(IdealFitError, match=r"worse than predicting nothing \(RMS .* against .*\).*4 reaches"):
-        fit_ideal(reader, reader.signals, reaches, noise)
-    fit_ideal(reader, reader.signals, reaches, [0.8 * x[:, 1:] + n * 0.1 for x, n in zip(reaches, noise)])
+    _, fit = fit_ideal(reader, reader.signals, reaches, noise)
+    assert not fit["well_posed"] and min(fit["held_out_rms"].values()) > fit["silent_rms"]
+    assert re.search(r"worse than predicting nothing \(RMS .* against .*\): it is no reference", ill_posed_warning(fit))
+    _, fit = fit_ideal(reader, reader.signals, reaches, [0.8 * x[:, 1:] + n * 0.1 for x, n in zip(reaches, noise)])
+    assert fit["well_posed"] and ill_posed_warning(fit) is None
 
 
 def test_freezing_a_projection_that_does_not_learn_is_refused():

@@ -1,6 +1,7 @@
 """The two rules a name in a config follows, one for names that become folders and one for names
 that become dotted paths and log topics, so that `validate` refuses what the run directory, the
-``--set`` paths and the MCAP topics could not hold.
+``--set`` paths and the MCAP topics could not hold. A leaf module: the config schemas
+(`config.schema.RunName`, `ElementName`) and the run directories (`runs.rundir`) both read it.
 
 - A **run name** (an experiment's or network's `name`, ``--name``) is one path component: letters,
   digits, ``.``, ``_`` and ``-``, starting with a letter or digit, so never ``..``, a hidden file or
@@ -14,11 +15,8 @@ that become dotted paths and log topics, so that `validate` refuses what the run
 from __future__ import annotations
 
 import re
-from typing import Annotated
 
-from pydantic import StringConstraints
-
-__all__ = ["ELEMENT_NAME", "ElementName", "RUN_NAME", "RunName", "name_rule"]
+__all__ = ["ELEMENT_NAME", "RUN_NAME", "name_rule"]
 
 RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
 ELEMENT_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_+-]{0,63}")
@@ -29,10 +27,6 @@ _RULES = {
     ELEMENT_NAME.pattern: "a name of letters, digits, '_', '+' or '-', starting with a letter, at most "
                           "64 characters (no '.' or '/': names become --set paths and log topics)",
 }
-
-RunName = Annotated[str, StringConstraints(pattern=f"^{RUN_NAME.pattern}$")]
-ElementName = Annotated[str, StringConstraints(pattern=f"^{ELEMENT_NAME.pattern}$")]
-
 
 def name_rule(pattern: str) -> str | None:
     """What a name matching `pattern` (as pydantic reports it, anchored or not) must be, in words;
