@@ -156,13 +156,6 @@ def export_nwb(run_dir: str | Path, out: str | Path | None = None, *, allow_inco
     ImportError
         If pynwb is not installed.
     """
-    _require_pynwb()
-    from hdmf.backends.hdf5 import H5DataIO
-    from pynwb import NWBHDF5IO, NWBFile, TimeSeries
-    from pynwb.behavior import BehavioralTimeSeries, Position, SpatialSeries
-    from pynwb.file import Subject
-    from pynwb.misc import Units
-
     run_dir = Path(run_dir)
     if not (run_dir / "run.json").is_file():
         raise ExportError(f"{run_dir}: not a run directory (no run.json)")
@@ -173,6 +166,12 @@ def export_nwb(run_dir: str | Path, out: str | Path | None = None, *, allow_inco
     missing = incompleteness(run_dir, info)
     if missing and not allow_incomplete:
         raise ExportError(f"{run_dir}: {missing}; --allow-incomplete exports what its log holds")
+    _require_pynwb()     # after the checks: importing pynwb may warn, and a refusal should stand alone
+    from hdmf.backends.hdf5 import H5DataIO
+    from pynwb import NWBHDF5IO, NWBFile, TimeSeries
+    from pynwb.behavior import BehavioralTimeSeries, Position, SpatialSeries
+    from pynwb.file import Subject
+    from pynwb.misc import Units
     out = Path(out) if out is not None else run_dir / f"{run_dir.name}.nwb"
     config = (run_dir / "config.yaml").read_text(encoding="utf-8") if (run_dir / "config.yaml").is_file() else ""
     provenance = {k: v for k, v in info.items() if k not in ("artefacts", "metrics", "path")}
