@@ -40,6 +40,7 @@ import hashlib
 import json
 import logging
 import math
+import multiprocessing.util
 import os
 import re
 import sys
@@ -103,7 +104,9 @@ _MATERIALISED: dict[str, str] = {}
 
 
 def _materialise(text: str) -> str:
-    """A per-process file holding `text`, for the loader (works on Spark executors too)."""
+    """A per-process file holding `text`, for the loader (works on Spark executors too), removed
+    when the process exits: `multiprocessing.util.Finalize` runs in worker processes, which leave
+    without running `atexit`, as well as in the main one (every study used to leave one behind)."""
     key = hashlib.sha256(text.encode()).hexdigest()
     path = _MATERIALISED.get(key)
     if path is None or not os.path.exists(path):
@@ -111,7 +114,15 @@ def _materialise(text: str) -> str:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
         _MATERIALISED[key] = path
+        multiprocessing.util.Finalize(None, _remove, args=(path,), exitpriority=0)
     return path
+
+
+def _remove(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
 
 
 @functools.lru_cache(maxsize=4)
