@@ -148,6 +148,7 @@ def register(app: typer.Typer) -> None:
         from ..analysis.deformable_report import write_deformable_figures
         from ..protocols.deformable_eval import deformable_stage
 
+        _require_task(experiment, overrides, overlay, "deformable")
         p, run_dir, metrics = _stage(deformable_stage, experiment, overrides, runs_dir, force, overlay)
         _print_test(p, run_dir, tables.deformable_tables(metrics), write_deformable_figures(run_dir))
 
@@ -165,10 +166,7 @@ def register(app: typer.Typer) -> None:
         from ..analysis.adapt_report import write_adapt_figures
         from ..protocols.adapt import adapt_stage
 
-        task = _experiment_config(experiment, overrides, overlay).task
-        if task != "adapt":
-            fail(f"{experiment}: task: {task}; eval adapt runs an experiment with task: adapt "
-                 f"(e.g. {ADAPT_EXPERIMENT}), eval {task} runs this one")
+        _require_task(experiment, overrides, overlay, "adapt")
         p, run_dir, metrics = _stage(adapt_stage, experiment, overrides, runs_dir, force, overlay)
         _print_test(p, run_dir, tables.adapt_tables(metrics), write_adapt_figures(run_dir))
 
@@ -189,6 +187,7 @@ def register(app: typer.Typer) -> None:
         from ..protocols.evaluate import radial_stage
         from ..protocols.parallel import usable_jobs
 
+        _require_task(experiment, overrides, overlay, "radial", "adapt")
         if sweep and len(sweep) > 1:
             fail(f"--sweep: one field at a time, given {len(sweep)} ({'; '.join(sweep)}); sweep one, or set the "
                  "others with --set")
@@ -200,6 +199,18 @@ def register(app: typer.Typer) -> None:
             return
         p, run_dir, metrics = _stage(radial_stage, experiment, overrides, runs_dir, force, overlay, workers)
         _print_test(p, run_dir, tables.radial_tables(metrics), write_radial_figures(run_dir))
+
+
+TASK_EXAMPLES = {"radial": DEFAULT_EXPERIMENT, "deformable": DEFORMABLE_EXPERIMENT, "adapt": ADAPT_EXPERIMENT}
+
+
+def _require_task(experiment: Path, overrides, overlay, command: str, *also: str) -> None:
+    """Refuse, before any stage, an experiment whose `task` `eval COMMAND` does not test (eval
+    radial also tests an adapt experiment's star: it trains like a radial one)."""
+    task = _experiment_config(experiment, overrides, overlay).task
+    if task not in (command, *also):
+        fail(f"{experiment}: task: {task}; eval {command} runs an experiment with task: {command} "
+             f"(e.g. {TASK_EXAMPLES[command]}), eval {task} runs this one")
 
 
 def _stage(stage, experiment, overrides, runs_dir, force, overlay, jobs: int = 1):
