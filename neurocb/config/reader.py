@@ -214,7 +214,7 @@ class _Reader:
         if len(path) > MAX_DEPTH:
             if not self._too_deep:
                 self._too_deep = True
-                self.issue(file, line, path[:2], f"nested more than {MAX_DEPTH} levels deep")
+                self.issue(file, None if file == SET_FILE else line, path[:1], f"nested more than {MAX_DEPTH} levels deep")
             return _Node(None, file, line)
         if id(ynode) in self._seen:
             self._repeated += 1

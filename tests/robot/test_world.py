@@ -167,3 +167,48 @@ def test_provoked_mujoco_warning_raises_simulation_error(tmp_path, monkeypatch):
     world.reset()
     world.step(np.zeros(2))
     world.close()
+
+
+def test_settling_is_chunked_the_same_and_a_signal_stops_it_within_a_chunk(monkeypatch):
+    """Settling in calls of `SETTLE_CHUNK_STEPS` gives the state one call gives, bit for bit, and
+    lets a signal's handler run between calls: an alarm 0.2 s into a 60 s settle of the cord
+    interrupts it long before the settle would end (one MuJoCo call of every step held Ctrl-C
+    and SIGTERM off until it finished)."""
+    import signal
+    import time
+
+    from neurocb.robot import world as world_module
+
+    base = with_camera(load_robot("ur3_deformable"), mode="ideal")
+    cfg = base.model_copy(update={"physics": base.physics.model_copy(update={"settle_ms": 8000.0})})
+    chunked = World(cfg)
+    monkeypatch.setattr(world_module, "SETTLE_CHUNK_STEPS", 10**9)
+    whole = World(cfg)
+    np.testing.assert_array_equal(chunked.data.qpos, whole.data.qpos)
+    np.testing.assert_array_equal(chunked.data.qvel, whole.data.qvel)
+    whole.close()
+    monkeypatch.undo()
+
+    long = base.model_copy(update={"physics": base.physics.model_copy(update={"settle_ms": 60000.0})})
+    world = World(base)
+    world._settle_steps = round(long.physics.settle_ms / long.physics.timestep_ms)
+    t0 = time.perf_counter()
+    world._settle()
+    full_s = time.perf_counter() - t0
+
+    def alarm(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, alarm)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.2)
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            world._settle()
+        stopped_s = time.perf_counter() - t0
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+        world.close()
+    chunk_s = full_s * world_module.SETTLE_CHUNK_STEPS / world._settle_steps
+    assert stopped_s < 0.2 + 5 * chunk_s + 0.1 < full_s, (stopped_s, chunk_s, full_s)
