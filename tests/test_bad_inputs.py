@@ -298,7 +298,7 @@ MORE = {
                                      r"would need .* of spike history"),
     "a tolerance of 10 m": (["validate", RADIAL, "--set", "reach.tolerance_m=10"], 2,
                             r"reach\.tolerance_m: a tolerance of 10 m counts a reach as done before it moves: .*radial\.radius_m = 0\.07"),
-    "a tolerance of half the radius": (["validate", RADIAL, "--set", "reach.tolerance_m=0.035"], 2, r"reach\.tolerance_m: a tolerance of 0\.035 m"),
+    "a tolerance of the radius": (["validate", RADIAL, "--set", "reach.tolerance_m=0.07"], 2, r"reach\.tolerance_m: a tolerance of 0\.07 m"),
     "a tolerance of 10 m, eval": (["eval", "radial", RADIAL, "--set", "reach.tolerance_m=10"], 2, r"reach\.tolerance_m: a tolerance of 10 m"),
     "a deformable tolerance past the spacing": (["validate", DEFORMABLE_EXP, "--set", "reach.tolerance_m=0.03"], 2,
                                                 r"reach\.tolerance_m: .*deformable\.min_spacing_m"),

@@ -171,7 +171,8 @@ def test_ctrl_c_in_the_deformable_test_then_resume_gives_the_uninterrupted_numbe
     """Ctrl-C while the deformable test runs: exit status 130, the test marked interrupted and the
     stages before it completed; the next `eval deformable` reuses them, redoes the test alone and
     writes the metrics of a run never interrupted, byte for byte."""
-    budget = [*DEFORMABLE_TINY, "reach.timeout_s=3", "deformable.targets=6", "deformable.min_spacing_m=0.005"]
+    budget = [*DEFORMABLE_TINY, "reach.timeout_s=3", "deformable.targets=6", "deformable.min_spacing_m=0.005",
+              "reach.tolerance_m=0.0024"]   # under half the spacing: a reach starts within it of the last target
     clean = subprocess.run([NEUROCB, "eval", "deformable", *_tiny(tmp_path / "clean", budget)],
                            capture_output=True, text=True, timeout=600)
     assert clean.returncode == 0, clean.stderr

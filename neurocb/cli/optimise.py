@@ -58,6 +58,7 @@ def register(app: typer.Typer) -> None:
             with config_errors():
                 cfg = load_experiment(experiment, (), overrides or ())
             todo = [name for name in LAYERS if getattr(cfg.optimise, name) is not None]
+        failed_search = False
         for name in todo:
             if name == "dcn":
                 err.print("optimise dcn: simulated reaches with the trained DM (babbling and DM training run first "
@@ -91,7 +92,12 @@ def register(app: typer.Typer) -> None:
             for table in tables.study_tables(study):
                 out.print(table)
             out.print(tables.start_comparison(study), markup=False, highlight=False)
-            if result.start_is_best:
+            if result.n_trials > 1 and result.n_failed == result.n_trials - 1:
+                err.print(f"error: optimise {name}: every searched trial failed ({result.n_failed} of "
+                          f"{result.n_failed}; the first: {result.first_error}): the search space reaches values "
+                          "the model cannot run; best.yaml holds the starting point", markup=False, highlight=False)
+                failed_search = True
+            elif result.start_is_best:
                 err.print(f"[bold red]warning:[/] optimise {name}: no searched trial beat the starting point "
                           f"(trial 0, the config as given): best.yaml holds its values unchanged. More trials "
                           "(--trials N) or another search space may find better.", highlight=False)
@@ -99,3 +105,5 @@ def register(app: typer.Typer) -> None:
                       f"{result.suggest_wall_s:.3f} s per suggestion"
                       + (f", {result.resumed} trials resumed" if result.resumed else "")
                       + f"; overlay {result.run_dir / 'best.yaml'}", markup=False, highlight=False)
+        if failed_search:
+            raise typer.Exit(1)

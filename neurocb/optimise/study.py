@@ -320,6 +320,8 @@ class StudyResult:
     overlays: list[str] = field(default_factory=list)
     best_trial: int = 0
     best_searched: dict[str, Any] | None = None
+    first_error: str | None = None
+    """The first failed trial's error, where any failed."""
     """The best of the searched trials (1, 2, …) as ``{"trial", "loss"}``; None when none succeeded."""
 
     @property
@@ -465,7 +467,8 @@ def optimise_layer(experiment_path: str | os.PathLike, layer: str, *, overrides:
                              _mean([r.get("wall_s") for r in records[meta["resumed_trials"]:]]),
                              timing["suggest"] / max(1, len(records) - meta["resumed_trials"]),
                              missing_previous=missing, overlays=[str(p) for p in found],
-                             best_trial=best["tid"], best_searched=best_searched)
+                             best_trial=best["tid"], best_searched=best_searched,
+                             first_error=next((str(r.get("error")) for r in records if r["status"] != STATUS_OK), None))
         run.write_metrics(_metrics(result))
         run.update(best_loss=best["loss"], n_trials=len(records), n_failed=result.n_failed)
     return result
@@ -486,7 +489,7 @@ def _metrics(r: StudyResult) -> dict[str, Any]:
             "n_failed": r.n_failed, "resumed_trials": r.resumed, "wall_s": r.wall_s,
             "trial_wall_s": r.trial_wall_s, "suggest_wall_s": r.suggest_wall_s,
             "overlays": r.overlays, "missing_previous": r.missing_previous, "best_trial": r.best_trial,
-            "best_searched": r.best_searched, "start_is_best": r.start_is_best}
+            "best_searched": r.best_searched, "start_is_best": r.start_is_best, "first_error": r.first_error}
 
 
 def _reuse(run: Path, layer: str, budget: int, found, missing) -> StudyResult:
@@ -494,7 +497,8 @@ def _reuse(run: Path, layer: str, budget: int, found, missing) -> StudyResult:
     return StudyResult(layer, run, m["best_params"], m["baseline_params"], m["best"], m["baseline"], m["weights"],
                        m["n_trials"], m["n_failed"], m["resumed_trials"], m["wall_s"], m["trial_wall_s"],
                        m["suggest_wall_s"], reused=True, missing_previous=list(missing),
-                       overlays=[str(p) for p in found], best_trial=m["best_trial"], best_searched=m["best_searched"])
+                       overlays=[str(p) for p in found], best_trial=m["best_trial"], best_searched=m["best_searched"],
+                       first_error=m.get("first_error"))
 
 
 def _run_local(objective: TrialObjective, space, algo: search.SeededSuggest, budget: int, records: list[dict],

@@ -77,21 +77,27 @@ class ReachError(ValueError):
 
 def reach_problems(exp) -> Iterator[tuple[tuple[str, ...], Exception]]:
     """A reach must last long enough for a command's effect to be seen and corrected (its timeout
-    at least two loop latencies), and its tolerance must not count a reach done before it moves
-    (under half the star's radius, or half the deformable targets' spacing)."""
+    at least two loop latencies), and its tolerance must not count a reach done before it moves:
+    under the star's radius (a reach starts at the centre), or half the deformable targets'
+    spacing (a reach starts within the tolerance of the last target, so the next may be the
+    spacing less the tolerance away)."""
     latency, cycle_ms = loop_latency_cycles(exp.robot), exp.robot.cycle_ms
     if exp.reach.timeout_s * 1000.0 < 2 * latency * cycle_ms:
         field = ("reach", "timeout_s")
         yield field, ReachError(
             f"a reach of {exp.reach.timeout_s:g} s ends before a command's effect is seen and corrected: "
             f"expected at least two loop latencies, {2 * latency} cycles = {2 * latency * cycle_ms / 1000:g} s", field)
-    distance, what = ((exp.radial.radius_m, "radial.radius_m") if exp.star
-                      else (exp.deformable.min_spacing_m, "deformable.min_spacing_m"))
-    if exp.reach.tolerance_m >= distance / 2:
+    if exp.star:
+        bound, why = exp.radial.radius_m, f"the star's radius (radial.radius_m = {exp.radial.radius_m:g} m)"
+    else:
+        bound = exp.deformable.min_spacing_m / 2
+        why = (f"half the targets' spacing (deformable.min_spacing_m = {exp.deformable.min_spacing_m:g} m: a reach "
+               "starts within the tolerance of the last target)")
+    if exp.reach.tolerance_m >= bound:
         field = ("reach", "tolerance_m")
         yield field, ReachError(
             f"a tolerance of {exp.reach.tolerance_m:g} m counts a reach as done before it moves: expected less "
-            f"than half the distance to a target ({what} = {distance:g} m)", field)
+            f"than {why}", field)
 
 
 def check_task(p: Pipeline) -> None:
