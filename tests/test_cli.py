@@ -233,6 +233,29 @@ def test_ctrl_c_and_sigterm_leave_an_interrupted_readable_run(tmp_path, sig, cod
     assert n > 0
 
 
+def _catches_sigterm(pid: int) -> bool:
+    """Whether process `pid` has a handler for SIGTERM (Linux: the SigCgt mask of /proc/PID/status)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("SigCgt:"):
+            return bool(int(line.split()[1], 16) & (1 << (signal.SIGTERM - 1)))
+    return False
+
+
+@pytest.mark.skipif(NEUROCB is None or not Path("/proc/self/status").exists(), reason="console script, Linux")
+def test_sigterm_while_the_commands_are_imported_is_one_line_and_143():
+    """SIGTERM as soon as the process handles it, within the second of imports before a command
+    has started: said in one line, exit status 143 (it used to end silently)."""
+    proc = subprocess.Popen([NEUROCB, "validate", str(Path(__file__).parents[1] / "experiments" / "radial.yaml")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 30
+    while time.time() < deadline and proc.poll() is None and not _catches_sigterm(proc.pid):
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, (out, err)
+    assert "Traceback" not in err and re.fullmatch(r"interrupted \(SIGTERM\)[^\n]*\n", err), err
+
+
 @pytest.mark.skipif(NEUROCB is None, reason="console script not installed")
 def test_a_killed_run_shows_as_crashed(tmp_path):
     proc, run_dir = _start_simulation(tmp_path)
