@@ -283,6 +283,9 @@ MORE = {
     "an override with bad YAML": (["validate", RADIAL, "--set", "seed=[1, 2"], 2, r"seed: invalid value '\[1, 2'"),
     "an override nested 100 deep": (["validate", RADIAL, "--set", "x=" + "[" * 100 + "]" * 100], 2, r"x: nested more than 64 levels deep"),
     "an override nested 5000 deep": (["validate", RADIAL, "--set", "x=" + "[" * 5000 + "]" * 5000], 2, r"x: nested more than 64 levels deep"),
+    "a date for a name": (["validate", RADIAL, "--set", "cerebellum.populations.MF.a=2024-05-01"], 2,
+                          r"cerebellum\.populations\.MF\.a: expected a number, got '2024-05-01'"),
+    "binary for a number": (["validate", RADIAL, "--set", "seed=!!binary aGk="], 2, r"seed: expected an integer"),
     "an unknown tag in an override": (["validate", RADIAL, "--set", "seed=!secret 3"], 2, r"seed: unknown tag '!secret'"),
     # limits a run has, which validate now knows
     "a dead time of 1000 cycles": (["validate", RADIAL, "--set", "robot.sensors.dead_time_cycles=1000"], 2,
@@ -564,7 +567,6 @@ TRIAL_LOGS = {
     "an ok trial without a loss": (_edit_line(0, lambda r: json.dumps({**r, "loss": None})),
                                    r"trials\.jsonl:1: loss None: expected a finite number"),
     "a list for a record": (_edit_line(0, lambda r: "[1, 2]"), r"trials\.jsonl:1: not a trial's record"),
-    "a gap in the trials": (_edit_line(1, lambda r: json.dumps({**r, "tid": 5})), r"its trials are 0, 5…, not 0, 1, 2"),
     "random bytes": (_random, r"trials\.jsonl:1: not a JSON line"),
 }
 
@@ -582,6 +584,23 @@ def test_a_study_does_not_resume_from_a_damaged_log(damage, study, tmp_path, cap
     assert code in (1, 2), err
     assert re.search(pattern + r".*the study's log is damaged \(--fresh starts the study again\)", _message(err)), err
     assert damaged.read_bytes() == before
+
+
+def test_a_gap_in_the_trials_resumes_from_before_it(study, tmp_path, capsys, monkeypatch):
+    """A Spark study logs trials as they finish and leaves out failed tasks: trials 0 and 5 resume
+    as trial 0, and the study runs trials 1 and 2 again (its log then 0, 1, 2)."""
+    from neurocb.optimise.study import read_log
+
+    root, log = study
+    copy = tmp_path / "runs"
+    shutil.copytree(root, copy)
+    gap = copy / log.relative_to(root)
+    _edit_line(1, lambda r: json.dumps({**r, "tid": 5}))(gap)
+    assert [r["tid"] for r in read_log(gap)] == [0]
+    code, _, err = _run(["optimise", RADIAL, "--layer", "mf", "--trials", "3", "--runs-dir", str(copy)], capsys, monkeypatch)
+    assert code == 0, err
+    (resumed,) = [p for p in copy.rglob("trials.jsonl") if p != gap]
+    assert [r["tid"] for r in read_log(resumed)] == [0, 1, 2]
 
 
 def test_a_log_cut_by_a_crash_resumes(study, tmp_path, capsys, monkeypatch):

@@ -368,12 +368,13 @@ def test_cli_modules_form_a_tree_under_common():
 
 
 def test_every_command_is_on_the_console_script_and_python_m():
-    """The installed `neurocb` entry point is `neurocb.cli:main`, and `python -m neurocb.cli`
+    """The installed `neurocb` entry point is `neurocb.console:main` (`neurocb.cli:main` behind a
+    start-up SIGTERM handler), and `python -m neurocb.cli`
     lists every command `app` registers (the README's table of them included)."""
     from importlib.metadata import entry_points
 
     (script,) = [e for e in entry_points(group="console_scripts") if e.name == "neurocb"]
-    assert script.value == "neurocb.cli:main"
+    assert script.value == "neurocb.console:main"
     commands = {c.name or c.callback.__name__ for c in app.registered_commands} | {g.name for g in app.registered_groups}
     assert {"validate", "simulate", "inspect", "render", "babble", "train", "eval", "optimise", "plot", "report",
             "export"} <= commands

@@ -13,20 +13,10 @@ import os
 import signal
 import sys
 
+import typer
 
-def _terminated_while_starting(signum, frame) -> None:
-    """SIGTERM before the commands' own handler is in place (the second of imports): nothing has
-    been read or written yet, so say so and leave with the README's status."""
-    os.write(2, b"interrupted (SIGTERM) while starting: nothing was read or written\n")
-    os._exit(143)
-
-
-signal.signal(signal.SIGTERM, _terminated_while_starting)
-
-import typer  # noqa: E402  (after the handler: importing the commands takes about a second)
-
-from . import experiment, export, inspect, optimise, plot, render, simulate, validate  # noqa: E402
-from .common import Interruptible, describe_os_error, terminate  # noqa: E402
+from . import experiment, export, inspect, optimise, plot, render, simulate, validate
+from .common import Interruptible, describe_os_error, terminate
 
 __all__ = ["app", "main"]
 

@@ -47,7 +47,7 @@ def inspect(run_dir: Path = typer.Argument(..., help="A run directory."),
         out.print(f"[red]error:[/] {info['error'].get('type')}: {info['error'].get('message')}")
     damaged = verify_artefacts(run_dir) if status == "completed" and isinstance(info.get("artefacts"), dict) else []
     if damaged:
-        out.print(f"[red]damaged:[/] {'; '.join(damaged)} since the run completed (its SHA-256 differs from the one "
+        out.print(f"[red]damaged:[/] {'; '.join(damaged)} since the run completed (against the SHA-256s "
                   "run.json recorded); plot, report and export refuse it, and the stage cache redoes it",
                   highlight=False)
     log = run_dir / "log.mcap"

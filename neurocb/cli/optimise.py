@@ -94,7 +94,7 @@ def register(app: typer.Typer) -> None:
             out.print(tables.start_comparison(study), markup=False, highlight=False)
             if result.n_trials > 1 and result.n_failed == result.n_trials - 1:
                 err.print(f"error: optimise {name}: every searched trial failed ({result.n_failed} of "
-                          f"{result.n_failed}; the first: {result.first_error}): the search space reaches values "
+                          f"{result.n_failed}{'' if result.first_error is None else f'; the first: {result.first_error}'}): the search space reaches values "
                           "the model cannot run; best.yaml holds the starting point", markup=False, highlight=False)
                 failed_search = True
             elif result.start_is_best:

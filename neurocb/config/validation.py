@@ -43,7 +43,7 @@ def validate_data(data: Any, smap: SourceMap, model: type[BaseModel], *, root_fi
         One issue per failing field, messages rewritten to say what was expected.
     """
     try:
-        return model.model_validate_json(json.dumps(_integral(data)), strict=True)
+        return model.model_validate_json(json.dumps(_integral(data), default=str), strict=True)
     except ValidationError as exc:
         raise ConfigError(_issues(exc, data, smap, model, str(root_file), tuple(prefix))) from None
 
@@ -54,7 +54,8 @@ def _integral(data: Any) -> Any:
     Strict mode refuses what a value of the wrong type would silently become (``true`` or ``"5"``
     for a number, ``1`` or ``"yes"`` for a flag), and validating the data as JSON lets a list be a
     tuple and a mapping a model, as YAML writes them. A whole float stays an integer's value, as
-    overlays write every hyperparameter (``delay_ms: 2.0``); a float field takes the int back."""
+    overlays write every hyperparameter (``delay_ms: 2.0``); a float field takes the int back.
+    What YAML reads as neither (a date, ``!!binary``) is validated as its text."""
     if isinstance(data, dict):
         return {k: _integral(v) for k, v in data.items()}
     if isinstance(data, list):

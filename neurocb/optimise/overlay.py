@@ -87,9 +87,10 @@ def load_experiment(path: str | os.PathLike, overlays: Sequence[str | os.PathLik
                     overrides: Sequence[str] = ()) -> ExperimentConfig:
     """Load an experiment with overlay files, then ``--set`` overrides, applied.
 
-    Each overlay is applied on the ones before it and checked there: a value the experiment
-    refuses is reported at the overlay's file (not at ``<--set>``, where its lines travel), and an
-    overlay that names another experiment than the one it is applied to is refused."""
+    Each overlay is applied on the ones before it (with the overrides) and checked there: a value
+    of its own that the experiment refuses is reported at the overlay's file (not at ``<--set>``,
+    where its lines travel), and an overlay naming an experiment other than the one it is applied
+    to (by the file's name or the name the overrides give it) is refused."""
     applied: list[str] = []
     written_for = {}
     for overlay in overlays:
@@ -97,16 +98,19 @@ def load_experiment(path: str | os.PathLike, overlays: Sequence[str | os.PathLik
         written_for[overlay] = cfg.experiment
         applied += to_overrides({k: float(v) for k, v in cfg.values.items()})
         try:
-            load_config(path, applied, expect=ExperimentConfig)
+            load_config(path, [*applied, *overrides], expect=ExperimentConfig)
         except ConfigError as exc:
             raise ConfigError([issue._replace(file=display(Path(overlay)), line=_set_line(overlay, issue.field))
-                               if issue.file == SET_FILE else issue for issue in exc.issues]) from None
+                               if issue.file == SET_FILE and issue.field in cfg.values else issue
+                               for issue in exc.issues]) from None
     exp = load_config(path, [*applied, *overrides], expect=ExperimentConfig)
+    names = {exp.name, load_config(path, expect=ExperimentConfig).name} if written_for else set()
     for overlay, name in written_for.items():
-        if name is not None and name != exp.name:
+        if name is not None and name not in names:
             raise ConfigError([ConfigIssue(display(Path(overlay)), _set_line(overlay, "experiment", top=True),
-                                           "experiment", f"written for experiment {name!r}, applied to {exp.name!r} "
-                                           f"({display(Path(path))}); its values tune another experiment")])
+                                           "experiment", f"written for experiment {name!r}, applied to "
+                                           f"{' or '.join(map(repr, sorted(names)))} ({display(Path(path))}); its "
+                                           "values tune another experiment")])
     return exp
 
 

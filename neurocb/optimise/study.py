@@ -239,12 +239,16 @@ def read_log(path: Path) -> list[dict]:
     """Trial records of a ``trials.jsonl``, checked before a study resumes from them; a last line
     cut off by a crash is dropped.
 
+    Only the trials 0, 1, 2, … up to the first gap are returned: Spark logs trials as they
+    finish and leaves out those whose task failed, so an interrupted Spark study's log may skip
+    one; the trials after it are run again.
+
     Raises
     ------
     StudyError
         Naming the file and line of a record that is not a trial's (an object with a whole
-        ``tid``, ``params`` of numbers, a ``status``, and a finite ``loss`` where it is ok), or
-        trials that do not run 0, 1, 2, … without a gap: a damaged log, from which no study resumes.
+        ``tid``, ``params`` of numbers, a ``status``, and a finite ``loss`` where it is ok): a
+        damaged log, from which no study resumes.
     """
     lines = path.read_bytes().split(b"\n")
     if lines and not lines[-1]:
@@ -263,10 +267,8 @@ def read_log(path: Path) -> list[dict]:
                              "study again)")
         records.append(record)
     records = sorted({r["tid"]: r for r in records}.values(), key=lambda r: r["tid"])
-    if [r["tid"] for r in records] != list(range(len(records))):
-        raise StudyError(f"{path}: its trials are {', '.join(str(r['tid']) for r in records[:8])}…, not 0, 1, 2, … "
-                         "without a gap; the study's log is damaged (--fresh starts the study again)")
-    return records
+    whole = next((i for i, r in enumerate(records) if r["tid"] != i), len(records))
+    return records[:whole]
 
 
 def _record_problem(record: Any) -> str | None:
@@ -320,9 +322,9 @@ class StudyResult:
     overlays: list[str] = field(default_factory=list)
     best_trial: int = 0
     best_searched: dict[str, Any] | None = None
-    first_error: str | None = None
-    """The first failed trial's error, where any failed."""
     """The best of the searched trials (1, 2, …) as ``{"trial", "loss"}``; None when none succeeded."""
+    first_error: str | None = None
+    """The first failed trial's error, where any failed (None in a study recorded before it was kept)."""
 
     @property
     def best_loss(self) -> float:

@@ -451,8 +451,8 @@ def readable_run(path: str | Path, *, completed: bool = False, unchecked: tuple[
     if isinstance(info.get("artefacts"), dict):
         problems = [p for p in verify_artefacts(path) if p.split(" ")[0] not in unchecked]
         if problems:
-            raise RunRecordError(f"{path}: {'; '.join(problems)} since the run completed (its SHA-256 differs from "
-                                 f"the one {RUN_JSON} recorded): run its stage again, or restore the file")
+            raise RunRecordError(f"{path}: {'; '.join(problems)} since the run completed (against the SHA-256s "
+                                 f"{RUN_JSON} recorded): run its stage again, or restore the file")
         return info
     config = path / CONFIG_YAML
     if config.is_file():
