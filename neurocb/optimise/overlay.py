@@ -93,29 +93,29 @@ def load_experiment(path: str | os.PathLike, overlays: Sequence[str | os.PathLik
     to (by the file's name or the name the overrides give it) is refused."""
     applied: list[str] = []
     written_for = {}
+    exp = None
     for overlay in overlays:
         cfg = load_config(overlay, expect=Overlay)
         written_for[overlay] = cfg.experiment
         applied += to_overrides({k: float(v) for k, v in cfg.values.items()})
         try:
-            load_config(path, [*applied, *overrides], expect=ExperimentConfig)
+            exp = load_config(path, [*applied, *overrides], expect=ExperimentConfig)
         except ConfigError as exc:
-            raise ConfigError([issue._replace(file=display(Path(overlay)), line=_set_line(overlay, issue.field))
+            _, smap = read_yaml(overlay)
+            raise ConfigError([issue._replace(file=display(Path(overlay)),
+                                              line=smap.get(("set", issue.field), (None, None))[1])
                                if issue.file == SET_FILE and issue.field in cfg.values else issue
                                for issue in exc.issues]) from None
-    exp = load_config(path, [*applied, *overrides], expect=ExperimentConfig)
-    names = {exp.name, load_config(path, expect=ExperimentConfig).name} if written_for else set()
+    if exp is None:
+        exp = load_config(path, overrides, expect=ExperimentConfig)
+    others = {name for name in written_for.values() if name is not None and name != exp.name}
+    names = {exp.name, load_config(path, expect=ExperimentConfig).name} if others else {exp.name}
     for overlay, name in written_for.items():
         if name is not None and name not in names:
-            raise ConfigError([ConfigIssue(display(Path(overlay)), _set_line(overlay, "experiment", top=True),
+            line = read_yaml(overlay)[1].get(("experiment",), (None, None))[1]
+            raise ConfigError([ConfigIssue(display(Path(overlay)), line,
                                            "experiment", f"written for experiment {name!r}, applied to "
                                            f"{' or '.join(map(repr, sorted(names)))} ({display(Path(path))}); its "
                                            "values tune another experiment")])
     return exp
 
-
-def _set_line(overlay: str | os.PathLike, field: str, top: bool = False) -> int | None:
-    """The line of `field` in an overlay file: an entry of its ``set`` mapping, or (`top`) of the
-    file itself; ``None`` where it cannot be found."""
-    _, smap = read_yaml(overlay)
-    return smap.get((field,) if top else ("set", field), (None, None))[1]

@@ -357,6 +357,11 @@ def verify_artefacts(path: str | Path) -> list[str]:
     recorded = info.get("artefacts")
     if not isinstance(recorded, dict):
         return ["it recorded no content hashes"]
+    return _changed_files(path, recorded)
+
+
+def _changed_files(path: Path, recorded: Mapping[str, str]) -> list[str]:
+    """Each of the `recorded` files (name → SHA-256) of the run at `path` that is missing or changed."""
     problems = []
     for name, digest in recorded.items():
         target = path / name
@@ -449,7 +454,7 @@ def readable_run(path: str | Path, *, completed: bool = False, unchecked: tuple[
     if completed and status != "completed":
         raise RunRecordError(f"{path}: the run is {status}, not completed (run its stage again)")
     if isinstance(info.get("artefacts"), dict):
-        problems = [p for p in verify_artefacts(path) if p.split(" ")[0] not in unchecked]
+        problems = _changed_files(path, {k: v for k, v in info["artefacts"].items() if k not in unchecked})
         if problems:
             raise RunRecordError(f"{path}: {'; '.join(problems)} since the run completed (against the SHA-256s "
                                  f"{RUN_JSON} recorded): run its stage again, or restore the file")
